@@ -1,0 +1,9 @@
+name: text_bm25
+paper: {cv/acc_lenient_mean: 0.70}
+estimator:
+  _target_: models.text_classical.BM25PlusText
+  _convert_: all
+  preprocessing: ${data.preprocessing}
+  k1: 1.5
+  b: 0.75
+  delta: 1.0

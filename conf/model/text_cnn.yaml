@@ -1,0 +1,14 @@
+name: text_cnn
+paper: {cv/acc_lenient_mean: 0.75}
+# A partial LightningModule: each fold completes it with its embedding matrix and class count.
+module:
+  _target_: models.text_cnn.TextCNNModule
+  _convert_: all
+  _partial_: true
+  channels: 64
+  kernel_size: 3
+  hidden: [64, 32]
+  dropout: 0.3
+  lr: 0.002
+  weight_decay: 0.0
+  freeze_embedding: false

@@ -1,0 +1,8 @@
+name: text_svm
+paper: {cv/acc_lenient_mean: 0.79}
+estimator:
+  _target_: models.text_classical.TfidfSVMText
+  _convert_: all
+  preprocessing: ${data.preprocessing}
+  min_df: 2  # the paper's cut-off: words seen in fewer than two objects are ignored
+  C: 1.0

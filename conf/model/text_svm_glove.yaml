@@ -1,0 +1,11 @@
+# Beyond the paper: tf-idf + mean GloVe embedding, linear SVM.
+name: text_svm_glove
+paper: {}
+estimator:
+  _target_: models.text_classical.TfidfGloveSVMText
+  _convert_: all
+  preprocessing: ${data.preprocessing}
+  min_df: 2
+  C: 1.0
+  embeddings: ${data.embeddings}
+  embedding_weight: 1.0

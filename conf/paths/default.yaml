@@ -1,0 +1,4 @@
+root_dir: ${graspkit_root:}
+data_dir: ${paths.root_dir}/data
+log_dir: ${paths.root_dir}/logs
+output_dir: ${hydra:runtime.output_dir}

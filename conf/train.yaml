@@ -1,0 +1,19 @@
+# Entry config: python train.py [task=text] [model=text_svm] [key=value ...]
+defaults:
+  - _self_
+  - task: text
+  - data: text_grasps
+  - model: text_svm
+  - trainer: default
+  - callbacks: default
+  - logger: default
+  - paths: default
+  - hydra: default
+  - experiment: null
+  - hparams_search: null
+
+seed: 42
+# The metric train.py returns (what a sweeper optimises); each task names its headline metric.
+optimized_metric: ${task.optimized_metric}
+# Fit a final model on all data after the protocol and write export/ (set false in sweeps to save time).
+export: true

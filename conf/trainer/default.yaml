@@ -1,0 +1,9 @@
+_target_: lightning.Trainer
+default_root_dir: ${paths.output_dir}
+accelerator: cpu
+devices: 1
+max_epochs: 30
+min_epochs: 1
+deterministic: true
+log_every_n_steps: 1
+enable_model_summary: false

@@ -1,0 +1,43 @@
+"""User-facing errors: one line on stderr and exit code 2, never a traceback.
+
+Every CLI (train.py, predict.py, export.py) funnels failures through `run_cli`, so a
+missing file, a corrupt export or a bad override reads the same way everywhere.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from typing import Callable, NoReturn
+
+EXIT_USER_ERROR = 2
+
+
+class GraspkitError(Exception):
+    """An error caused by the user's input (file, config, text), reported as one line."""
+
+
+def one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text or exc.__class__.__name__
+
+
+def fail(message: str) -> NoReturn:
+    sys.stderr.write(f"error: {' '.join(message.split())}\n")
+    sys.stderr.flush()
+    raise SystemExit(EXIT_USER_ERROR)
+
+
+def run_cli(main: Callable[[], object]) -> object:
+    """Run `main`; turn expected failures into `error: ...` + exit 2."""
+    try:
+        return main()
+    except GraspkitError as exc:
+        fail(one_line(exc))
+    except KeyboardInterrupt:
+        fail("interrupted")
+    except Exception as exc:  # config composition, OmegaConf and I/O errors from libraries
+        if os.environ.get("GRASPKIT_DEBUG"):  # developers: GRASPKIT_DEBUG=1 shows the traceback
+            raise
+        name = exc.__class__.__name__
+        fail(f"{name}: {one_line(exc)}")

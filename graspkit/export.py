@@ -1,0 +1,159 @@
+"""Deployable exports: a folder with model.json (task, model, labels, preprocessing, versions)
+beside the artifacts — ONNX for nets, skops for scikit-learn models (never a bare pickle).
+
+Exports are written to a temporary sibling folder and renamed into place, so a failed export
+leaves no half-written folder behind.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import shutil
+from contextlib import contextmanager
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+
+from graspkit.errors import GraspkitError
+
+FORMAT_VERSION = 1
+SKOPS_FILE, ONNX_FILE, META_FILE = "model.skops", "model.onnx", "model.json"
+
+
+def versions() -> dict:
+    out = {"python": platform.python_version(), "graspkit": "0.1.0"}
+    for pkg in ("torch", "lightning", "scikit-learn", "skops", "onnx", "onnxruntime", "numpy"):
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+@contextmanager
+def staged_dir(target: Path):
+    """Yield a temporary folder; on success it replaces `target`, on failure it is removed."""
+    target = Path(target)
+    tmp = target.with_name(target.name + ".partial")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    try:
+        yield tmp
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    shutil.rmtree(target, ignore_errors=True)
+    tmp.rename(target)
+
+
+def write_meta(folder: Path, meta: dict) -> None:
+    meta = {"format_version": FORMAT_VERSION, "versions": versions(), **meta}
+    (folder / META_FILE).write_text(json.dumps(meta, indent=2, ensure_ascii=False) + "\n")
+
+
+def read_meta(folder: Path) -> dict:
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise GraspkitError(f"export folder not found: {folder}")
+    path = folder / META_FILE
+    if not path.is_file():
+        raise GraspkitError(f"{folder} is not a graspkit export (no {META_FILE})")
+    try:
+        meta = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise GraspkitError(f"{path} is corrupt: {exc}") from None
+    if not isinstance(meta, dict) or "task" not in meta or "artifact" not in meta:
+        raise GraspkitError(f"{path} is not a graspkit model description (missing task/artifact)")
+    return meta
+
+
+# ----------------------------------------------------------------------------- scikit-learn
+def trusted_types() -> list[str]:
+    """Types a graspkit skops file may contain: scikit-learn's own plus ours; anything else
+    in a file is refused rather than executed."""
+    return [
+        "datamodules.text_preprocessing.TextPreprocessor",
+        "models.text_classical.NaiveBayesText",
+        "models.text_classical.TfidfSVMText",
+        "models.text_classical.TfidfGloveSVMText",
+        "models.text_classical.BM25PlusText",
+        "models.text_classical.BM25PlusClassifier",
+        "models.text_classical.MeanEmbedding",
+        "rank_bm25.BM25Plus",
+        "sklearn.pipeline.Pipeline",
+        "sklearn.pipeline.FeatureUnion",
+        "sklearn.feature_extraction.text.CountVectorizer",
+        "sklearn.feature_extraction.text.TfidfVectorizer",
+        "sklearn.feature_extraction.text.TfidfTransformer",
+        "sklearn.naive_bayes.MultinomialNB",
+        "sklearn.svm._classes.SVC",
+        "sklearn.svm.SVC",
+        "builtins.frozenset",
+        "numpy.float64",
+        "numpy.int64",
+        "numpy.ndarray",
+        "numpy.dtype",
+        "collections.defaultdict",
+        "builtins.int",
+    ]
+
+
+def save_estimator(estimator, folder: Path) -> str:
+    import skops.io as sio
+
+    sio.dump(estimator, folder / SKOPS_FILE)
+    return SKOPS_FILE
+
+
+def load_estimator(folder: Path, artifact: str):
+    import skops.io as sio
+
+    path = Path(folder) / artifact
+    if not path.is_file():
+        raise GraspkitError(f"export is missing {artifact}")
+    try:
+        untrusted = sio.get_untrusted_types(file=path)
+    except Exception as exc:
+        raise GraspkitError(f"{path} is not a readable skops file ({type(exc).__name__})") from None
+    refused = sorted(set(untrusted) - set(trusted_types()))
+    if refused:
+        raise GraspkitError(f"{path} contains types graspkit does not trust: {', '.join(refused[:5])}")
+    try:
+        return sio.load(path, trusted=untrusted)
+    except Exception as exc:
+        raise GraspkitError(f"{path} could not be loaded: {type(exc).__name__}: {exc}") from None
+
+
+# ----------------------------------------------------------------------------- ONNX
+def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, output_name: str,
+              dynamic_axes: dict[str, dict[int, str]]) -> str:
+    import torch
+
+    module = module.eval()
+    path = folder / ONNX_FILE
+    with torch.no_grad():
+        torch.onnx.export(
+            module, (example,), str(path), input_names=[input_name], output_names=[output_name],
+            dynamic_axes=dynamic_axes, opset_version=17, dynamo=False,
+        )
+    return ONNX_FILE
+
+
+def onnx_session(folder: Path, artifact: str):
+    import onnxruntime as ort
+
+    path = Path(folder) / artifact
+    if not path.is_file():
+        raise GraspkitError(f"export is missing {artifact}")
+    try:
+        options = ort.SessionOptions()
+        options.log_severity_level = 3
+        return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    except Exception as exc:
+        raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None
+
+
+def as_float_array(x) -> np.ndarray:
+    return np.asarray(x, dtype=np.float64)

@@ -1,0 +1,110 @@
+"""Hydra callback: at the end of every multirun, summarise the jobs in the sweep dir.
+
+Writes `summary.json` (a list of {overrides, model, metrics, paper}), `summary.md` (ours
+beside the paper's numbers) and, when jobs wrote `per_object.csv`, `per_object.md` (one
+column of ✓/○/× per model, the paper's Tables VII/VIII).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import yaml
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig
+
+
+def collect_jobs(sweep_dir: Path) -> list[dict]:
+    jobs = []
+    for metrics_file in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: _job_number(p.parent)):
+        job_dir = metrics_file.parent
+        cfg_file, ovr_file = job_dir / ".hydra" / "config.yaml", job_dir / ".hydra" / "overrides.yaml"
+        cfg = yaml.safe_load(cfg_file.read_text()) if cfg_file.is_file() else {}
+        model = (cfg or {}).get("model", {}) or {}
+        jobs.append({
+            "job": job_dir.name,
+            "overrides": yaml.safe_load(ovr_file.read_text()) if ovr_file.is_file() else [],
+            "task": ((cfg or {}).get("task") or {}).get("name"),
+            "model": model.get("name", job_dir.name),
+            "metrics": json.loads(metrics_file.read_text()),
+            "paper": model.get("paper") or {},
+        })
+    return jobs
+
+
+def _job_number(path: Path) -> int:
+    head = path.name.split("_", 1)[0]
+    return int(head) if head.isdigit() else 10**9
+
+
+def _fmt(value) -> str:
+    return f"{value:.3f}" if isinstance(value, float) else str(value)
+
+
+def summary_markdown(jobs: list[dict]) -> str:
+    """One row per job: the `_mean` metrics as mean ± std, then the paper's value for each."""
+    means = sorted({k for j in jobs for k in j["metrics"] if k.endswith("_mean") and not k.startswith("time/")})
+    headline = [k for k in means if any(k in j["paper"] for j in jobs)] or means
+    others = [k for k in means if k not in headline]
+    header = ["model", "overrides"] + [f"{k} (ours)" for k in headline] + [f"{k} (paper)" for k in headline] + others + ["cv seconds"]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for j in jobs:
+        m = j["metrics"]
+
+        def ours(k):
+            if k not in m:
+                return ""
+            std = m.get(k[: -len("_mean")] + "_std")
+            return f"{m[k]:.3f} ± {std:.3f}" if isinstance(std, float) else _fmt(m[k])
+
+        row = [j["model"], " ".join(j["overrides"]) or "(defaults)"]
+        row += [ours(k) for k in headline]
+        row += [_fmt(j["paper"][k]) if k in j["paper"] else "—" for k in headline]
+        row += [ours(k) for k in others]
+        row += [_fmt(m.get("time/cv_seconds", ""))]
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def per_object_markdown(sweep_dir: Path, jobs: list[dict]) -> str | None:
+    columns, rows = [], {}
+    for j in jobs:
+        path = Path(sweep_dir) / j["job"] / "per_object.csv"
+        if not path.is_file():
+            continue
+        with open(path, newline="") as fh:
+            reader = csv.reader(fh)
+            header = next(reader)
+            columns.append(j["model"])
+            for r in reader:
+                entry = rows.setdefault(r[0], {"label": r[1], "accepted": r[2]})
+                entry[j["model"]] = r[-1]
+    if not columns:
+        return None
+    header = ["object", "label", "accepted (lenient)"] + columns
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for obj, entry in rows.items():
+        lines.append("| " + " | ".join([obj, entry["label"], entry["accepted"]] + [entry.get(c, "") for c in columns]) + " |")
+    legend = "\n✓ right in every repeat, ○ in some, × in none (lenient rule).\n"
+    return "\n".join(lines) + "\n" + legend
+
+
+def write_summary(sweep_dir: Path) -> list[dict]:
+    sweep_dir = Path(sweep_dir)
+    jobs = collect_jobs(sweep_dir)
+    (sweep_dir / "summary.json").write_text(json.dumps(jobs, indent=2, ensure_ascii=False) + "\n")
+    (sweep_dir / "summary.md").write_text(summary_markdown(jobs))
+    per_object = per_object_markdown(sweep_dir, jobs)
+    if per_object:
+        (sweep_dir / "per_object.md").write_text(per_object)
+    return jobs
+
+
+class MultirunSummary(Callback):
+    def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
+        sweep_dir = Path(config.hydra.sweep.dir)
+        jobs = write_summary(sweep_dir)
+        print(f"summary of {len(jobs)} jobs: {sweep_dir / 'summary.md'}")
+        print((sweep_dir / "summary.md").read_text())

@@ -1,0 +1,98 @@
+"""GloVe text CNN (the paper's Sec. IV-E.3): embedding initialised from GloVe, two 1-D
+convolutions, global max pooling, three dense layers; ReLU everywhere but the sigmoid output
+layer; Adam. Trained with binary cross-entropy on one-hot targets, as a sigmoid output implies."""
+
+from __future__ import annotations
+
+import lightning as L
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+
+class TextCNN(nn.Module):
+    def __init__(self, vocab_size: int, embed_dim: int, num_classes: int, channels: int = 64,
+                 kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3):
+        super().__init__()
+        self.embedding = nn.Embedding(vocab_size, embed_dim, padding_idx=0)
+        self.conv1 = nn.Conv1d(embed_dim, channels, kernel_size, padding=kernel_size // 2)
+        self.conv2 = nn.Conv1d(channels, channels, kernel_size, padding=kernel_size // 2)
+        self.dense1 = nn.Linear(channels, hidden[0])
+        self.dense2 = nn.Linear(hidden[0], hidden[1])
+        self.out = nn.Linear(hidden[1], num_classes)
+        self.dropout = nn.Dropout(dropout)
+
+    def forward(self, ids: torch.Tensor) -> torch.Tensor:
+        """Token ids (B, L) -> logits (B, C); apply sigmoid for the paper's output layer."""
+        mask = (ids != 0).unsqueeze(1)  # padding must not win the max pool
+        x = self.embedding(ids).transpose(1, 2)
+        x = F.relu(self.conv1(x))
+        x = F.relu(self.conv2(x))
+        x = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
+        x = torch.where(torch.isfinite(x) & (x > torch.finfo(x.dtype).min), x, torch.zeros_like(x))
+        x = self.dropout(F.relu(self.dense1(x)))
+        x = F.relu(self.dense2(x))
+        return self.out(x)
+
+
+class SigmoidScores(nn.Module):
+    """Eager/ONNX inference head: ids -> sigmoid scores (the paper's output layer)."""
+
+    def __init__(self, net: nn.Module):
+        super().__init__()
+        self.net = net
+
+    def forward(self, ids):
+        return torch.sigmoid(self.net(ids))
+
+
+class TextCNNModule(L.LightningModule):
+    def __init__(self, embedding_matrix: torch.Tensor, num_classes: int = 4, channels: int = 64,
+                 kernel_size: int = 3, hidden: tuple = (64, 32), dropout: float = 0.3, lr: float = 2e-3,
+                 weight_decay: float = 0.0, freeze_embedding: bool = False, token_dropout: float = 0.0):
+        super().__init__()
+        # The embedding matrix lives in the state_dict, not in hparams (keeps .ckpt loadable
+        # with weights_only=True and small).
+        self.save_hyperparameters(ignore=["embedding_matrix"])
+        self.hparams["vocab_size"], self.hparams["embed_dim"] = map(int, embedding_matrix.shape)
+        self.net = TextCNN(int(embedding_matrix.shape[0]), int(embedding_matrix.shape[1]), num_classes,
+                           channels, kernel_size, tuple(hidden), dropout)
+        with torch.no_grad():
+            self.net.embedding.weight.copy_(torch.as_tensor(embedding_matrix, dtype=torch.float32))
+        self.net.embedding.weight.requires_grad_(not freeze_embedding)
+
+    def forward(self, ids):
+        return self.net(ids)
+
+    def _loss(self, batch):
+        ids, y = batch
+        if self.training and self.hparams.token_dropout > 0:
+            # Word dropout: each epoch sees a different subset of every description's words,
+            # which regularises a CNN trained on ~90 documents.
+            keep = torch.rand(ids.shape, device=ids.device) >= self.hparams.token_dropout
+            ids = ids * keep
+        logits = self(ids)
+        loss = F.binary_cross_entropy_with_logits(logits, F.one_hot(y, logits.shape[1]).float())
+        acc = (logits.argmax(1) == y).float().mean()
+        return loss, acc
+
+    def training_step(self, batch, batch_idx):
+        loss, acc = self._loss(batch)
+        self.log_dict({"train/loss": loss, "train/acc": acc}, on_epoch=True, on_step=False, batch_size=len(batch[1]))
+        return loss
+
+    def validation_step(self, batch, batch_idx):
+        loss, acc = self._loss(batch)
+        self.log_dict({"val/loss": loss, "val/acc": acc}, on_epoch=True, batch_size=len(batch[1]))
+
+    def predict_scores(self, ids: torch.Tensor) -> torch.Tensor:
+        self.eval()
+        with torch.no_grad():
+            return torch.sigmoid(self(ids))
+
+    def inference_module(self) -> nn.Module:
+        return SigmoidScores(self.net).eval()
+
+    def configure_optimizers(self):
+        params = [p for p in self.parameters() if p.requires_grad]
+        return torch.optim.Adam(params, lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
