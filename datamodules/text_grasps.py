@@ -42,9 +42,10 @@ class TextGraspDataset:
         return self.votes[np.arange(len(self.labels)), self.labels] > ABSOLUTE_MAJORITY
 
     def text(self, i: int, sources: list[str] | None = None) -> str:
-        """All chosen sources of object i concatenated (the paper's per-object document)."""
+        """All chosen sources of object i concatenated (the paper's per-object document), one
+        source per line so models that want single descriptions can split them again."""
         chosen = sources or SOURCES
-        return " ".join(self.descriptions[i][s] for s in chosen if self.descriptions[i].get(s))
+        return "\n".join(self.descriptions[i][s] for s in chosen if self.descriptions[i].get(s))
 
 
 def accepted_labels(label: int, votes: np.ndarray) -> frozenset[int]:

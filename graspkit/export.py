@@ -71,8 +71,8 @@ def read_meta(folder: Path) -> dict:
 
 # ----------------------------------------------------------------------------- scikit-learn
 def trusted_types() -> list[str]:
-    """Types a graspkit skops file may contain: scikit-learn's own plus ours; anything else
-    in a file is refused rather than executed."""
+    """Types beyond skops' defaults (scikit-learn, NumPy) that a graspkit file may contain:
+    our estimators and the few library types they hold. Anything else is refused."""
     return [
         "datamodules.text_preprocessing.TextPreprocessor",
         "models.text_classical.NaiveBayesText",
@@ -82,21 +82,7 @@ def trusted_types() -> list[str]:
         "models.text_classical.BM25PlusClassifier",
         "models.text_classical.MeanEmbedding",
         "rank_bm25.BM25Plus",
-        "sklearn.pipeline.Pipeline",
-        "sklearn.pipeline.FeatureUnion",
-        "sklearn.feature_extraction.text.CountVectorizer",
-        "sklearn.feature_extraction.text.TfidfVectorizer",
-        "sklearn.feature_extraction.text.TfidfTransformer",
-        "sklearn.naive_bayes.MultinomialNB",
-        "sklearn.svm._classes.SVC",
-        "sklearn.svm.SVC",
-        "builtins.frozenset",
-        "numpy.float64",
-        "numpy.int64",
-        "numpy.ndarray",
-        "numpy.dtype",
-        "collections.defaultdict",
-        "builtins.int",
+        "scipy.sparse._csr.csr_matrix",
     ]
 
 
@@ -136,7 +122,9 @@ def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, ou
     with torch.no_grad():
         torch.onnx.export(
             module, (example,), str(path), input_names=[input_name], output_names=[output_name],
-            dynamic_axes=dynamic_axes, opset_version=17, dynamo=False,
+            dynamic_axes=dynamic_axes, opset_version=17,
+            # The TorchScript exporter: exact dynamic batch axis, no onnxscript graph rewrite.
+            dynamo=False,
         )
     return ONNX_FILE
 

@@ -26,7 +26,7 @@ class TextCNN(nn.Module):
         """Token ids (B, L) -> logits (B, C); apply sigmoid for the paper's output layer."""
         mask = (ids != 0).unsqueeze(1)  # padding must not win the max pool
         x = self.embedding(ids).transpose(1, 2)
-        x = F.relu(self.conv1(x))
+        x = F.relu(self.conv1(x)) * mask  # padded positions stay zero, so padding never matters
         x = F.relu(self.conv2(x))
         x = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
         x = torch.where(torch.isfinite(x) & (x > torch.finfo(x.dtype).min), x, torch.zeros_like(x))

@@ -1,0 +1,40 @@
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+DATA = ROOT / "data" / "text_grasps"
+DESCRIPTIONS = DATA / "objectDescriptionsDataset"
+VOTES = DATA / "objectLabelingDataset.csv"
+
+
+@pytest.fixture(scope="session")
+def text_dataset():
+    from datamodules.text_grasps import load_text_grasps
+
+    return load_text_grasps(DESCRIPTIONS, VOTES)
+
+
+@pytest.fixture(scope="session")
+def texts_labels(text_dataset):
+    texts = np.array([text_dataset.text(i) for i in range(len(text_dataset.objects))], dtype=object)
+    return texts, text_dataset.labels
+
+
+def run_cli(*args, cwd=ROOT, timeout=900):
+    """Run a CLI of the project the way a user does; returns the CompletedProcess."""
+    env = {k: v for k, v in os.environ.items() if k != "GRASPKIT_DEBUG"}
+    return subprocess.run([sys.executable, *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+def assert_one_line_error(proc):
+    assert proc.returncode == 2, (proc.returncode, proc.stdout[-2000:], proc.stderr[-2000:])
+    lines = [l for l in proc.stderr.splitlines() if l.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+    assert "Traceback" not in proc.stderr
