@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import platform
 import shutil
+import warnings
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
@@ -119,7 +120,8 @@ def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, ou
 
     module = module.eval()
     path = folder / ONNX_FILE
-    with torch.no_grad():
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
         torch.onnx.export(
             module, (example,), str(path), input_names=[input_name], output_names=[output_name],
             dynamic_axes=dynamic_axes, opset_version=17,

@@ -1,0 +1,126 @@
+"""Real configs, composed with Hydra and run with tiny limits; train.py, multirun summary and
+predict.py end to end, as a user runs them."""
+
+import json
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import open_dict
+
+import graspkit  # noqa: F401  (resolver)
+from graspkit.training import train
+from tests.conftest import ROOT, assert_one_line_error, run_cli
+
+TINY = ["task.protocol.n_repeats=1", "task.protocol.n_splits=3"]
+
+
+def compose_cfg(tmp_path, *overrides):
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=[*TINY, *overrides])
+    with open_dict(cfg):
+        cfg.paths.output_dir = str(tmp_path)
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def svm_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("svm")
+    value = train(compose_cfg(out, "model=text_svm"))
+    return out, value
+
+
+@pytest.fixture(scope="module")
+def cnn_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cnn")
+    value = train(compose_cfg(out, "model=text_cnn", "trainer.max_epochs=2"))
+    return out, value
+
+
+def test_default_config_is_text_svm():
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train")
+    assert cfg.task.name == "text" and cfg.model.name == "text_svm"
+    assert cfg.task.protocol.n_splits == 10 and cfg.optimized_metric == "cv/acc_lenient_mean"
+    assert cfg.model.estimator.min_df == 2
+
+
+def test_svm_run_outputs(svm_run):
+    out, value = svm_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert value == metrics["cv/acc_lenient_mean"]
+    for key in ("cv/acc_lenient_mean", "cv/acc_lenient_std", "cv/acc_strict_mean", "cv/acc_strict_std"):
+        assert 0.0 <= metrics[key] <= 1.0
+    assert metrics["cv/acc_lenient_mean"] >= metrics["cv/acc_strict_mean"]
+    assert metrics["cv/acc_lenient_mean"] > 0.6  # real signal even with 3 folds
+    assert (out / "confusion_matrix.png").stat().st_size > 1000
+    rows = (out / "per_object.csv").read_text().splitlines()
+    assert len(rows) == 101 and rows[1].startswith("Acorn,")
+    meta = json.loads((out / "export" / "model.json").read_text())
+    assert meta["task"] == "text" and meta["format"] == "skops" and meta["label_names"][0] == "lateral"
+
+
+def test_cnn_run_checkpoint_and_onnx(cnn_run):
+    out, value = cnn_run
+    assert 0.0 <= value <= 1.0
+    meta = json.loads((out / "export" / "model.json").read_text())
+    assert meta["format"] == "onnx" and (out / "export" / "model.onnx").is_file()
+    assert (out / "export" / "vocab.json").is_file()
+    ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
+    assert "state_dict" in ckpt and "net.embedding.weight" in ckpt["state_dict"]
+    assert (out / "csv").is_dir() and (out / "tensorboard").is_dir()
+
+
+@pytest.mark.parametrize("which", ["svm_run", "cnn_run"])
+def test_predict_end_to_end(which, request):
+    out, _ = request.getfixturevalue(which)
+    proc = run_cli(ROOT / "predict.py", out / "export", "--text", "a writing instrument with an ink cartridge and a nib", "--json")
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    assert result["grasp"] in ("lateral", "medium_wrap", "tripod", "writing_tripod")
+    assert abs(sum(result["probabilities"].values()) - 1.0) < 1e-4
+    proc = run_cli(ROOT / "predict.py", out / "export", "--object", "sponge", "--json")
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    # The household sponge (a substance you clean with), not the marine animal (sponge.n.04).
+    assert result["synset"] == "sponge.n.01" and "grasp" in result
+
+
+def test_predict_bad_inputs(svm_run, tmp_path):
+    out, _ = svm_run
+    export = out / "export"
+    for args in (["--text", ""], ["--text", "the of and"], ["--text", "qwxz blorfy"], ["--object", "xyzzyq"]):
+        assert_one_line_error(run_cli(ROOT / "predict.py", export, *args))
+    assert_one_line_error(run_cli(ROOT / "predict.py", tmp_path / "missing", "--text", "a pen"))
+    assert_one_line_error(run_cli(ROOT / "predict.py", export))  # neither --text nor --object
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "model.json").write_text("{not json")
+    assert_one_line_error(run_cli(ROOT / "predict.py", broken, "--text", "a pen"))
+    (broken / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.skops", "format": "skops", "label_names": ["a"]}))
+    (broken / "model.skops").write_bytes(b"PK\x03\x04 truncated")
+    assert_one_line_error(run_cli(ROOT / "predict.py", broken, "--text", "a pen"))
+
+
+def test_train_cli_bad_config(tmp_path):
+    proc = run_cli(ROOT / "train.py", "no_such_key=1", f"hydra.run.dir={tmp_path}/a")
+    assert_one_line_error(proc)
+    proc = run_cli(ROOT / "train.py", "model=no_such_model", f"hydra.run.dir={tmp_path}/b")
+    assert_one_line_error(proc)
+    proc = run_cli(ROOT / "train.py", f"data.descriptions_path={tmp_path}/missing.csv", f"hydra.run.dir={tmp_path}/c")
+    assert_one_line_error(proc)
+    assert "dataset file not found" in proc.stderr
+
+
+def test_multirun_writes_summary(tmp_path):
+    sweep = tmp_path / "sweep"
+    proc = run_cli(ROOT / "train.py", "-m", "model=text_nb,text_bm25", *TINY, "export=false", f"hydra.sweep.dir={sweep}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    summary = json.loads((sweep / "summary.json").read_text())
+    assert [j["model"] for j in summary] == ["text_nb", "text_bm25"]
+    assert all("cv/acc_lenient_mean" in j["metrics"] for j in summary)
+    assert summary[0]["paper"]["cv/acc_lenient_mean"] == 0.69
+    md = (sweep / "summary.md").read_text()
+    assert "text_nb" in md and "0.69" in md
+    per_object = (sweep / "per_object.md").read_text()
+    assert "| Acorn |" in per_object
