@@ -39,6 +39,10 @@ def _job_number(path: Path) -> int:
     return int(head) if head.isdigit() else 10**9
 
 
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|")  # a pipe would split a Markdown table cell
+
+
 def _fmt(value) -> str:
     return f"{value:.3f}" if isinstance(value, float) else str(value)
 
@@ -64,7 +68,7 @@ def summary_markdown(jobs: list[dict]) -> str:
         row += [_fmt(j["paper"][k]) if k in j["paper"] else "—" for k in headline]
         row += [ours(k) for k in others]
         row += [_fmt(m.get("time/cv_seconds", ""))]
-        lines.append("| " + " | ".join(row) + " |")
+        lines.append("| " + " | ".join(_cell(c) for c in row) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -86,7 +90,8 @@ def per_object_markdown(sweep_dir: Path, jobs: list[dict]) -> str | None:
     header = ["object", "label", "accepted (lenient)"] + columns
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for obj, entry in rows.items():
-        lines.append("| " + " | ".join([obj, entry["label"], entry["accepted"]] + [entry.get(c, "") for c in columns]) + " |")
+        cells = [obj, entry["label"], entry["accepted"]] + [entry.get(c, "") for c in columns]
+        lines.append("| " + " | ".join(_cell(c) for c in cells) + " |")
     legend = "\n✓ right in every repeat, ○ in some, × in none (lenient rule).\n"
     return "\n".join(lines) + "\n" + legend
 

@@ -59,7 +59,7 @@ class TextTask:
             writer = csv.writer(fh)
             writer.writerow(["object", "label", "accepted", "lenient_rate", model_name])
             for i, obj in enumerate(dm.objects):
-                accepted = "|".join(dm.label_names[a] for a in sorted(dm.accepted[i]))
+                accepted = " or ".join(dm.label_names[a] for a in sorted(dm.accepted[i]))
                 writer.writerow([obj, dm.label_names[dm.labels[i]], accepted, f"{lenient[:, i].mean():.2f}", marks[i]])
         np.save(out / "cv_predictions.npy", preds)
         plot_confusion(matrix, dm.label_names, out / "confusion_matrix.png",
