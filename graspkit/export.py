@@ -15,8 +15,6 @@ from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
-import numpy as np
-
 from graspkit.errors import GraspkitError
 
 FORMAT_VERSION = 1
@@ -143,7 +141,3 @@ def onnx_session(folder: Path, artifact: str):
         return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
     except Exception as exc:
         raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None
-
-
-def as_float_array(x) -> np.ndarray:
-    return np.asarray(x, dtype=np.float64)

@@ -43,18 +43,13 @@ def test_skops_round_trip(cls, fold, tmp_path):
 
 
 def test_skops_refuses_untrusted_types(tmp_path):
+    from pathlib import PurePosixPath
+
     import skops.io as sio
-    from collections import OrderedDict
-    from sklearn.pipeline import Pipeline
 
     from graspkit.errors import GraspkitError
 
-    # An object graspkit never writes (here: a pathlib path inside a pipeline) is refused.
-    from pathlib import PurePosixPath
-
-    class Odd(OrderedDict):
-        pass
-
+    # A type graspkit never writes (here a pathlib path) is refused, not loaded.
     sio.dump({"x": PurePosixPath("/etc")}, tmp_path / ex.SKOPS_FILE)
     with pytest.raises(GraspkitError, match="does not trust"):
         ex.load_estimator(tmp_path, ex.SKOPS_FILE)
@@ -74,5 +69,5 @@ def test_glove_from_text_file(tmp_path):
     small = load_keyed_vectors(str(path))
     assert small.vector_size == 50 and list(small.index_to_key) == words
     np.testing.assert_allclose(small["knife"], kv["knife"], atol=1e-5)
-    # Semantics survive: a pen is closer to a knife than... to nothing in particular; sanity only.
+    # The packaged vectors are the real GloVe: related words are closer than unrelated ones.
     assert kv.similarity("apple", "banana") > kv.similarity("apple", "stapler")
