@@ -1,7 +1,12 @@
 """Predict with an exported model (logs/.../export), without the training code's data.
 
-    python predict.py EXPORT_DIR --text "a small hand tool with a blade" [--json]
-    python predict.py EXPORT_DIR --object stapler [--json]
+    text:   python predict.py EXPORT_DIR --text "a small hand tool with a blade" [--json]
+            python predict.py EXPORT_DIR --object stapler [--json]
+    scene:  python predict.py EXPORT_DIR --image scene.jpg [--out DIR] [--camera camera.json] [--json]
+            python predict.py EXPORT_DIR --image capture.npz ...   (RGB-D: rgb, depth, K)
+
+A camera file is JSON: {"K": 3x3, "T_base_camera": 4x4, "table_depth": metres (optional)}.
+With an RGB-D capture and no camera file, poses are in the camera frame (T = identity).
 """
 
 from __future__ import annotations
@@ -9,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from graspkit.errors import GraspkitError, run_cli
 
@@ -23,19 +29,32 @@ def parse_args(argv=None):
     p = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("export_dir", help="an export folder written by train.py (…/export)")
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--text", help="a description of the object")
-    src.add_argument("--object", help="an object name, described from WordNet (offline)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    src.add_argument("--text", help="text task: a description of the object")
+    src.add_argument("--object", help="text task: an object name, described from WordNet (offline)")
+    src.add_argument("--image", help="scene task: an RGB image file, or an RGB-D capture .npz")
+    p.add_argument("--camera", help="scene task: camera JSON (K, T_base_camera, table_depth) for robot-frame poses")
+    p.add_argument("--out", help="write pictures (and maps) into this folder")
+    p.add_argument("--json", action="store_true", help="print JSON")
     return p.parse_args(argv)
 
 
-def main(argv=None) -> dict:
+INPUT_TASK = {"text": "text", "object": "text", "image": "scene"}
+
+
+def main(argv=None):
     args = parse_args(argv)
     from graspkit.export import read_meta
 
     meta = read_meta(args.export_dir)
-    if meta["task"] != "text":
-        raise GraspkitError(f"{args.export_dir} is a '{meta['task']}' export; this predictor handles text exports")
+    given = next(k for k in INPUT_TASK if getattr(args, k) is not None)
+    if meta["task"] != INPUT_TASK[given]:
+        raise GraspkitError(f"{args.export_dir} is a '{meta['task']}' export; --{given} needs a '{INPUT_TASK[given]}' export")
+    if meta["task"] == "text":
+        return predict_text(args)
+    return predict_scene(args)
+
+
+def predict_text(args) -> dict:
     from graspkit.tasks.text_predict import TextPredictor
 
     predictor = TextPredictor(args.export_dir)
@@ -57,6 +76,54 @@ def main(argv=None) -> dict:
         print(f"grasp: {result['grasp']}")
         for name, p in sorted(result["probabilities"].items(), key=lambda kv: -kv[1]):
             print(f"  {name:<15} {p:.3f}")
+    return result
+
+
+def predict_scene(args) -> list:
+    import numpy as np
+
+    from graspkit.tasks.scene_predict import ScenePredictor, annotate
+    from perception.grasp_pose import CameraConfig
+    from perception.image_io import read_rgb, read_rgbd
+
+    predictor = ScenePredictor(args.export_dir)
+    path = Path(args.image)
+    depth, camera_dict = None, None
+    if path.suffix.lower() == ".npz":
+        capture = read_rgbd(path)
+        rgb, depth = capture["rgb"], capture["depth"]
+        camera_dict = {"K": capture["K"], "T_base_camera": np.eye(4)}
+    else:
+        rgb = read_rgb(path)
+    if args.camera:
+        cam_path = Path(args.camera)
+        try:
+            loaded = json.loads(cam_path.read_text())
+        except FileNotFoundError:
+            raise GraspkitError(f"camera file not found: {cam_path}") from None
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise GraspkitError(f"camera file {cam_path} is not valid JSON ({exc})") from None
+        if not isinstance(loaded, dict):
+            raise GraspkitError(f"camera file {cam_path} must hold a JSON object")
+        camera_dict = {**(camera_dict or {}), **loaded}
+    camera = CameraConfig.from_dict(camera_dict) if camera_dict else None
+    objects = predictor.predict(rgb, depth, camera)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        annotate(rgb, objects, out / f"{path.stem}_objects.png")
+    result = [{k: v for k, v in o.items() if not k.startswith("_")} for o in objects]
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"{len(result)} object(s)")
+        for o in result:
+            g = o["grasp"]
+            print(f"  {o['id']}: {o['label']} ({o['score']:.2f})  area {o['area']}  centroid ({o['centroid'][0]:.1f}, {o['centroid'][1]:.1f})"
+                  f"  orientation {o['orientation_deg']:.1f} deg  grasp theta {g['theta_deg']:.1f} deg, width {g['width_px']:.1f} px")
+            if "robot_grasp" in o:
+                pos = ", ".join(f"{v:.3f}" for v in o["robot_grasp"]["position_m"])
+                print(f"     gripper at ({pos}) m, opening {o['robot_grasp']['width_m'] * 1000:.0f} mm")
     return result
 
 

@@ -2,7 +2,7 @@
 defaults:
   - _self_
   - task: text
-  - data: text_grasps
+  - data: ${task}  # each task's default data (conf/data/<task>.yaml)
   - model: text_svm
   - trainer: default
   - callbacks: default

@@ -88,8 +88,8 @@ class TextGraspDataModule(L.LightningDataModule):
             ids[i, : len(row)] = row
         return torch.from_numpy(ids)
 
-    def set_fold(self, train_texts, train_labels, extra_texts=()) -> None:
-        """Vocabulary from the training texts (+ words of `extra_texts` the embedding knows,
+    def set_fold(self, train_texts, train_labels, extra_inputs=()) -> None:
+        """Vocabulary from the training texts (+ words of `extra_inputs` the embedding knows,
         which only receive their pretrained vectors: the same as looking them up at test time)."""
         counts: Counter = Counter()
         surface: dict[str, Counter] = {}
@@ -100,7 +100,7 @@ class TextGraspDataModule(L.LightningDataModule):
         from models.embeddings import embedding_matrix, load_keyed_vectors
 
         kv = load_keyed_vectors(self.embeddings)
-        for text in extra_texts:
+        for text in extra_inputs:
             for token, word in self.preprocessor.analyse(text):
                 if token not in counts and word in kv.key_to_index:
                     surface.setdefault(token, Counter())[word] += 1

@@ -44,3 +44,39 @@ class RepeatedStratifiedKFold:
 
     def __len__(self) -> int:
         return self.n_splits * self.n_repeats
+
+
+@dataclass
+class BalancedHoldout:
+    """The scene paper's protocol (Sec. II-C): balance every class down to the smallest one
+    (a random subset per repeat), then a stratified random split, `train_fraction` for
+    training and the rest for testing; repeated `n_repeats` times with different seeds.
+    Images left out by the balancing are neither trained on nor tested in that repeat."""
+
+    train_fraction: float = 0.7
+    n_repeats: int = 5
+    seed: int = 0
+    balance: bool = True
+
+    def splits(self, labels: np.ndarray) -> Iterator[Split]:
+        labels = np.asarray(labels)
+        classes, counts = np.unique(labels, return_counts=True)
+        per_class = int(counts.min()) if self.balance else None
+        if not 0.0 < self.train_fraction < 1.0:
+            raise ValueError(f"train_fraction must be in (0, 1), got {self.train_fraction}")
+        for r in range(self.n_repeats):
+            rng = np.random.default_rng(self.seed + r)
+            train, test = [], []
+            for c in classes:
+                idx = rng.permutation(np.flatnonzero(labels == c))
+                if per_class is not None:
+                    idx = idx[:per_class]
+                n_train = int(round(self.train_fraction * len(idx)))
+                if n_train < 1 or n_train >= len(idx):
+                    raise ValueError(f"class {c} has {len(idx)} samples: too few for a {self.train_fraction:.0%} split")
+                train.append(idx[:n_train])
+                test.append(idx[n_train:])
+            yield Split(r, 0, np.sort(np.concatenate(train)), np.sort(np.concatenate(test)))
+
+    def __len__(self) -> int:
+        return self.n_repeats

@@ -80,6 +80,7 @@ def trusted_types() -> list[str]:
         "models.text_classical.BM25PlusText",
         "models.text_classical.BM25PlusClassifier",
         "models.text_classical.MeanEmbedding",
+        "models.scene_bovw.BoVWClassifier",
         "rank_bm25.BM25Plus",
         "scipy.sparse._csr.csr_matrix",
     ]

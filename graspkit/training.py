@@ -20,12 +20,31 @@ def write_json_atomic(path: Path, payload) -> None:
     tmp.replace(path)
 
 
+def check_pairing(cfg: DictConfig) -> None:
+    """Model and data configs name the task they belong to; a wrong pair is a config error,
+    not a crash deep inside a fit."""
+    task = cfg.task.name
+    for group in ("model", "data"):
+        owner = cfg[group].get("task")
+        if owner is not None and owner != task:
+            name = cfg[group].get("name", "?")
+            raise GraspkitError(f"{group} '{name}' belongs to task '{owner}', not to task '{task}' "
+                                f"(pick a {group} of task '{task}' or set task={owner})")
+
+
+def instantiate_datamodule(cfg: DictConfig):
+    data = OmegaConf.to_container(cfg.data, resolve=True)
+    data.pop("task", None)  # which task the config belongs to, not a constructor argument
+    return instantiate(data)
+
+
 def train(cfg: DictConfig) -> float:
     output_dir = Path(cfg.paths.output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
     L.seed_everything(int(cfg.seed), workers=True, verbose=False)
+    check_pairing(cfg)
     task = instantiate(cfg.task.runner)
-    datamodule = instantiate(cfg.data)
+    datamodule = instantiate_datamodule(cfg)
     datamodule.setup()
     model = build_model(cfg, datamodule)
     protocol = instantiate(cfg.task.protocol)

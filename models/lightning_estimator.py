@@ -25,7 +25,7 @@ class LightningEstimator:
 
     def fit(self, X, y, extra_X=(), quiet: bool = True):
         L.seed_everything(self.seed, workers=True, verbose=False)
-        self.datamodule.set_fold(X, y, extra_texts=extra_X)
+        self.datamodule.set_fold(X, y, extra_inputs=extra_X)
         self.classes_ = np.arange(len(self.datamodule.label_names))
         self.module_ = self.module_factory(**self.datamodule.model_kwargs())
         self.trainer_ = self.trainer_factory(quiet=quiet)

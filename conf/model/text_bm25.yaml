@@ -1,4 +1,5 @@
 name: text_bm25
+task: text
 paper: {cv/acc_lenient_mean: 0.70}
 estimator:
   _target_: models.text_classical.BM25PlusText

@@ -1,4 +1,5 @@
 name: text_cnn
+task: text
 paper: {cv/acc_lenient_mean: 0.75}
 # A partial LightningModule: each fold completes it with its embedding matrix and class count.
 module:

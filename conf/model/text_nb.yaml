@@ -1,4 +1,5 @@
 name: text_nb
+task: text
 paper: {cv/acc_lenient_mean: 0.69}
 estimator:
   _target_: models.text_classical.NaiveBayesText

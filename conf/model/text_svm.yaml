@@ -1,4 +1,5 @@
 name: text_svm
+task: text
 paper: {cv/acc_lenient_mean: 0.79}
 estimator:
   _target_: models.text_classical.TfidfSVMText

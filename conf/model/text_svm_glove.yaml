@@ -1,4 +1,5 @@
 # Beyond the paper: tf-idf + mean GloVe embedding, linear SVM.
+task: text
 name: text_svm_glove
 paper: {}
 estimator:

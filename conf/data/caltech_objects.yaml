@@ -1,0 +1,12 @@
+# Caltech-101 subset (cup, laptop, cellphone, scissors, stapler, wrench); any class-per-folder
+# root works, e.g. root=/data/101_ObjectCategories classes=[cup,laptop,...].
+_target_: datamodules.scene.SceneImageDataModule
+task: scene
+name: caltech_objects
+root: ${paths.data_dir}/caltech101_subset
+classes: null  # null = every class folder
+image_size: 64  # CNN input side (pixels)
+max_side: 256  # images are kept at most this large (BoVW works at this size)
+batch_size: 32
+val_fraction: 0.0
+seed: ${seed}

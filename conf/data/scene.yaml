@@ -1,0 +1,4 @@
+# The scene task's default data (train.yaml picks data=${task}).
+defaults:
+  - caltech_objects
+  - _self_

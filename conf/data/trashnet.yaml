@@ -1,0 +1,12 @@
+# TrashNet subset (glass bottles and jars, metal cans, plastic) on white posterboard;
+# the full TrashNet dataset-resized folders work the same way (root=..., classes=[glass,metal,plastic]).
+_target_: datamodules.scene.SceneImageDataModule
+task: scene
+name: trashnet
+root: ${paths.data_dir}/trashnet_subset
+classes: null  # null = every class folder
+image_size: 64  # CNN input side (pixels)
+max_side: 256  # images are kept at most this large (BoVW works at this size)
+batch_size: 32
+val_fraction: 0.0
+seed: ${seed}

@@ -1,0 +1,16 @@
+name: bovw_svm
+task: scene
+paper: {eval/acc_mean: 0.87}
+# Bag of visual words: dense SIFT, k-means vocabulary, L2-normalised histograms, linear SVM.
+estimator:
+  _target_: models.scene_bovw.BoVWClassifier
+  _convert_: all
+  vocabulary_size: 500  # MATLAB bagOfFeatures' default
+  descriptor: sift  # or orb
+  detector: dense  # or keypoints
+  step: 8
+  patch_size: 16
+  max_side: 256
+  C: 1.0
+  max_vocab_descriptors: 100000
+  seed: ${seed}

@@ -1,0 +1,20 @@
+name: crop_cnn
+task: scene
+paper: {}
+# A small residual CNN trained from scratch on the same splits (beyond the paper).
+module:
+  _target_: models.crop_cnn.CropCNNModule
+  _convert_: all
+  _partial_: true
+  widths: [32, 64, 128, 256]
+  dropout: 0.3
+  lr: 0.003
+  weight_decay: 0.0005
+  label_smoothing: 0.1
+  rotation_deg: 20.0
+  scale: [0.75, 1.25]
+  translate: 0.1
+  jitter: 0.3
+  fill: 1.0
+  tta_flip: true
+max_epochs: 150  # the trainer's default; trainer.max_epochs=N overrides

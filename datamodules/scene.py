@@ -1,0 +1,63 @@
+"""LightningDataModule for scene-object classification (the scene-parsing task's classifier).
+
+It owns the dataset (images, labels, class names) used by every model of the task; for neural
+models, one fold at a time: the training images as a resized uint8 tensor and the loaders.
+Classical models receive the images themselves (object array of RGB arrays).
+"""
+
+from __future__ import annotations
+
+import cv2
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, TensorDataset
+
+from datamodules.image_folders import load_image_folders
+
+
+def images_to_tensor(images, size: int) -> torch.Tensor:
+    """RGB uint8 arrays of any size -> (N, 3, size, size) float in [0, 1] (aspect ratio not kept:
+    crops are classified whole, as the paper's classifier sees resized images)."""
+    out = np.stack([cv2.resize(im, (size, size), interpolation=cv2.INTER_AREA) for im in images])
+    return torch.from_numpy(out).permute(0, 3, 1, 2).float().div_(255.0)
+
+
+class SceneImageDataModule(L.LightningDataModule):
+    def __init__(self, root: str, name: str = "images", classes: list[str] | None = None, image_size: int = 96,
+                 max_side: int = 256, batch_size: int = 32, val_fraction: float = 0.0, seed: int = 0,
+                 num_workers: int = 0):
+        super().__init__()
+        self.root, self.name, self.classes = root, name, list(classes) if classes else None
+        self.image_size, self.max_side = int(image_size), int(max_side)
+        self.batch_size, self.val_fraction, self.seed, self.num_workers = batch_size, val_fraction, seed, num_workers
+        self.dataset = None
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.dataset is None:
+            self.dataset = load_image_folders(self.root, self.classes, self.max_side)
+            self.inputs = self.dataset.images
+            self.labels = self.dataset.labels
+            self.label_names = self.dataset.label_names
+
+    def encode(self, images) -> torch.Tensor:
+        return images_to_tensor(images, self.image_size)
+
+    def set_fold(self, images, labels, extra_inputs=()) -> None:
+        x = self.encode(images)
+        y = torch.as_tensor(np.asarray(labels), dtype=torch.long)
+        n_val = int(round(self.val_fraction * len(y)))
+        order = torch.randperm(len(y), generator=torch.Generator().manual_seed(self.seed))
+        self.train_set = TensorDataset(x[order[n_val:]], y[order[n_val:]])
+        self.val_set = TensorDataset(x[order[:n_val]], y[order[:n_val]]) if n_val else None
+
+    def model_kwargs(self) -> dict:
+        return {"num_classes": len(self.label_names)}
+
+    def train_dataloader(self):
+        g = torch.Generator().manual_seed(self.seed)
+        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g,
+                          num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
+
+    def val_dataloader(self):
+        return [] if self.val_set is None else DataLoader(self.val_set, batch_size=self.batch_size)

@@ -1,0 +1,110 @@
+"""A small residual CNN that classifies object crops, trained from scratch (nothing pretrained
+can be downloaded here). Inputs are RGB in [0, 1], (N, 3, S, S); normalisation is inside the
+network so the exported ONNX model takes plain pixels."""
+
+from __future__ import annotations
+
+import lightning as L
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from models.augment import colour_jitter, random_affine
+
+MEAN, STD = (0.5, 0.5, 0.5), (0.25, 0.25, 0.25)
+
+
+class ResidualBlock(nn.Module):
+    def __init__(self, cin: int, cout: int, stride: int):
+        super().__init__()
+        self.conv1 = nn.Conv2d(cin, cout, 3, stride, 1, bias=False)
+        self.bn1 = nn.BatchNorm2d(cout)
+        self.conv2 = nn.Conv2d(cout, cout, 3, 1, 1, bias=False)
+        self.bn2 = nn.BatchNorm2d(cout)
+        self.skip = nn.Identity() if stride == 1 and cin == cout else nn.Sequential(
+            nn.Conv2d(cin, cout, 1, stride, bias=False), nn.BatchNorm2d(cout))
+
+    def forward(self, x):
+        y = F.relu(self.bn1(self.conv1(x)))
+        return F.relu(self.bn2(self.conv2(y)) + self.skip(x))
+
+
+class CropCNN(nn.Module):
+    def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3):
+        super().__init__()
+        self.register_buffer("mean", torch.tensor(MEAN).view(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor(STD).view(1, 3, 1, 1))
+        self.stem = nn.Sequential(nn.Conv2d(3, widths[0], 3, 2, 1, bias=False), nn.BatchNorm2d(widths[0]), nn.ReLU())
+        blocks, cin = [], widths[0]
+        for i, w in enumerate(widths):
+            blocks.append(ResidualBlock(cin, w, 1 if i == 0 else 2))
+            cin = w
+        self.blocks = nn.Sequential(*blocks)
+        self.head = nn.Sequential(nn.Dropout(dropout), nn.Linear(cin, num_classes))
+
+    def forward(self, x):
+        x = (x - self.mean) / self.std
+        x = self.blocks(self.stem(x))
+        return self.head(x.mean(dim=(2, 3)))
+
+
+class SoftmaxWithFlip(nn.Module):
+    """Inference: class probabilities averaged over the crop and its mirror image."""
+
+    def __init__(self, net: nn.Module, flip: bool = True):
+        super().__init__()
+        self.net, self.flip = net, flip
+
+    def forward(self, images):
+        p = torch.softmax(self.net(images), dim=1)
+        if self.flip:
+            p = 0.5 * (p + torch.softmax(self.net(torch.flip(images, dims=[3])), dim=1))
+        return p
+
+
+class CropCNNModule(L.LightningModule):
+    def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3,
+                 lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
+                 rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
+                 vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True):
+        super().__init__()
+        self.save_hyperparameters()
+        self.net = CropCNN(num_classes, tuple(widths), dropout)
+
+    def forward(self, images):
+        return self.net(images)
+
+    def _augment(self, images):
+        h = self.hparams
+        images, = random_affine(images, rotation_deg=h.rotation_deg, scale=tuple(h.scale), translate=h.translate,
+                                vflip=h.vflip, fill=h.fill)
+        return colour_jitter(images, h.jitter, h.jitter, h.jitter) if h.jitter else images
+
+    def training_step(self, batch, batch_idx):
+        images, y = batch
+        logits = self(self._augment(images))
+        loss = F.cross_entropy(logits, y, label_smoothing=self.hparams.label_smoothing)
+        self.log_dict({"train/loss": loss, "train/acc": (logits.argmax(1) == y).float().mean()},
+                      on_epoch=True, on_step=False, batch_size=len(y))
+        return loss
+
+    def validation_step(self, batch, batch_idx):
+        images, y = batch
+        logits = self(images)
+        self.log_dict({"val/loss": F.cross_entropy(logits, y), "val/acc": (logits.argmax(1) == y).float().mean()},
+                      on_epoch=True, batch_size=len(y))
+
+    def inference_module(self) -> nn.Module:
+        return SoftmaxWithFlip(self.net, self.hparams.tta_flip).eval()
+
+    def predict_scores(self, images: torch.Tensor) -> torch.Tensor:
+        module = self.inference_module()
+        with torch.no_grad():
+            return torch.cat([module(chunk) for chunk in images.split(64)])
+
+    def configure_optimizers(self):
+        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
+        total = self.trainer.estimated_stepping_batches
+        sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=max(int(total), 1),
+                                                    pct_start=0.2)
+        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}

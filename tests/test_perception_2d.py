@@ -1,0 +1,155 @@
+"""The scene task's classical core on real images: segmentation (coins.png, rgbd_tabletop),
+region properties against scikit-image, grasp poses with known answers."""
+
+import glob
+import math
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+from skimage import data as skdata
+from skimage.measure import regionprops
+
+from graspkit.tasks.scene_predict import make_segmenter
+from perception.geometry import make_transform
+from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, robot_grasp
+from perception.regionprops import region_props
+from perception.segmentation import DepthSegmenter, EdgeSegmenter
+from tests.conftest import ROOT
+
+TABLETOP = sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))
+
+
+@pytest.fixture(scope="module")
+def segmentation_cfg():
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=["task=scene"])
+    from omegaconf import OmegaConf
+
+    return OmegaConf.to_container(cfg.task.runner.segmentation, resolve=True)
+
+
+@pytest.fixture(scope="module")
+def coins_rgb():
+    return np.repeat(skdata.coins()[:, :, None], 3, axis=2)
+
+
+def test_coins_are_counted_one_by_one(segmentation_cfg, coins_rgb):
+    # coins.png shows 24 separate coins (4 rows of 6); the paper's pipeline with the configured
+    # parameters must find each as its own component, none merged, no noise blobs.
+    seg = make_segmenter(segmentation_cfg, has_depth=False)(coins_rgb)
+    assert len(seg.instances) == 24
+    areas = np.array([i.area for i in seg.instances])
+    assert areas.min() > 0.4 * np.median(areas) and areas.max() < 2.0 * np.median(areas)
+
+
+def test_edge_stages_are_kept(coins_rgb):
+    seg = EdgeSegmenter(keep_stages=True)(coins_rgb)
+    assert set(seg.stages) == {"edges", "dilated", "filled", "opened"}
+    # each stage only adds (dilation, filling) or removes (opening) pixels
+    assert seg.stages["dilated"].sum() >= seg.stages["edges"].sum()
+    assert seg.stages["filled"].sum() >= seg.stages["dilated"].sum()
+    assert seg.stages["opened"].sum() <= seg.stages["filled"].sum()
+
+
+@pytest.mark.parametrize("path", TABLETOP, ids=lambda p: p.rsplit("/", 1)[-1])
+def test_tabletop_object_is_one_component(segmentation_cfg, path):
+    capture = np.load(path, allow_pickle=False)
+    seg = make_segmenter(segmentation_cfg, has_depth=True)(capture["rgb"], capture["depth"], capture["K"])
+    assert len(seg.instances) == 1
+    inst = seg.instances[0]
+    # the object stands on the table in the middle band of the image, well inside the frame
+    x, y, w, h = inst.bbox
+    assert 3000 < inst.area < 60000 and 150 < x + w / 2 < 500 and 100 < y + h / 2 < 420
+
+
+def test_depth_segmenter_needs_depth(coins_rgb):
+    from graspkit.errors import GraspkitError
+
+    with pytest.raises(GraspkitError, match="needs a depth image"):
+        DepthSegmenter()(coins_rgb)
+
+
+def _skimage_reference(mask):
+    r = regionprops(mask.astype(np.uint8))[0]
+    deg = math.degrees(r.orientation) - 90.0  # skimage: from the row axis; ours: from the x-axis
+    deg = (deg + 90.0) % 180.0 - 90.0
+    return r, (90.0 if deg == -90.0 else deg)
+
+
+def _real_masks(coins_rgb):
+    masks = [i.mask for i in EdgeSegmenter()(coins_rgb).instances[:6]]
+    for path in TABLETOP[:4]:
+        c = np.load(path)
+        masks += [i.mask for i in DepthSegmenter()(c["rgb"], c["depth"], c["K"]).instances]
+    return masks
+
+
+def test_region_props_agree_with_skimage(coins_rgb):
+    for mask in _real_masks(coins_rgb):
+        ours = region_props(mask)
+        ref, ref_deg = _skimage_reference(mask)
+        assert ours.area == ref.area
+        assert np.allclose(ours.centroid[::-1], ref.centroid, atol=1e-6)
+        assert abs(ours.major_axis - ref.axis_major_length) < 1e-6
+        assert abs(ours.minor_axis - ref.axis_minor_length) < 1e-6
+        d = abs(ours.orientation_deg - ref_deg)
+        assert min(d, 180 - d) < 1e-6
+        y0, x0, y1, x1 = ref.bbox
+        assert ours.bbox == (x0, y0, x1 - x0, y1 - y0)
+
+
+@pytest.mark.parametrize("angle", [0.0, 30.0, 60.0, -45.0, 90.0])
+def test_orientation_convention_on_a_drawn_bar(angle):
+    # A 120 x 20 bar whose long side rises `angle` degrees above the image x-axis on screen.
+    import cv2
+
+    mask = np.zeros((300, 300), np.uint8)
+    box = cv2.boxPoints(((150.0, 150.0), (120.0, 20.0), -angle))  # OpenCV: clockwise on screen
+    cv2.fillPoly(mask, [np.round(box).astype(np.int32)], 1)
+    p = region_props(mask.astype(bool))
+    d = abs(p.orientation_deg - angle)
+    assert min(d, 180 - d) < 1.0
+    assert abs(p.max_length - 121) < 3 and abs(p.min_length - 21) < 3
+    g = planar_grasp(p)
+    d = abs(g["theta_deg"] - (angle + 90))
+    assert min(d % 180, 180 - d % 180) < 1.0 and g["width_px"] == p.min_length
+
+
+def test_robot_grasp_known_answer():
+    # Camera 1 m above the robot base origin looking straight down (camera z = -base z,
+    # camera x = base x, camera y = -base y). A horizontal bar at the principal point, 40 px
+    # across, on a table 1 m away: the gripper goes to the base origin, jaws along base y,
+    # approaching downwards, opening 40 px * 1 m / 500 px = 8 cm.
+    K = np.array([[500.0, 0, 320], [0, 500.0, 240], [0, 0, 1]])
+    R = np.diag([1.0, -1.0, -1.0])
+    camera = CameraConfig.from_dict({"K": K, "T_base_camera": make_transform(R, [0, 0, 1.0]), "table_depth": 1.0})
+    mask = np.zeros((480, 640), bool)
+    mask[220:261, 260:381] = True  # 121 x 41 px, centred on (320, 240)
+    grasp = planar_grasp(region_props(mask))
+    pose = robot_grasp(grasp, object_depth(mask, None, camera), camera)
+    assert np.allclose(pose["position_m"], [0, 0, 0], atol=1e-9)
+    Rg = np.array(pose["rotation"])
+    assert np.allclose(Rg[:, 2], [0, 0, -1], atol=1e-9)  # approach: down
+    assert np.allclose(np.abs(Rg[:, 0]), [0, 1, 0], atol=1e-9)  # closing across the bar
+    assert abs(pose["width_m"] - 41 / 500) < 1e-9
+    assert np.isclose(np.linalg.det(Rg), 1.0)
+    q = np.array(pose["quaternion_xyzw"])
+    assert np.isclose(np.linalg.norm(q), 1.0)
+
+
+def test_robot_grasp_on_a_real_capture(segmentation_cfg):
+    c = np.load(ROOT / "data" / "rgbd_tabletop" / "red_mug.npz")
+    inst = make_segmenter(segmentation_cfg, True)(c["rgb"], c["depth"], c["K"]).instances[0]
+    camera = CameraConfig.from_dict({"K": c["K"], "T_base_camera": np.eye(4)})
+    pose = robot_grasp(planar_grasp(region_props(inst.mask)), object_depth(inst.mask, c["depth"], camera), camera)
+    z = pose["position_m"][2]
+    assert 0.35 < z < 0.9  # the sensor's range on this table
+    assert 0.05 < pose["width_m"] < 0.2  # a mug, grasped across (handle included)
+
+
+def test_bad_camera_transform_is_refused():
+    from graspkit.errors import GraspkitError
+
+    with pytest.raises(GraspkitError, match="rigid"):
+        CameraConfig.from_dict({"K": np.eye(3), "T_base_camera": np.diag([2.0, 1, 1, 1])})

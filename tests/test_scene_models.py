@@ -1,0 +1,65 @@
+"""Scene classifiers: BoVW (scikit-learn API) and the crop CNN (forward/backward, ONNX parity),
+on real images."""
+
+import numpy as np
+import pytest
+import torch
+
+from datamodules.image_folders import load_image_folders
+from datamodules.scene import images_to_tensor
+from models.crop_cnn import CropCNNModule
+from models.scene_bovw import BoVWClassifier, describe, to_gray
+from tests.conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def trash():
+    return load_image_folders(ROOT / "data" / "trashnet_subset", max_side=128)
+
+
+def test_image_folders_read_the_vendored_layout(trash):
+    assert trash.label_names == ["glass", "metal", "plastic"]
+    assert np.bincount(trash.labels).tolist() == [120, 120, 120]
+    assert all(im.dtype == np.uint8 and im.ndim == 3 and max(im.shape[:2]) <= 128 for im in trash.images[:10])
+
+
+@pytest.mark.parametrize("descriptor,detector", [("sift", "dense"), ("sift", "keypoints"), ("orb", "keypoints")])
+def test_descriptors(trash, descriptor, detector):
+    d = describe(to_gray(trash.images[0], 128), descriptor, detector)
+    assert d.ndim == 2 and d.shape[1] == (128 if descriptor == "sift" else 256) and len(d) > 0
+
+
+def test_bovw_fit_predict_beats_chance(trash):
+    rng = np.random.default_rng(0)
+    idx = rng.permutation(len(trash.labels))
+    train, test = idx[:150], idx[150:240]
+    clf = BoVWClassifier(vocabulary_size=64, max_side=128, step=12).fit(trash.images[train], trash.labels[train])
+    proba = clf.predict_proba(trash.images[test])
+    assert proba.shape == (90, 3) and np.allclose(proba.sum(1), 1) and np.isfinite(proba).all()
+    assert (clf.predict(trash.images[test]) == trash.labels[test]).mean() > 0.45  # chance is 0.33
+
+
+def test_crop_cnn_forward_backward(trash):
+    torch.manual_seed(0)
+    module = CropCNNModule(num_classes=3)
+    x = images_to_tensor(trash.images[:4], 64)
+    assert x.shape == (4, 3, 64, 64) and 0 <= x.min() and x.max() <= 1
+    logits = module(module._augment(x))
+    assert logits.shape == (4, 3) and torch.isfinite(logits).all()
+    torch.nn.functional.cross_entropy(logits, torch.tensor([0, 1, 2, 0])).backward()
+    missing = [n for n, p in module.named_parameters() if p.grad is None or not torch.isfinite(p.grad).all()]
+    assert not missing
+
+
+def test_crop_cnn_onnx_matches_eager(tmp_path, trash):
+    from graspkit.export import onnx_session, save_onnx
+
+    torch.manual_seed(0)
+    module = CropCNNModule(num_classes=3)
+    x = images_to_tensor(trash.images[:5], 64)
+    eager = module.inference_module()(x).detach().numpy()
+    name = save_onnx(module.inference_module(), x[:2], tmp_path, "images", "probabilities",
+                     {"images": {0: "batch"}, "probabilities": {0: "batch"}})
+    onnx = onnx_session(tmp_path, name).run(None, {"images": x.numpy()})[0]
+    assert onnx.shape == (5, 3) and np.abs(onnx - eager).max() < 1e-5
+    assert np.allclose(onnx.sum(1), 1, atol=1e-5)

@@ -1,0 +1,151 @@
+"""The scene task through train.py's real configs (tiny limits), its exports, and predict.py
+on real images and captures, including bad inputs."""
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+from omegaconf import open_dict
+
+from graspkit.training import train
+from tests.conftest import ROOT, assert_one_line_error, run_cli
+
+TINY = ["task=scene", "task.protocol.n_repeats=1"]
+TRASH = ROOT / "data" / "trashnet_subset"
+MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
+
+
+def compose_scene(tmp_path, *overrides):
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=[*TINY, *overrides])
+    with open_dict(cfg):
+        cfg.paths.output_dir = str(tmp_path)
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def bovw_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bovw")
+    value = train(compose_scene(out, "model=bovw_svm", "data=trashnet", "data.max_side=128",
+                                "model.estimator.vocabulary_size=64", "model.estimator.max_side=128"))
+    return out, value
+
+
+@pytest.fixture(scope="module")
+def cnn_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("crop_cnn")
+    value = train(compose_scene(out, "model=crop_cnn", "data=trashnet", "data.max_side=128", "trainer.max_epochs=2"))
+    return out, value
+
+
+def test_scene_defaults_compose():
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=["task=scene", "model=bovw_svm"])
+    assert cfg.data.name == "caltech_objects" and cfg.task.protocol.train_fraction == 0.7
+    assert cfg.optimized_metric == "eval/acc_mean"
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=["task=scene", "model=crop_cnn", "data=trashnet"])
+    assert cfg.trainer.max_epochs == cfg.model.max_epochs and cfg.data.name == "trashnet"
+
+
+def test_bovw_run_outputs(bovw_run):
+    out, value = bovw_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert value == metrics["eval/acc_mean"] and metrics["eval/acc_mean"] > 0.45
+    assert metrics["eval/test_images_per_repeat"] == 108  # 3 classes x (120 - 84)
+    assert (out / "confusion_matrix.png").stat().st_size > 1000
+    meta = json.loads((out / "export" / "model.json").read_text())
+    assert meta["task"] == "scene" and meta["format"] == "skops" and meta["segmentation"]["variant"] == "auto"
+
+
+def test_cnn_run_exports_onnx(cnn_run):
+    out, value = cnn_run
+    assert 0 <= value <= 1
+    meta = json.loads((out / "export" / "model.json").read_text())
+    assert meta["format"] == "onnx" and meta["image_size"] == 64
+    assert (out / "checkpoints" / "last.ckpt").is_file()
+    import torch
+
+    ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
+    assert "state_dict" in ckpt
+
+
+@pytest.mark.parametrize("run", ["bovw_run", "cnn_run"])
+def test_predict_on_a_real_trashnet_image(request, tmp_path, run):
+    out, _ = request.getfixturevalue(run)
+    proc = run_cli("predict.py", out / "export", "--image", TRASH / "glass" / "glass1.jpg", "--out", tmp_path, "--json")
+    assert proc.returncode == 0, proc.stderr
+    objects = json.loads(proc.stdout)
+    assert len(objects) >= 1
+    o = objects[0]
+    assert o["label"] in ("glass", "metal", "plastic") and 0 <= o["score"] <= 1
+    assert set(o["grasp"]) == {"x", "y", "theta_deg", "width_px"} and o["area"] > 1000
+    assert (tmp_path / "glass1_objects.png").stat().st_size > 1000
+
+
+def test_predict_on_an_rgbd_capture_gives_a_robot_pose(bovw_run, tmp_path):
+    out, _ = bovw_run
+    camera = tmp_path / "camera.json"
+    T = np.eye(4)
+    T[:3, 3] = [0.5, 0.0, 0.8]
+    camera.write_text(json.dumps({"T_base_camera": T.tolist()}))
+    proc = run_cli("predict.py", out / "export", "--image", MUG, "--camera", camera, "--json")
+    assert proc.returncode == 0, proc.stderr
+    objects = json.loads(proc.stdout)
+    assert len(objects) == 1
+    pose = objects[0]["robot_grasp"]
+    assert 0.8 + 0.35 < pose["position_m"][2] < 0.8 + 0.9  # camera z shifted by the transform
+    assert 0.05 < pose["width_m"] < 0.2
+
+
+def test_an_image_without_objects_gives_an_empty_list(bovw_run, tmp_path):
+    out, _ = bovw_run
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((240, 320, 3), 200, np.uint8))
+    proc = run_cli("predict.py", out / "export", "--image", blank, "--json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == []
+
+
+def _bad_images(tmp_path):
+    corrupt = tmp_path / "corrupt.jpg"
+    corrupt.write_bytes(b"\xff\xd8\xff\xe0 definitely not a jpeg")
+    empty = tmp_path / "empty.png"
+    empty.write_bytes(b"")
+    tiny = tmp_path / "tiny.png"
+    cv2.imwrite(str(tiny), np.zeros((1, 1, 3), np.uint8))
+    deep = tmp_path / "deep.png"
+    cv2.imwrite(str(deep), np.full((64, 64, 3), 40000, np.uint16))
+    alpha = tmp_path / "alpha.png"
+    cv2.imwrite(str(alpha), np.full((64, 64, 4), 128, np.uint8))
+    gray = tmp_path / "gray.png"
+    cv2.imwrite(str(gray), np.full((64, 64), 128, np.uint8))
+    wrong_keys = tmp_path / "wrong.npz"
+    np.savez(wrong_keys, image=np.zeros((4, 4)))
+    nan_depth = tmp_path / "nan.npz"
+    np.savez(nan_depth, rgb=np.zeros((48, 64, 3), np.uint8), depth=np.full((48, 64), np.nan, np.float32), K=np.eye(3))
+    return {"missing": tmp_path / "nope.jpg", "corrupt": corrupt, "empty": empty, "1x1": tiny, "16-bit": deep,
+            "alpha": alpha, "grayscale": gray, "npz wrong keys": wrong_keys, "all-NaN depth": nan_depth}
+
+
+def test_bad_images_give_one_line_errors(bovw_run, tmp_path):
+    out, _ = bovw_run
+    for name, path in _bad_images(tmp_path).items():
+        proc = run_cli("predict.py", out / "export", "--image", path, "--out", tmp_path / "pics", "--json")
+        assert_one_line_error(proc)
+        assert not (tmp_path / "pics").exists() or not any((tmp_path / "pics").iterdir()), name
+
+
+def test_wrong_task_inputs_are_refused(bovw_run):
+    out, _ = bovw_run
+    proc = run_cli("predict.py", out / "export", "--text", "a cup")
+    assert_one_line_error(proc)
+    assert "scene" in proc.stderr
+
+
+def test_wrong_task_model_pair_is_a_config_error(tmp_path):
+    proc = run_cli("train.py", "task=scene", "model=text_svm", f"hydra.run.dir={tmp_path}")
+    assert_one_line_error(proc)
+    assert "belongs to task 'text'" in proc.stderr
