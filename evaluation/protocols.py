@@ -80,3 +80,30 @@ class BalancedHoldout:
 
     def __len__(self) -> int:
         return self.n_repeats
+
+
+@dataclass
+class CategoryHalves:
+    """The purpose paper's protocol (Sec. V): within every category the images are split at
+    random into halves, one for training and one for testing; `n_rounds` rounds with fresh
+    random splits. A category of n images gives ceil(n/2) to training and floor(n/2) to
+    testing; a category with a single image is used for training only (never tested), and
+    that is reported, not hidden (UMD-i's smallest categories have two images: one each)."""
+
+    n_rounds: int = 4
+    seed: int = 0
+
+    def splits(self, categories) -> Iterator[Split]:
+        categories = np.asarray(categories)
+        for r in range(self.n_rounds):
+            rng = np.random.default_rng(self.seed + r)
+            train, test = [], []
+            for c in sorted(set(categories.tolist())):
+                idx = rng.permutation(np.flatnonzero(categories == c))
+                n_train = (len(idx) + 1) // 2
+                train.append(idx[:n_train])
+                test.append(idx[n_train:])
+            yield Split(r, 0, np.sort(np.concatenate(train)), np.sort(np.concatenate(test)))
+
+    def __len__(self) -> int:
+        return self.n_rounds

@@ -113,7 +113,7 @@ def load_estimator(folder: Path, artifact: str):
 
 
 # ----------------------------------------------------------------------------- ONNX
-def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, output_name: str,
+def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, output_name: str | list[str],
               dynamic_axes: dict[str, dict[int, str]]) -> str:
     import torch
 
@@ -122,7 +122,8 @@ def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, ou
     with torch.no_grad(), warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
         torch.onnx.export(
-            module, (example,), str(path), input_names=[input_name], output_names=[output_name],
+            module, (example,), str(path), input_names=[input_name],
+            output_names=[output_name] if isinstance(output_name, str) else list(output_name),
             dynamic_axes=dynamic_axes, opset_version=17,
             # The TorchScript exporter: exact dynamic batch axis, no onnxscript graph rewrite.
             dynamo=False,

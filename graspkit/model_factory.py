@@ -62,8 +62,9 @@ def build_model(cfg: DictConfig, datamodule) -> ModelSpec:
     seed = int(cfg.seed)
     if has_est:
         probe = instantiate(model_cfg.estimator)
-        if not all(hasattr(probe, m) for m in ("fit", "predict", "predict_proba")):
-            raise GraspkitError(f"{type(probe).__name__} is not a scikit-learn-style estimator (fit/predict/predict_proba)")
+        # classifiers: fit/predict/predict_proba; dense-output models (maps): fit/predict_outputs
+        if not (hasattr(probe, "fit") and (hasattr(probe, "predict_proba") or hasattr(probe, "predict_outputs"))):
+            raise GraspkitError(f"{type(probe).__name__} is not a scikit-learn-style estimator (fit and predict_proba or predict_outputs)")
         return ModelSpec(model_cfg.name, "estimator", lambda k: instantiate(model_cfg.estimator))
     module_factory = instantiate(model_cfg.module)
     target = getattr(module_factory, "func", module_factory)

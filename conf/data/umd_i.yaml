@@ -1,0 +1,12 @@
+# UMD-i (94 tool images, 16 categories) read straight from the vendored zip; the unzipped
+# folder or the full UMD dataset (root=/data/UMD/part-affordance-dataset/tools) work the same.
+_target_: datamodules.affordance.AffordanceDataModule
+task: affordance
+name: umd_i
+root: ${paths.data_dir}/umd_i/UMD_i.zip
+categories: null  # null = all; or a list, e.g. [hammer, knife, mug]
+max_side: 400
+use_depth: false  # the CNN's optional fourth input channel
+image_size: 64  # CNN input side (the map is predicted at this size, then pooled to the grid)
+batch_size: 8
+seed: ${seed}

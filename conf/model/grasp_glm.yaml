@@ -1,0 +1,18 @@
+name: grasp_glm
+task: affordance
+optimized_metric: eval/grasp_fpfn_mean
+paper: {eval/grasp_fp_mean: 11.00, eval/grasp_fn_mean: 10.47}
+# 51-d Saxena cell features -> one logistic regression per purpose on the 64 x 48 grid.
+estimator:
+  _target_: models.purpose_classical.GraspGLM
+  _convert_: all
+  features:
+    grid_cols: ${task.runner.grid_cols}
+    grid_rows: ${task.runner.grid_rows}
+    cell_px: 5
+    scales: [1, 2, 4]
+    log_energy: true
+  C: 1.0
+  match_weight: 1.0  # images whose category has the purpose
+  other_weight: 0.25  # images of other purposes (their own grasp region); 0 = leave out
+  min_fraction: ${task.runner.min_fraction}
