@@ -4,6 +4,7 @@
             python predict.py EXPORT_DIR --object stapler [--json]
     scene:  python predict.py EXPORT_DIR --image scene.jpg [--out DIR] [--camera camera.json] [--json]
             python predict.py EXPORT_DIR --image capture.npz ...   (RGB-D: rgb, depth, K)
+    purpose maps (affordance): python predict.py EXPORT_DIR --image tool.jpg [--out DIR] [--json]
 
 A camera file is JSON: {"K": 3x3, "T_base_camera": 4x4, "table_depth": metres (optional)}.
 With an RGB-D capture and no camera file, poses are in the camera frame (T = identity).
@@ -38,7 +39,7 @@ def parse_args(argv=None):
     return p.parse_args(argv)
 
 
-INPUT_TASK = {"text": "text", "object": "text", "image": "scene"}
+INPUT_TASK = {"text": ("text",), "object": ("text",), "image": ("scene", "affordance")}
 
 
 def main(argv=None):
@@ -47,11 +48,35 @@ def main(argv=None):
 
     meta = read_meta(args.export_dir)
     given = next(k for k in INPUT_TASK if getattr(args, k) is not None)
-    if meta["task"] != INPUT_TASK[given]:
-        raise GraspkitError(f"{args.export_dir} is a '{meta['task']}' export; --{given} needs a '{INPUT_TASK[given]}' export")
+    if meta["task"] not in INPUT_TASK[given]:
+        raise GraspkitError(f"{args.export_dir} is a '{meta['task']}' export; --{given} needs a "
+                            f"{' or '.join(repr(t) for t in INPUT_TASK[given])} export")
     if meta["task"] == "text":
         return predict_text(args)
+    if meta["task"] == "affordance":
+        return predict_affordance(args)
     return predict_scene(args)
+
+
+def predict_affordance(args) -> dict:
+    from graspkit.tasks.affordance_predict import AffordancePredictor, write_maps
+    from perception.image_io import read_rgb
+
+    predictor = AffordancePredictor(args.export_dir)
+    rgb = read_rgb(args.image)
+    result = predictor.predict(rgb)
+    if args.out:
+        write_maps(rgb, result, Path(args.out), Path(args.image).stem, predictor.threshold)
+    for g in (result.get("grasp") or {}).values():
+        g.pop("_grid")
+    if args.json:
+        print(json.dumps(result))
+    else:
+        scores = result["purpose_scores"]
+        print("purposes: " + ", ".join(f"{p} ({scores[p]:.2f})" if scores else p for p in result["purposes"]))
+        for p, g in (result.get("grasp") or {}).items():
+            print(f"  {p:<11} grasp at ({g['x']:.0f}, {g['y']:.0f}) px, {g['cells']} grasp cells")
+    return result
 
 
 def predict_text(args) -> dict:

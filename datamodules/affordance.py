@@ -67,7 +67,7 @@ def encode_targets(targets, size: int):
 
 class AffordanceDataModule(L.LightningDataModule):
     def __init__(self, root: str, categories: list[str] | None = None, max_side: int | None = 400,
-                 use_depth: bool = False, image_size: int = 128, batch_size: int = 8, seed: int = 0,
+                 use_depth: bool = False, image_size: int = 64, batch_size: int = 8, seed: int = 0,
                  num_workers: int = 0, name: str = "umd_i"):
         super().__init__()
         self.root, self.categories, self.max_side = root, categories, max_side

@@ -37,8 +37,10 @@ class TextGraspDataModule(L.LightningDataModule):
         seed: int = 0,
         num_workers: int = 0,
         source_samples: bool = False,
+        name: str = "text_grasps",
     ):
         super().__init__()
+        self.name = name
         self.descriptions_path = Path(descriptions_path)
         self.votes_path = Path(votes_path)
         self.sources = list(sources) if sources else list(SOURCES)

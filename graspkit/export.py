@@ -81,6 +81,8 @@ def trusted_types() -> list[str]:
         "models.text_classical.BM25PlusClassifier",
         "models.text_classical.MeanEmbedding",
         "models.scene_bovw.BoVWClassifier",
+        "models.purpose_classical.PurposeSVM",
+        "models.purpose_classical.GraspGLM",
         "rank_bm25.BM25Plus",
         "scipy.sparse._csr.csr_matrix",
     ]

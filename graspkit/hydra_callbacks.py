@@ -28,6 +28,7 @@ def collect_jobs(sweep_dir: Path) -> list[dict]:
             "overrides": yaml.safe_load(ovr_file.read_text()) if ovr_file.is_file() else [],
             "task": ((cfg or {}).get("task") or {}).get("name"),
             "model": model.get("name", job_dir.name),
+            "data": ((cfg or {}).get("data") or {}).get("name"),
             "metrics": json.loads(metrics_file.read_text()),
             "paper": model.get("paper") or {},
         })
@@ -52,7 +53,7 @@ def summary_markdown(jobs: list[dict]) -> str:
     means = sorted({k for j in jobs for k in j["metrics"] if k.endswith("_mean") and not k.startswith("time/")})
     headline = [k for k in means if any(k in j["paper"] for j in jobs)] or means
     others = [k for k in means if k not in headline]
-    header = ["model", "overrides"] + [f"{k} (ours)" for k in headline] + [f"{k} (paper)" for k in headline] + others + ["cv seconds"]
+    header = ["model", "data", "overrides"] + [f"{k} (ours)" for k in headline] + [f"{k} (paper)" for k in headline] + others + ["cv seconds"]
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for j in jobs:
         m = j["metrics"]
@@ -63,7 +64,7 @@ def summary_markdown(jobs: list[dict]) -> str:
             std = m.get(k[: -len("_mean")] + "_std")
             return f"{m[k]:.3f} ± {std:.3f}" if isinstance(std, float) else _fmt(m[k])
 
-        row = [j["model"], " ".join(j["overrides"]) or "(defaults)"]
+        row = [j["model"], j.get("data") or "", " ".join(j["overrides"]) or "(defaults)"]
         row += [ours(k) for k in headline]
         row += [_fmt(j["paper"][k]) if k in j["paper"] else "—" for k in headline]
         row += [ours(k) for k in others]
@@ -100,7 +101,13 @@ def write_summary(sweep_dir: Path) -> list[dict]:
     sweep_dir = Path(sweep_dir)
     jobs = collect_jobs(sweep_dir)
     (sweep_dir / "summary.json").write_text(json.dumps(jobs, indent=2, ensure_ascii=False) + "\n")
-    (sweep_dir / "summary.md").write_text(summary_markdown(jobs))
+    text = summary_markdown(jobs)
+    # Per-job tables (e.g. the purpose task's Table II / III analogues) follow the summary.
+    for j in jobs:
+        tables = sweep_dir / j["job"] / "tables.md"
+        if tables.is_file():
+            text += "\n" + tables.read_text()
+    (sweep_dir / "summary.md").write_text(text)
     per_object = per_object_markdown(sweep_dir, jobs)
     if per_object:
         (sweep_dir / "per_object.md").write_text(per_object)

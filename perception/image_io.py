@@ -29,6 +29,21 @@ def check_rgb(image: np.ndarray, source: str = "image") -> np.ndarray:
     return image
 
 
+def _check_declared_size(path: Path) -> None:
+    """Refuse a huge image from its header, before decoding allocates it."""
+    from PIL import Image
+
+    try:
+        with Image.open(path) as im:
+            w, h = im.size
+    except Image.DecompressionBombError:
+        raise GraspkitError(f"{path}: image is far too large to decode") from None
+    except Exception:
+        return  # not readable by Pillow: OpenCV decides below (and reports corrupt files)
+    if w * h > MAX_PIXELS:
+        raise GraspkitError(f"{path}: image is {w}x{h}, more than {MAX_PIXELS:,} pixels")
+
+
 def read_rgb(path: str | Path, allow_gray: bool = False) -> np.ndarray:
     """Read an 8-bit colour image file as RGB. Refuses 16-bit, alpha and (unless allowed)
     grayscale files rather than silently converting them: their pixel values mean something else."""
@@ -37,6 +52,7 @@ def read_rgb(path: str | Path, allow_gray: bool = False) -> np.ndarray:
         raise GraspkitError(f"image not found: {path}")
     if path.stat().st_size == 0:
         raise GraspkitError(f"image file is empty: {path}")
+    _check_declared_size(path)
     raw = np.fromfile(str(path), dtype=np.uint8)
     header = cv2.imdecode(raw, cv2.IMREAD_UNCHANGED)
     if header is None:

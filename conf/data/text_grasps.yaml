@@ -1,5 +1,6 @@
 _target_: datamodules.text.TextGraspDataModule
 task: text
+name: text_grasps
 # Any files in the TextBasedGrasps format work here (see data/text_grasps/PROVENANCE.md).
 descriptions_path: ${paths.data_dir}/text_grasps/objectDescriptionsDataset
 votes_path: ${paths.data_dir}/text_grasps/objectLabelingDataset.csv
