@@ -1,13 +1,52 @@
 """Copy a paper experiment's summary.md into the README (never typed by hand).
 
     python scripts/readme_results.py text logs/paper_text
-replaces the block between <!-- results:text:start --> and <!-- results:text:end -->.
+replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
+sweep's summary.md, a line naming the command, and (where the task has one) a comparison
+computed from its summary.json.
 """
 
+import json
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+
+PROTOCOL = {
+    "text": "lenient accuracy, mean ± std over 10 repeats of stratified 10-fold CV",
+    "purpose": "UMD-i, 4 rounds of random category halves; rates in %, mean ± std over rounds",
+    "scene": "accuracy on the held-out 30% of class-balanced random splits, mean ± std over repeats",
+    "shape3d": "rendered captures of real YCB meshes; accuracy, mean ± std over folds",
+}
+
+
+def comparisons(task: str, jobs: list[dict]) -> list[str]:
+    def metric(model, key, data=None):
+        for j in jobs:
+            if j["model"] == model and (data is None or j.get("data") == data) and key in j["metrics"]:
+                return j["metrics"][key]
+        return None
+
+    lines = []
+    if task == "purpose":
+        glm, cnn = metric("grasp_glm", "eval/grasp_fpfn_mean"), metric("heatmap_cnn", "eval/grasp_fpfn_mean")
+        if glm is not None and cnn is not None:
+            verdict = "lower" if cnn < glm else "higher"
+            lines.append(f"- Grasp maps, mean of FP and FN rates: heatmap_cnn {cnn:.2f}% vs grasp_glm {glm:.2f}% "
+                         f"on the same splits: the CNN is {abs(glm - cnn):.2f} points {verdict}.")
+    if task == "scene":
+        for data in sorted({j.get("data") for j in jobs if j.get("data")}):
+            b, c = metric("bovw_svm", "eval/acc_mean", data), metric("crop_cnn", "eval/acc_mean", data)
+            if b is not None and c is not None:
+                verdict = "beats" if c > b else "does not beat"
+                lines.append(f"- {data}: crop_cnn {c:.3f} vs bovw_svm {b:.3f}: the CNN {verdict} BoVW ({c - b:+.3f}).")
+    if task == "shape3d":
+        for j in jobs:
+            m = j["metrics"]
+            if "eval/acc_seen_mean" in m:
+                lines.append(f"- {j['model']} ({' '.join(j['overrides'])}): seen {m['eval/acc_seen_mean']:.3f}, "
+                             f"unseen {m['eval/acc_unseen_mean']:.3f}")
+    return lines
 
 
 def main(task: str, sweep_dir: str) -> None:
@@ -15,11 +54,16 @@ def main(task: str, sweep_dir: str) -> None:
     if not (sweep / "summary.md").is_file():
         sys.exit(f"error: {sweep}/summary.md not found (run the multirun first)")
     summary = (sweep / "summary.md").read_text()
+    jobs = json.loads((sweep / "summary.json").read_text()) if (sweep / "summary.json").is_file() else []
+    seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
+    extra = comparisons(task, jobs)
     block = (
         f"<!-- results:{task}:start -->\n"
         f"Produced by `python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}` "
-        f"(copied from its summary.md by `scripts/readme_results.py`; lenient accuracy, mean ± std "
-        f"over 10 repeats of stratified 10-fold CV; the sweep took 4 min wall on 2 cores).\n\n{summary}"
+        f"(copied from its summary.md by `python scripts/readme_results.py {task} logs/{sweep.name}`; "
+        f"{PROTOCOL.get(task, '')}; protocol time {seconds / 60:.1f} min on this machine).\n\n"
+        + ("\n".join(extra) + "\n\n" if extra else "")
+        + f"{summary}"
         f"<!-- results:{task}:end -->"
     )
     readme = ROOT / "README.md"

@@ -1,0 +1,92 @@
+"""From a capture to the object's point cloud (cognitive-grasp paper, Sec. 6.2 and Fig. 6c):
+bi-layer (foreground / background) segmentation from depth continuity in each view, then
+plane reduction: RANSAC finds the table (open3d `segment_plane`) and the table and everything
+under it is removed; the largest remaining cluster is the object.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from graspkit.errors import GraspkitError
+
+
+@dataclass
+class SegmentationConfig:
+    jump: float = 0.03  # relative depth jump (fraction of depth) that separates layers
+    min_region: int = 2000  # pixels
+    plane_distance: float = 0.005  # RANSAC inlier distance (m)
+    plane_iterations: int = 500
+    min_height: float = 0.006  # points this close to the table, or under it, are removed
+    cluster_eps: float = 0.012  # DBSCAN radius (m)
+    cluster_min_points: int = 10
+    min_object_points: int = 50
+    seed: int = 0
+
+
+def foreground_mask(depth: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
+    """Bi-layer segmentation: regions of continuous depth (no jump above `jump` x depth
+    between neighbours); the foreground is the region scoring best on nearness (median depth),
+    size and closeness to the image centre. The table under the object is continuous with it,
+    so the foreground holds both; plane reduction separates them."""
+    valid = np.isfinite(depth)
+    if not valid.any():
+        raise GraspkitError("depth has no valid reading (all NaN)")
+    d = np.where(valid, depth, 0).astype(np.float32)
+    gx = np.abs(np.diff(d, axis=1, append=d[:, -1:]))
+    gy = np.abs(np.diff(d, axis=0, append=d[-1:]))
+    edge = (np.maximum(gx, gy) > cfg.jump * np.maximum(d, 1e-3)) | ~valid
+    count, labels, stats, centroids = cv2.connectedComponentsWithStats((~edge).astype(np.uint8), connectivity=4)
+    h, w = depth.shape
+    best, best_score = None, -np.inf
+    for i in range(1, count):
+        if stats[i, cv2.CC_STAT_AREA] < cfg.min_region:
+            continue
+        region = labels == i
+        med = float(np.median(depth[region]))
+        off = np.hypot((centroids[i, 0] - w / 2) / w, (centroids[i, 1] - h / 2) / h)
+        score = -med - 0.5 * off + 0.1 * np.log(stats[i, cv2.CC_STAT_AREA])
+        if score > best_score:
+            best, best_score = region, score
+    if best is None:
+        raise GraspkitError("bi-layer segmentation found no foreground region")
+    return best
+
+
+def table_plane(points: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
+    """(a, b, c, d) with unit normal pointing to the camera side (the origin of the first
+    view's frame), so heights above the table are positive."""
+    import open3d as o3d
+
+    if len(points) < 3:
+        raise GraspkitError("point cloud is empty: nothing to segment")
+    o3d.utility.random.seed(cfg.seed)
+    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points.astype(np.float64)))
+    plane, inliers = pc.segment_plane(cfg.plane_distance, 3, cfg.plane_iterations)
+    plane = np.asarray(plane, float)
+    plane /= np.linalg.norm(plane[:3])
+    return plane if plane[3] > 0 else -plane
+
+
+def remove_table(points: np.ndarray, cfg: SegmentationConfig, plane: np.ndarray | None = None):
+    """Object points (largest cluster above the table) and the table plane."""
+    import open3d as o3d
+
+    points = np.asarray(points, dtype=np.float64)
+    points = points[np.isfinite(points).all(axis=1)]
+    plane = table_plane(points, cfg) if plane is None else plane
+    above = points[points @ plane[:3] + plane[3] > cfg.min_height]
+    if len(above) < cfg.min_object_points:
+        raise GraspkitError(f"no object above the table plane ({len(above)} points)")
+    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(above))
+    labels = np.asarray(pc.cluster_dbscan(cfg.cluster_eps, cfg.cluster_min_points))
+    if labels.max() < 0:
+        raise GraspkitError("no object cluster above the table")
+    sizes = np.bincount(labels[labels >= 0])
+    obj = above[labels == int(np.argmax(sizes))]
+    if len(obj) < cfg.min_object_points:
+        raise GraspkitError(f"object cluster too small ({len(obj)} points)")
+    return obj, plane, int((sizes >= cfg.min_object_points).sum())
