@@ -5,6 +5,7 @@
     scene:  python predict.py EXPORT_DIR --image scene.jpg [--out DIR] [--camera camera.json] [--json]
             python predict.py EXPORT_DIR --image capture.npz ...   (RGB-D: rgb, depth, K)
     purpose maps (affordance): python predict.py EXPORT_DIR --image tool.jpg [--out DIR] [--json]
+    3D grasp type: python predict.py EXPORT_DIR --mesh obj.ply | --rgbd capture.npz | --points cloud.ply [--out DIR] [--json]
 
 A camera file is JSON: {"K": 3x3, "T_base_camera": 4x4, "table_depth": metres (optional)}.
 With an RGB-D capture and no camera file, poses are in the camera frame (T = identity).
@@ -32,14 +33,18 @@ def parse_args(argv=None):
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--text", help="text task: a description of the object")
     src.add_argument("--object", help="text task: an object name, described from WordNet (offline)")
-    src.add_argument("--image", help="scene task: an RGB image file, or an RGB-D capture .npz")
+    src.add_argument("--image", help="scene / affordance task: an RGB image file (scene: or an RGB-D capture .npz)")
+    src.add_argument("--mesh", help="shape3d task: a mesh to capture (rendered views) and classify")
+    src.add_argument("--rgbd", help="shape3d task: a real single-view capture .npz (rgb, depth, K)")
+    src.add_argument("--points", help="shape3d task: an object point cloud (.ply/.pcd/.xyz), z up")
     p.add_argument("--camera", help="scene task: camera JSON (K, T_base_camera, table_depth) for robot-frame poses")
     p.add_argument("--out", help="write pictures (and maps) into this folder")
     p.add_argument("--json", action="store_true", help="print JSON")
     return p.parse_args(argv)
 
 
-INPUT_TASK = {"text": ("text",), "object": ("text",), "image": ("scene", "affordance")}
+INPUT_TASK = {"text": ("text",), "object": ("text",), "image": ("scene", "affordance"),
+              "mesh": ("shape3d",), "rgbd": ("shape3d",), "points": ("shape3d",)}
 
 
 def main(argv=None):
@@ -55,7 +60,32 @@ def main(argv=None):
         return predict_text(args)
     if meta["task"] == "affordance":
         return predict_affordance(args)
+    if meta["task"] == "shape3d":
+        return predict_shape3d(args)
     return predict_scene(args)
+
+
+def predict_shape3d(args) -> dict:
+    from graspkit.tasks.shape3d_predict import Shape3DPredictor, save_cloud_outputs
+    from perception.image_io import read_rgbd
+
+    predictor = Shape3DPredictor(args.export_dir)
+    if args.mesh:
+        source, cloud = args.mesh, predictor.cloud_from_mesh(args.mesh)
+    elif args.rgbd:
+        source, cloud = args.rgbd, predictor.cloud_from_rgbd(read_rgbd(args.rgbd))
+    else:
+        source, cloud = args.points, predictor.cloud_from_file(args.points)
+    result = predictor.predict(cloud)
+    if args.out:
+        save_cloud_outputs(cloud, Path(args.out), Path(source).stem)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        print(f"grasp type: {result['grasp_type']}  ({result['points']} object points)")
+        for name, p in sorted(result["probabilities"].items(), key=lambda kv: -kv[1]):
+            print(f"  {name:<18} {p:.3f}")
+    return result
 
 
 def predict_affordance(args) -> dict:

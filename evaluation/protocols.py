@@ -107,3 +107,41 @@ class CategoryHalves:
 
     def __len__(self) -> int:
         return self.n_rounds
+
+
+@dataclass
+class SeenObjectSplits:
+    """Seen-object protocol: every object is in training; per repeat, one random capture of
+    each object (with at least two) is held out for testing."""
+
+    n_repeats: int = 2
+    seed: int = 0
+
+    def splits_grouped(self, labels: np.ndarray, groups: np.ndarray) -> Iterator[Split]:
+        groups = np.asarray(groups)
+        for r in range(self.n_repeats):
+            rng = np.random.default_rng(self.seed + r)
+            test = []
+            for g in sorted(set(groups.tolist())):
+                idx = np.flatnonzero(groups == g)
+                if len(idx) >= 2:
+                    test.append(rng.choice(idx))
+            test = np.sort(np.array(test, dtype=int))
+            yield Split(r, 0, np.setdiff1d(np.arange(len(groups)), test), test)
+
+
+@dataclass
+class UnseenObjectFolds:
+    """Unseen-object protocol: stratified group k-fold by object, so no capture of a test object
+    is ever in training (scikit-learn StratifiedGroupKFold, shuffled)."""
+
+    n_splits: int = 4
+    seed: int = 0
+    n_repeats: int = 1
+
+    def splits_grouped(self, labels: np.ndarray, groups: np.ndarray) -> Iterator[Split]:
+        from sklearn.model_selection import StratifiedGroupKFold
+
+        sgkf = StratifiedGroupKFold(self.n_splits, shuffle=True, random_state=self.seed)
+        for f, (train, test) in enumerate(sgkf.split(np.zeros(len(labels)), labels, groups)):
+            yield Split(0, f, train, test)

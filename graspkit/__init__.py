@@ -9,3 +9,6 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 # ${graspkit_root:} in conf/paths: the repository, wherever it was cloned.
 if not OmegaConf.has_resolver("graspkit_root"):
     OmegaConf.register_new_resolver("graspkit_root", lambda: str(REPO_ROOT))
+if not OmegaConf.has_resolver("eval_views"):
+    # views for a sweep at 30 degrees apart: 90 -> 4, 180 -> 7
+    OmegaConf.register_new_resolver("eval_views", lambda sweep: int(round(float(sweep) / 30.0)) + 1)

@@ -83,6 +83,7 @@ def trusted_types() -> list[str]:
         "models.scene_bovw.BoVWClassifier",
         "models.purpose_classical.PurposeSVM",
         "models.purpose_classical.GraspGLM",
+        "models.eigenshape.EigenshapeClassifier",
         "rank_bm25.BM25Plus",
         "scipy.sparse._csr.csr_matrix",
     ]

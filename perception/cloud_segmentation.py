@@ -18,20 +18,21 @@ from graspkit.errors import GraspkitError
 class SegmentationConfig:
     jump: float = 0.03  # relative depth jump (fraction of depth) that separates layers
     min_region: int = 2000  # pixels
+    layer_gap: float = 0.3  # metres behind the nearest region that still count as foreground
     plane_distance: float = 0.005  # RANSAC inlier distance (m)
     plane_iterations: int = 500
     min_height: float = 0.006  # points this close to the table, or under it, are removed
-    cluster_eps: float = 0.012  # DBSCAN radius (m)
+    cluster_eps: float = 0.03  # DBSCAN radius (m): joins object parts split by sensor holes (a mug and its handle)
     cluster_min_points: int = 10
     min_object_points: int = 50
     seed: int = 0
 
 
 def foreground_mask(depth: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
-    """Bi-layer segmentation: regions of continuous depth (no jump above `jump` x depth
-    between neighbours); the foreground is the region scoring best on nearness (median depth),
-    size and closeness to the image centre. The table under the object is continuous with it,
-    so the foreground holds both; plane reduction separates them."""
+    """Bi-layer segmentation: split the view into regions of continuous depth (no jump above
+    `jump` x depth between neighbours); the foreground layer is every region of at least
+    `min_region` pixels whose median depth is within `layer_gap` of the nearest such region
+    (object and the table under it), the background the rest (walls, far clutter)."""
     valid = np.isfinite(depth)
     if not valid.any():
         raise GraspkitError("depth has no valid reading (all NaN)")
@@ -39,21 +40,17 @@ def foreground_mask(depth: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
     gx = np.abs(np.diff(d, axis=1, append=d[:, -1:]))
     gy = np.abs(np.diff(d, axis=0, append=d[-1:]))
     edge = (np.maximum(gx, gy) > cfg.jump * np.maximum(d, 1e-3)) | ~valid
-    count, labels, stats, centroids = cv2.connectedComponentsWithStats((~edge).astype(np.uint8), connectivity=4)
-    h, w = depth.shape
-    best, best_score = None, -np.inf
-    for i in range(1, count):
-        if stats[i, cv2.CC_STAT_AREA] < cfg.min_region:
-            continue
-        region = labels == i
-        med = float(np.median(depth[region]))
-        off = np.hypot((centroids[i, 0] - w / 2) / w, (centroids[i, 1] - h / 2) / h)
-        score = -med - 0.5 * off + 0.1 * np.log(stats[i, cv2.CC_STAT_AREA])
-        if score > best_score:
-            best, best_score = region, score
-    if best is None:
+    count, labels, stats, _ = cv2.connectedComponentsWithStats((~edge).astype(np.uint8), connectivity=4)
+    regions = [i for i in range(1, count) if stats[i, cv2.CC_STAT_AREA] >= cfg.min_region]
+    if not regions:
         raise GraspkitError("bi-layer segmentation found no foreground region")
-    return best
+    medians = {i: float(np.median(depth[labels == i])) for i in regions}
+    nearest = min(medians.values())
+    keep = [i for i in regions if medians[i] <= nearest + cfg.layer_gap]
+    # the thin object parts between depth jumps are foreground too when they sit inside it
+    mask = np.isin(labels, keep)
+    grown = cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    return (mask | (grown & valid))
 
 
 def table_plane(points: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:

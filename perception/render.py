@@ -129,12 +129,16 @@ def render_capture(mesh, cfg: CaptureConfig, seed: int = 0) -> Capture:
     az0 = rng.uniform(0, 2 * np.pi)
     el = np.radians(cfg.elevation_deg)
     K = cfg.K
+    # open3d casts pixel u through u + 0.5; OpenCV (and backproject) put pixel u's centre at u
+    K_rays = K.copy()
+    K_rays[0, 2] += 0.5
+    K_rays[1, 2] += 0.5
     out = Capture([], [], [], [], K, pose)
     for k in range(cfg.n_views):
         az = az0 + (np.radians(cfg.sweep_deg) * k / max(cfg.n_views - 1, 1))
         eye = centre + cfg.distance * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         T = look_at(eye, centre)
-        rays = scene.create_rays_pinhole(o3d.core.Tensor(K), o3d.core.Tensor(np.linalg.inv(T)), cfg.width, cfg.height)
+        rays = scene.create_rays_pinhole(o3d.core.Tensor(K_rays), o3d.core.Tensor(np.linalg.inv(T)), cfg.width, cfg.height)
         hit = scene.cast_rays(rays)
         t = hit["t_hit"].numpy()
         normals = hit["primitive_normals"].numpy()

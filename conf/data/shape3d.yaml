@@ -1,0 +1,4 @@
+# The shape3d task's default data (train.yaml picks data=${task}).
+defaults:
+  - ycb_rendered
+  - _self_

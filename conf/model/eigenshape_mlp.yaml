@@ -1,0 +1,16 @@
+name: eigenshape_mlp
+task: shape3d
+paper: {eval/acc_seen_mean: 0.9167}
+# PCA on projected depth images (eigenshapes), classified by mlp.
+estimator:
+  _target_: models.eigenshape.EigenshapeClassifier
+  _convert_: all
+  projection:
+    size: 32
+    keep_scale: ${data.keep_scale}
+  n_components: 20
+  classifier: mlp
+  weights: inverse_eigenvalue  # euclid only
+  hidden: [64]  # mlp only
+  C: 10.0  # svm only
+  seed: ${seed}

@@ -1,0 +1,19 @@
+name: pointnet
+task: shape3d
+paper: {}
+max_epochs: 60
+# PointNet (Linear layout) on the segmented partial merged cloud, from scratch.
+module:
+  _target_: models.pointnet.PointNetModule
+  _convert_: all
+  _partial_: true
+  widths: [64, 128, 256]
+  head: [128, 64]
+  dropout: 0.4
+  tnet: false
+  lr: 0.002
+  weight_decay: 0.0001
+  rotate: true
+  jitter: 0.01
+  dropout_points: 0.2
+  label_smoothing: 0.1

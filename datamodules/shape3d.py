@@ -1,0 +1,150 @@
+"""LightningDataModule for 3D grasp typing: labelled YCB meshes -> rendered multi-view
+captures -> registered, segmented object clouds in the table frame (cached on disk, keyed by
+every setting that changes them) -> inputs for eigenshapes (clouds) and PointNet (tensors)."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, TensorDataset
+from tqdm.auto import tqdm
+
+from graspkit.errors import GraspkitError
+from perception.cloud_segmentation import SegmentationConfig, foreground_mask, remove_table
+from perception.projection import centred, table_frame
+from perception.registration import RegistrationConfig, merge_views, registration_errors
+from perception.render import CaptureConfig, load_mesh, render_capture
+
+
+# Part of every cache key: bump when the rendering / reconstruction code changes its output.
+PIPELINE_VERSION = 2
+
+
+def read_grasp_types(path: Path) -> dict[str, str]:
+    if not Path(path).is_file():
+        raise GraspkitError(f"grasp-type labels not found: {path}")
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or not {"object", "grasp_type"} <= set(rows[0]):
+        raise GraspkitError(f"{path}: needs columns object,grasp_type")
+    return {r["object"]: r["grasp_type"] for r in rows if r["grasp_type"]}
+
+
+def reconstruct(mesh, capture: CaptureConfig, registration: RegistrationConfig, segmentation: SegmentationConfig,
+                seed: int) -> dict:
+    """One capture end to end: render, bi-layer foreground per view, sequential merging,
+    plane reduction, alignment. Returns the object cloud (table frame) and diagnostics."""
+    cap = render_capture(mesh, capture, seed)
+    depths = [np.where(foreground_mask(d, segmentation), d, np.nan) for d in cap.depth]
+    merged = merge_views(cap.intensity, depths, cap.K, registration)
+    rot, trans = registration_errors(merged.T_first_view, cap.T_world_camera)
+    # the table plane from the first view's full depth (the merged frame is that camera's)
+    from perception.cloud_segmentation import table_plane
+    from perception.registration import view_points
+
+    plane = table_plane(view_points(cap.depth[0], cap.K), segmentation)
+    obj, plane, clusters = remove_table(merged.points, segmentation, plane)
+    return {"points": centred(table_frame(obj, plane)).astype(np.float32), "rot_err_deg": np.array(rot),
+            "trans_err_mm": np.array(trans), "clusters": clusters}
+
+
+def sample_points(points: np.ndarray, n: int, rng: np.random.Generator, keep_scale: bool) -> np.ndarray:
+    """n points (with replacement when the cloud is smaller), centred on the centroid and, unless
+    keep_scale, scaled into the unit sphere."""
+    idx = rng.choice(len(points), n, replace=len(points) < n)
+    p = points[idx] - points.mean(axis=0)
+    if not keep_scale:
+        p = p / max(np.linalg.norm(p, axis=1).max(), 1e-6)
+    return p.astype(np.float32)
+
+
+class Shape3DDataModule(L.LightningDataModule):
+    def __init__(self, mesh_dir: str, labels: str, capture: dict | None = None, registration: dict | None = None,
+                 segmentation: dict | None = None, captures_per_object: int = 2, objects: list[str] | None = None,
+                 n_points: int = 512, keep_scale: bool = False, cache_dir: str = ".cache/shape3d",
+                 batch_size: int = 32, seed: int = 0, name: str = "ycb_rendered", num_workers: int = 0):
+        super().__init__()
+        self.mesh_dir, self.labels_path = Path(mesh_dir), Path(labels)
+        self.capture = CaptureConfig(**(capture or {}))
+        self.registration = RegistrationConfig(**(registration or {}))
+        self.segmentation = SegmentationConfig(**(segmentation or {}))
+        self.captures_per_object, self.objects = int(captures_per_object), objects
+        self.n_points, self.keep_scale = int(n_points), bool(keep_scale)
+        self.cache_dir, self.batch_size, self.seed, self.name = Path(cache_dir), batch_size, seed, name
+        self.num_workers = num_workers
+        self.inputs = None
+
+    def _key(self, obj: str, k: int) -> str:
+        blob = json.dumps([PIPELINE_VERSION, obj, k, self.seed, asdict(self.capture), asdict(self.registration), asdict(self.segmentation)],
+                          sort_keys=True)
+        return hashlib.sha1(blob.encode()).hexdigest()[:16]
+
+    def setup(self, stage: str | None = None) -> None:
+        if self.inputs is not None:
+            return
+        types = read_grasp_types(self.labels_path)
+        names = sorted(self.objects) if self.objects else sorted(types)
+        unknown = [o for o in names if o not in types]
+        if unknown:
+            raise GraspkitError(f"objects without a grasp-type label: {unknown[:5]}")
+        self.label_names = sorted(set(types[o] for o in names))
+        self.cache_dir.mkdir(parents=True, exist_ok=True)
+        clouds, labels, groups, captures, rot, trans = [], [], [], [], [], []
+        self.failed = []
+        jobs = [(o, k) for o in names for k in range(self.captures_per_object)]
+        for obj, k in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)", unit="capture"):
+            path = self.cache_dir / f"{obj}_{self._key(obj, k)}.npz"
+            if not path.is_file():
+                try:
+                    result = reconstruct(load_mesh(self.mesh_dir / f"{obj}.ply"), self.capture, self.registration,
+                                         self.segmentation, seed=self.seed * 1000 + k + 17 * names.index(obj))
+                except GraspkitError as exc:
+                    # a capture whose views cannot be registered is a real outcome of the
+                    # pipeline: recorded (and cached) as failed, reported, not trained on
+                    result = {"failed": np.array(str(exc))}
+                tmp = path.with_suffix(".partial.npz")
+                np.savez_compressed(tmp, **{k2: v for k2, v in result.items()})
+                tmp.replace(path)
+            with np.load(path, allow_pickle=False) as data:
+                if "failed" in data.files:
+                    self.failed.append(f"{obj}#{k}: {data['failed']}")
+                    continue
+                clouds.append(data["points"])
+                rot.append(data["rot_err_deg"])
+                trans.append(data["trans_err_mm"])
+            labels.append(self.label_names.index(types[obj]))
+            groups.append(obj)
+            captures.append(k)
+        if len(clouds) < 2:
+            raise GraspkitError(f"only {len(clouds)} captures could be reconstructed: {self.failed[:3]}")
+        self.inputs = np.empty(len(clouds), dtype=object)
+        self.inputs[:] = clouds
+        self.labels, self.groups, self.capture_index = np.array(labels), np.array(groups), np.array(captures)
+        self.rot_err_deg, self.trans_err_mm = np.concatenate(rot), np.concatenate(trans)
+
+    def encode(self, clouds, pool: int = 1) -> torch.Tensor:
+        """(N, pool * n_points, 3): deterministic samples for evaluation (pool 1) or a larger
+        pool that training subsamples every step (pool 2)."""
+        rng = np.random.default_rng(self.seed)
+        return torch.from_numpy(np.stack([sample_points(c, pool * self.n_points, rng, self.keep_scale) for c in clouds]))
+
+    def set_fold(self, clouds, labels, extra_inputs=()) -> None:
+        self.train_set = TensorDataset(self.encode(clouds, pool=2), torch.as_tensor(np.asarray(labels), dtype=torch.long))
+
+    def model_kwargs(self) -> dict:
+        return {"num_classes": len(self.label_names)}
+
+    def train_dataloader(self):
+        g = torch.Generator().manual_seed(self.seed)
+        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g,
+                          drop_last=len(self.train_set) > self.batch_size, num_workers=self.num_workers)
+
+    def val_dataloader(self):
+        return []

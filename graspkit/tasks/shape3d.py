@@ -1,0 +1,110 @@
+"""3D grasp typing: seen- and unseen-object accuracy of grasp-type classifiers on
+reconstructed partial clouds of rendered YCB captures; per-type precision/recall (the paper's
+Table 1 analogue), confusion matrices, registration error figures, export."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig
+from rich.console import Console
+from rich.table import Table
+
+from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
+from graspkit import export as ex
+from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.protocol_runner import run_protocol
+
+TASK = "shape3d"
+
+
+class _Grouped:
+    """Adapts a grouped protocol to run_protocol's splits(y) interface."""
+
+    def __init__(self, protocol, groups):
+        self.protocol, self.groups = protocol, groups
+        self.n_repeats = protocol.n_repeats
+
+    def splits(self, y):
+        return list(self.protocol.splits_grouped(y, self.groups))
+
+
+class Shape3DTask:
+    name = TASK
+
+    def __init__(self, seen: dict | None = None, unseen: dict | None = None):
+        from evaluation.protocols import SeenObjectSplits, UnseenObjectFolds
+
+        self.seen = SeenObjectSplits(**dict(seen or {}))
+        self.unseen = UnseenObjectFolds(**dict(unseen or {}))
+
+    def cross_validate(self, model: ModelSpec, dm, protocol=None) -> dict:
+        out = {}
+        for key, proto in (("seen", self.seen), ("unseen", self.unseen)):
+            grouped = _Grouped(proto, dm.groups)
+            out[key] = (run_protocol(model.make, dm.inputs, dm.labels, grouped, len(dm.label_names),
+                                     desc=f"{model.name} {key}"), grouped.splits(dm.labels))
+        return out
+
+    def evaluate(self, results: dict, dm, out: Path, model_name: str) -> dict:
+        metrics = {"eval/objects": int(len(set(dm.groups))), "eval/captures": int(len(dm.labels)),
+                   "eval/captures_failed": len(dm.failed),
+                   "registration/rot_err_deg_mean": float(np.mean(dm.rot_err_deg)),
+                   "registration/trans_err_mm_mean": float(np.mean(dm.trans_err_mm)),
+                   "registration/rot_err_deg_max": float(np.max(dm.rot_err_deg)),
+                   "registration/trans_err_mm_max": float(np.max(dm.trans_err_mm))}
+        rows = []
+        for key, (pred, splits) in results.items():
+            accs = [float((pred.predictions[s.repeat, s.test] == dm.labels[s.test]).mean()) for s in splits]
+            metrics[f"eval/acc_{key}_mean"], metrics[f"eval/acc_{key}_std"] = mean_std(accs)
+            tested = pred.predictions >= 0
+            matrix = np.zeros((len(dm.label_names),) * 2, dtype=int)
+            for row, mask in zip(pred.predictions, tested):
+                matrix += confusion(dm.labels[mask], row[mask][None, :], len(dm.label_names))
+            precision, recall = per_class_precision_recall(matrix)
+            for name, p, r in zip(dm.label_names, precision, recall):
+                metrics[f"eval/{key}_precision_{name}"], metrics[f"eval/{key}_recall_{name}"] = float(p), float(r)
+                rows.append([key, name, f"{p:.3f}", f"{r:.3f}", int(matrix[dm.label_names.index(name)].sum())])
+            plot_confusion(matrix, dm.label_names, out / f"confusion_{key}.png", f"{model_name}: {key} objects")
+        with open(out / "per_type.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["protocol", "grasp_type", "precision", "recall", "tested"])
+            w.writerows(rows)
+        return metrics
+
+    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
+        est = model.make(0)
+        meta = {"task": TASK, "model": model.name, "label_names": dm.label_names, "settings": model_settings(cfg),
+                "n_points": dm.n_points, "keep_scale": dm.keep_scale,
+                "capture": dict(vars(dm.capture)), "registration": dict(vars(dm.registration)),
+                "segmentation": dict(vars(dm.segmentation)), "data": {"name": dm.name, "captures": int(len(dm.labels))}}
+        with ex.staged_dir(folder) as tmp:
+            if model.kind == "estimator":
+                est.fit(dm.inputs, dm.labels)
+                meta["artifact"], meta["format"] = ex.save_estimator(est, tmp), "skops"
+            else:
+                est.fit(dm.inputs, dm.labels, quiet=False)
+                example = dm.encode(dm.inputs[:2])
+                meta["artifact"] = ex.save_onnx(est.module_.inference_module(), example, tmp, "points", "probabilities",
+                                                {"points": {0: "batch"}, "probabilities": {0: "batch"}})
+                meta["format"] = "onnx"
+                ckpt = est.trainer_.checkpoint_callback
+                if ckpt is not None and ckpt.last_model_path:
+                    meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+            ex.write_meta(tmp, meta)
+        return folder
+
+    def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
+        table = Table(title=f"3D grasp types: {model_name} ({metrics['eval/objects']} objects, {metrics['eval/captures']} captures)")
+        for col in ("metric", "ours (mean ± std)", "paper"):
+            table.add_column(col)
+        for key in ("seen", "unseen"):
+            ref = paper.get(f"eval/acc_{key}_mean")
+            table.add_row(f"accuracy, {key} objects", f"{metrics[f'eval/acc_{key}_mean']:.3f} ± {metrics[f'eval/acc_{key}_std']:.3f}",
+                          "" if ref is None else f"{ref:.3f}")
+        table.add_row("registration error (mean)", f"{metrics['registration/rot_err_deg_mean']:.2f} deg, "
+                      f"{metrics['registration/trans_err_mm_mean']:.2f} mm", "")
+        Console().print(table)
+        Console().print(f"outputs: {out}")
