@@ -7,7 +7,7 @@ STAMP := $(VENV)/.graspkit-installed
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs train test paper-text benchmark clean
+.PHONY: setup debs train test paper-text paper-scene paper-purpose paper-shape3d benchmark clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -38,8 +38,20 @@ test: setup
 paper-text: setup
 	$(PY) train.py -m experiment=paper_text
 
+paper-scene: setup
+	$(PY) train.py -m experiment=paper_scene
+
+paper-purpose: setup
+	$(PY) train.py -m experiment=paper_purpose
+
+paper-shape3d: setup
+	$(PY) train.py -m experiment=paper_shape3d
+
 benchmark: setup
 	$(PY) benchmarks/text_benchmark.py
+	$(PY) benchmarks/scene_benchmark.py
+	$(PY) benchmarks/purpose_benchmark.py
+	$(PY) benchmarks/shape3d_benchmark.py
 
 clean:
 	rm -rf logs .pytest_cache

@@ -71,7 +71,13 @@ class CellFeatures:
             w[i, channel, pad:pad + k.shape[0], pad:pad + k.shape[1]] = k
         return w
 
-    def batch(self, images) -> np.ndarray:
+    def batch(self, images, chunk: int = 4) -> np.ndarray:
+        """Features of many images, `chunk` at a time (small chunks stay in cache: measured
+        twice as fast per image as one batch of 32)."""
+        images = list(images)
+        return np.concatenate([self._batch(images[i:i + chunk]) for i in range(0, len(images), chunk)])
+
+    def _batch(self, images) -> np.ndarray:
         """(N, grid_rows, grid_cols, 17 * len(scales)) float32 for a list of RGB uint8 images.
         The bank runs as one 17-channel convolution (PyTorch; correlation like cv2.filter2D,
         reflect-101 borders); a scale s averages s x s pixel blocks first (exact: the working
