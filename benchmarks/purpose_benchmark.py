@@ -14,7 +14,6 @@ from common import ROOT, onnx_session_for, per_call_ms, report
 
 import cv2  # noqa: E402
 import lightning as L  # noqa: E402
-import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from datamodules.affordance import AffordanceDataModule, encode_images  # noqa: E402

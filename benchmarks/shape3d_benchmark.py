@@ -12,7 +12,6 @@ from pathlib import Path
 
 from common import ROOT, onnx_session_for, report
 
-import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from datamodules.shape3d import reconstruct  # noqa: E402

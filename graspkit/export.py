@@ -146,3 +146,20 @@ def onnx_session(folder: Path, artifact: str):
         return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
     except Exception as exc:
         raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None
+
+
+# ----------------------------------------------------------------------------- both kinds
+def export_fitted(est, kind: str, folder: Path, example=None, input_name: str = "input",
+                  output_names: str | list[str] = "output") -> dict:
+    """Write a fitted model's artifact into `folder`; returns its model.json entries
+    (artifact, format and, for Lightning runs, the last checkpoint). Every axis 0 is batch."""
+    if kind == "estimator":
+        return {"artifact": save_estimator(est, folder), "format": "skops"}
+    outputs = [output_names] if isinstance(output_names, str) else list(output_names)
+    axes = {name: {0: "batch"} for name in [input_name, *outputs]}
+    meta = {"artifact": save_onnx(est.module_.inference_module(), example, folder, input_name, output_names, axes),
+            "format": "onnx"}
+    ckpt = est.trainer_.checkpoint_callback
+    if ckpt is not None and ckpt.last_model_path:
+        meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+    return meta

@@ -3,7 +3,6 @@ estimators and LightningModules (behind LightningEstimator)."""
 
 from __future__ import annotations
 
-import functools
 import logging
 import warnings
 from dataclasses import dataclass

@@ -12,7 +12,6 @@ from typing import Callable
 
 import lightning as L
 import numpy as np
-import torch
 
 
 class LightningEstimator:

@@ -38,3 +38,17 @@ def assert_one_line_error(proc):
     lines = [l for l in proc.stderr.splitlines() if l.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def compose_train(tmp_path, *overrides):
+    """The real conf/train.yaml composed with overrides, writing into tmp_path (as a run would)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import open_dict
+
+    import graspkit  # noqa: F401  (resolvers)
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=list(overrides))
+    with open_dict(cfg):
+        cfg.paths.output_dir = str(tmp_path)
+    return cfg

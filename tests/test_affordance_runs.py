@@ -9,21 +9,16 @@ import cv2
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
-from omegaconf import open_dict
 
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, run_cli
+from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
 
 TINY = ["task=affordance", "task.protocol.n_rounds=1"]
 SMALL_GRID = ["task.runner.grid_cols=32", "task.runner.grid_rows=24"]
 
 
 def compose_aff(tmp_path, *overrides):
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=[*TINY, *overrides])
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(tmp_path)
-    return cfg
+    return compose_train(tmp_path, *TINY, *overrides)
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,9 @@ import cv2
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
-from omegaconf import open_dict
 
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, run_cli
+from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
 
 TINY = ["task=scene", "task.protocol.n_repeats=1"]
 TRASH = ROOT / "data" / "trashnet_subset"
@@ -18,11 +17,7 @@ MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
 
 
 def compose_scene(tmp_path, *overrides):
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=[*TINY, *overrides])
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(tmp_path)
-    return cfg
+    return compose_train(tmp_path, *TINY, *overrides)
 
 
 @pytest.fixture(scope="module")

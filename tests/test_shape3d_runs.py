@@ -7,10 +7,9 @@ import numpy as np
 import open3d as o3d
 import pytest
 from hydra import compose, initialize_config_dir
-from omegaconf import open_dict
 
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, run_cli
+from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
 
 OBJECTS = "[003_cracker_box,025_mug,056_tennis_ball,030_fork,006_mustard_bottle,013_apple]"
 TINY = ["task=shape3d", f"data.objects={OBJECTS}", "data.capture.n_views=2", "data.capture.sweep_deg=30",
@@ -20,11 +19,7 @@ MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
 
 
 def compose_3d(tmp_path, *overrides):
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=[*TINY, *overrides])
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(tmp_path)
-    return cfg
+    return compose_train(tmp_path, *TINY, *overrides)
 
 
 @pytest.fixture(scope="module")

@@ -6,21 +6,16 @@ import json
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
-from omegaconf import open_dict
 
 import graspkit  # noqa: F401  (resolver)
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, run_cli
+from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
 
 TINY = ["task.protocol.n_repeats=1", "task.protocol.n_splits=3"]
 
 
 def compose_cfg(tmp_path, *overrides):
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=[*TINY, *overrides])
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(tmp_path)
-    return cfg
+    return compose_train(tmp_path, *TINY, *overrides)
 
 
 @pytest.fixture(scope="module")

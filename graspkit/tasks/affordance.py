@@ -184,23 +184,12 @@ class AffordanceTask:
                 "grid": [self.cols, self.rows], "threshold": self.threshold, "settings": model_settings(cfg),
                 "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
         with ex.staged_dir(folder) as tmp:
-            if model.kind == "estimator":
-                est.fit(dm.inputs, dm.targets)
-                meta["artifact"], meta["format"] = ex.save_estimator(est, tmp), "skops"
-                meta["outputs"] = list(est.outputs)
-            else:
-                est.fit(dm.inputs, dm.targets, quiet=False)
-                example = dm.encode(dm.inputs[:2])
-                meta["artifact"] = ex.save_onnx(est.module_.inference_module(), example, tmp, "images",
-                                                ["purposes", "grasp_maps", "regions"],
-                                                {"images": {0: "batch"}, "purposes": {0: "batch"},
-                                                 "grasp_maps": {0: "batch"}, "regions": {0: "batch"}})
-                meta["format"], meta["image_size"] = "onnx", dm.image_size
-                meta["outputs"] = list(est.module_.outputs)
-                meta["in_channels"] = dm.in_channels
-                ckpt = est.trainer_.checkpoint_callback
-                if ckpt is not None and ckpt.last_model_path:
-                    meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+            est.fit(dm.inputs, dm.targets) if model.kind == "estimator" else est.fit(dm.inputs, dm.targets, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images",
+                                         ["purposes", "grasp_maps", "regions"]))
+            meta["outputs"] = list(model_outputs(est, model.kind))
+            if model.kind != "estimator":
+                meta["image_size"], meta["in_channels"] = dm.image_size, dm.in_channels
             ex.write_meta(tmp, meta)
         return folder
 

@@ -77,18 +77,11 @@ class SceneTask:
             "data": {"name": dm.name, "root": str(Path(dm.root).name), "images": int(len(index))},
         }
         with ex.staged_dir(folder) as tmp:
-            if model.kind == "estimator":
-                est.fit(dm.inputs[index], dm.labels[index])
-                meta["artifact"], meta["format"] = ex.save_estimator(est, tmp), "skops"
-            else:
-                est.fit(dm.inputs[index], dm.labels[index], quiet=False)
-                example = dm.encode(dm.inputs[index[:2]])
-                meta["artifact"] = ex.save_onnx(est.module_.inference_module(), example, tmp, "images", "probabilities",
-                                                {"images": {0: "batch"}, "probabilities": {0: "batch"}})
-                meta["format"], meta["image_size"] = "onnx", dm.image_size
-                ckpt = est.trainer_.checkpoint_callback
-                if ckpt is not None and ckpt.last_model_path:
-                    meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+            X, y = dm.inputs[index], dm.labels[index]
+            est.fit(X, y) if model.kind == "estimator" else est.fit(X, y, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities"))
+            if model.kind != "estimator":
+                meta["image_size"] = dm.image_size
             ex.write_meta(tmp, meta)
         return folder
 

@@ -81,18 +81,8 @@ class Shape3DTask:
                 "capture": dict(vars(dm.capture)), "registration": dict(vars(dm.registration)),
                 "segmentation": dict(vars(dm.segmentation)), "data": {"name": dm.name, "captures": int(len(dm.labels))}}
         with ex.staged_dir(folder) as tmp:
-            if model.kind == "estimator":
-                est.fit(dm.inputs, dm.labels)
-                meta["artifact"], meta["format"] = ex.save_estimator(est, tmp), "skops"
-            else:
-                est.fit(dm.inputs, dm.labels, quiet=False)
-                example = dm.encode(dm.inputs[:2])
-                meta["artifact"] = ex.save_onnx(est.module_.inference_module(), example, tmp, "points", "probabilities",
-                                                {"points": {0: "batch"}, "probabilities": {0: "batch"}})
-                meta["format"] = "onnx"
-                ckpt = est.trainer_.checkpoint_callback
-                if ckpt is not None and ckpt.last_model_path:
-                    meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+            est.fit(dm.inputs, dm.labels) if model.kind == "estimator" else est.fit(dm.inputs, dm.labels, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "points", "probabilities"))
             ex.write_meta(tmp, meta)
         return folder
 

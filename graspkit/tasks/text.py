@@ -7,8 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
-import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 from rich.console import Console
 from rich.table import Table
 
@@ -82,21 +81,13 @@ class TextTask:
         with ex.staged_dir(folder) as tmp:
             if model.kind == "estimator":
                 est.fit(texts, dm.labels)
-                meta["artifact"] = ex.save_estimator(est, tmp)
-                meta["format"] = "skops"
+                meta.update(ex.export_fitted(est, model.kind, tmp))
             else:
                 est.fit(texts, dm.labels, quiet=False)
-                example = dm.encode(texts[:2])
-                meta["artifact"] = ex.save_onnx(
-                    est.module_.inference_module(), example, tmp, "token_ids", "scores", {"token_ids": {0: "batch"}, "scores": {0: "batch"}}
-                )
-                meta["format"] = "onnx"
+                meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(texts[:2]), "token_ids", "scores"))
                 meta["max_len"] = dm.max_len
                 (tmp / "vocab.json").write_text(json.dumps(dm.vocabulary, ensure_ascii=False))
                 meta["vocabulary"] = "vocab.json"
-                ckpt = est.trainer_.checkpoint_callback
-                if ckpt is not None and ckpt.last_model_path:
-                    meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
             ex.write_meta(tmp, meta)
         return folder
 
