@@ -55,20 +55,20 @@ def reconstruct(mesh, capture: CaptureConfig, registration: RegistrationConfig, 
             "trans_err_mm": np.array(trans), "clusters": clusters}
 
 
-def sample_points(points: np.ndarray, n: int, rng: np.random.Generator, keep_scale: bool) -> np.ndarray:
-    """n points (with replacement when the cloud is smaller), centred on the centroid and, unless
-    keep_scale, scaled into the unit sphere."""
+def sample_points(points: np.ndarray, n: int, rng: np.random.Generator, point_scale: float | None) -> np.ndarray:
+    """n points (with replacement when the cloud is smaller), centred on the centroid; scaled
+    into the unit sphere (point_scale None: size normalised away, as the paper's images) or
+    divided by a fixed `point_scale` in metres (size kept: a cue to the grasp type)."""
     idx = rng.choice(len(points), n, replace=len(points) < n)
     p = points[idx] - points.mean(axis=0)
-    if not keep_scale:
-        p = p / max(np.linalg.norm(p, axis=1).max(), 1e-6)
+    p = p / (max(np.linalg.norm(p, axis=1).max(), 1e-6) if point_scale is None else float(point_scale))
     return p.astype(np.float32)
 
 
 class Shape3DDataModule(L.LightningDataModule):
     def __init__(self, mesh_dir: str, labels: str, capture: dict | None = None, registration: dict | None = None,
                  segmentation: dict | None = None, captures_per_object: int = 2, objects: list[str] | None = None,
-                 n_points: int = 512, keep_scale: bool = False, cache_dir: str = ".cache/shape3d",
+                 n_points: int = 512, keep_scale: bool = False, point_scale: float | None = None, cache_dir: str = ".cache/shape3d",
                  batch_size: int = 32, seed: int = 0, name: str = "ycb_rendered", num_workers: int = 0):
         super().__init__()
         self.mesh_dir, self.labels_path = Path(mesh_dir), Path(labels)
@@ -77,6 +77,7 @@ class Shape3DDataModule(L.LightningDataModule):
         self.segmentation = SegmentationConfig(**(segmentation or {}))
         self.captures_per_object, self.objects = int(captures_per_object), objects
         self.n_points, self.keep_scale = int(n_points), bool(keep_scale)
+        self.point_scale = None if point_scale is None else float(point_scale)
         self.cache_dir, self.batch_size, self.seed, self.name = Path(cache_dir), batch_size, seed, name
         self.num_workers = num_workers
         self.inputs = None
@@ -133,7 +134,7 @@ class Shape3DDataModule(L.LightningDataModule):
         """(N, pool * n_points, 3): deterministic samples for evaluation (pool 1) or a larger
         pool that training subsamples every step (pool 2)."""
         rng = np.random.default_rng(self.seed)
-        return torch.from_numpy(np.stack([sample_points(c, pool * self.n_points, rng, self.keep_scale) for c in clouds]))
+        return torch.from_numpy(np.stack([sample_points(c, pool * self.n_points, rng, self.point_scale) for c in clouds]))
 
     def set_fold(self, clouds, labels, extra_inputs=()) -> None:
         self.train_set = TensorDataset(self.encode(clouds, pool=2), torch.as_tensor(np.asarray(labels), dtype=torch.long))

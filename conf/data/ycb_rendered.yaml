@@ -24,7 +24,8 @@ segmentation:
   plane_distance: 0.005
   min_height: 0.006
 n_points: 512
-keep_scale: false  # the paper normalises size away; true keeps metric scale
+keep_scale: false  # eigenshape images: the paper normalises size away; true keeps metric scale
+point_scale: 0.1  # PointNet input: metres per unit (size kept: a cue to the grasp type); null = unit sphere
 cache_dir: ${paths.root_dir}/.cache/shape3d
 batch_size: 32
 seed: ${seed}

@@ -1,7 +1,7 @@
 name: pointnet
 task: shape3d
 paper: {}
-max_epochs: 60
+max_epochs: 200
 # PointNet (Linear layout) on the segmented partial merged cloud, from scratch.
 module:
   _target_: models.pointnet.PointNetModule

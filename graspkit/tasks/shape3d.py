@@ -77,7 +77,7 @@ class Shape3DTask:
     def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
         est = model.make(0)
         meta = {"task": TASK, "model": model.name, "label_names": dm.label_names, "settings": model_settings(cfg),
-                "n_points": dm.n_points, "keep_scale": dm.keep_scale,
+                "n_points": dm.n_points, "keep_scale": dm.keep_scale, "point_scale": dm.point_scale,
                 "capture": dict(vars(dm.capture)), "registration": dict(vars(dm.registration)),
                 "segmentation": dict(vars(dm.segmentation)), "data": {"name": dm.name, "captures": int(len(dm.labels))}}
         with ex.staged_dir(folder) as tmp:

@@ -64,7 +64,7 @@ class Shape3DPredictor:
         if self.session is not None:
             from datamodules.shape3d import sample_points
 
-            x = sample_points(cloud, int(self.meta["n_points"]), np.random.default_rng(0), bool(self.meta["keep_scale"]))
+            x = sample_points(cloud, int(self.meta["n_points"]), np.random.default_rng(0), self.meta.get("point_scale"))
             p = self.session.run(None, {"points": x[None]})[0][0]
         else:
             p = self.estimator.predict_proba([cloud])[0]
