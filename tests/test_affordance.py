@@ -190,3 +190,14 @@ def test_heatmap_cnn_onnx_matches_eager(tmp_path, umd):
     onnx = onnx_session(tmp_path, name).run(None, {"images": x.numpy()})
     for a, b in zip(eager, onnx):
         assert a.shape == b.shape and np.abs(a - b).max() < 1e-5
+
+
+def test_heatmap_cnn_with_depth_channel():
+    dm = AffordanceDataModule(str(UMD), categories=["hammer", "mug"], use_depth=True)
+    dm.setup()
+    assert dm.in_channels == 4 and dm.inputs[0].shape[-1] == 4
+    x = dm.encode(dm.inputs[:2])
+    assert x.shape == (2, 4, 64, 64) and torch.isfinite(x).all()
+    assert x[:, 3].abs().sum() > 0  # real depth readings, relative to the object
+    purposes, grasp, regions = HeatmapCNNModule(in_channels=4, base=8)(x)
+    assert grasp.shape == (2, 6, 64, 64)
