@@ -63,6 +63,7 @@ def test_predict_real_rgbd_capture(request, tmp_path, run):
     assert proc.returncode == 0, proc.stderr
     r = json.loads(proc.stdout)
     assert r["grasp_type"] in r["probabilities"] and r["points"] > 5000
+    assert r["clusters_above_table"] == 1  # plane removal leaves the mug alone
     assert abs(sum(r["probabilities"].values()) - 1) < 1e-4
     assert (tmp_path / "red_mug_object.ply").is_file() and (tmp_path / "red_mug_object.png").is_file()
 

@@ -23,6 +23,7 @@ class Shape3DPredictor:
             raise GraspkitError(f"{self.folder} is a '{self.meta['task']}' export, not a shape3d export")
         self.labels = list(self.meta["label_names"])
         self.segmentation = SegmentationConfig(**self.meta.get("segmentation", {}))
+        self.clusters = None  # object-sized clusters left above the table (RGB-D input)
         if self.meta.get("format") == "onnx":
             self.session = ex.onnx_session(self.folder, self.meta["artifact"])
         else:
@@ -41,7 +42,7 @@ class Shape3DPredictor:
         if len(points) < 3:
             raise GraspkitError("the capture's depth has fewer than 3 valid readings")
         plane = table_plane(points, self.segmentation)
-        obj, plane, _ = remove_table(points, self.segmentation, plane)
+        obj, plane, self.clusters = remove_table(points, self.segmentation, plane)
         return centred(table_frame(obj, plane)).astype(np.float32)
 
     @staticmethod
@@ -69,8 +70,11 @@ class Shape3DPredictor:
         else:
             p = self.estimator.predict_proba([cloud])[0]
         best = int(np.argmax(p))
-        return {"grasp_type": self.labels[best], "probabilities": {n: float(v) for n, v in zip(self.labels, p)},
-                "points": int(len(cloud))}
+        out = {"grasp_type": self.labels[best], "probabilities": {n: float(v) for n, v in zip(self.labels, p)},
+               "points": int(len(cloud))}
+        if self.clusters is not None:
+            out["clusters_above_table"] = self.clusters
+        return out
 
 
 def save_cloud_outputs(cloud: np.ndarray, out: Path, stem: str) -> list[Path]:
