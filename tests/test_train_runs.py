@@ -119,3 +119,15 @@ def test_multirun_writes_summary(tmp_path):
     assert "text_nb" in md and "0.69" in md
     per_object = (sweep / "per_object.md").read_text()
     assert "| Acorn |" in per_object
+
+
+@pytest.mark.parametrize("trainer", ["gpu", "ddp"])
+def test_trainer_variants_compose(trainer):
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=[f"trainer={trainer}", "model=text_cnn"])
+    assert cfg.trainer._target_ == "lightning.Trainer"
+    assert cfg.trainer.max_epochs == 30  # inherited from the default trainer
+    if trainer == "ddp":
+        assert cfg.trainer.strategy == "ddp" and cfg.trainer.devices == 2
+    else:
+        assert cfg.trainer.precision == "16-mixed"
