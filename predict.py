@@ -43,6 +43,12 @@ def parse_args(argv=None):
     return p.parse_args(argv)
 
 
+def print_probabilities(probabilities: dict) -> None:
+    width = max(len(n) for n in probabilities) + 1
+    for name, p in sorted(probabilities.items(), key=lambda kv: -kv[1]):
+        print(f"  {name:<{width}} {p:.3f}")
+
+
 INPUT_TASK = {"text": ("text",), "object": ("text",), "image": ("scene", "affordance"),
               "mesh": ("shape3d",), "rgbd": ("shape3d",), "points": ("shape3d",)}
 
@@ -83,8 +89,7 @@ def predict_shape3d(args) -> dict:
         print(json.dumps(result))
     else:
         print(f"grasp type: {result['grasp_type']}  ({result['points']} object points)")
-        for name, p in sorted(result["probabilities"].items(), key=lambda kv: -kv[1]):
-            print(f"  {name:<18} {p:.3f}")
+        print_probabilities(result["probabilities"])
     return result
 
 
@@ -129,8 +134,7 @@ def predict_text(args) -> dict:
         if "synset" in result:
             print(f"sense: {result['synset']} ({result['lexname']}): {result['gloss']}")
         print(f"grasp: {result['grasp']}")
-        for name, p in sorted(result["probabilities"].items(), key=lambda kv: -kv[1]):
-            print(f"  {name:<15} {p:.3f}")
+        print_probabilities(result["probabilities"])
     return result
 
 

@@ -7,14 +7,11 @@ full CV wall time per model, CNN training samples/s, predict latency per query (
 from __future__ import annotations
 
 import argparse
-import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from common import ROOT, per_call_ms  # noqa: E402  (puts the repository on sys.path)
 
 import torch  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
@@ -35,13 +32,7 @@ def cfg_for(model: str, out: Path, repeats: int, *extra: str):
 
 
 def latency(fn, n=50) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(n):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times) * 1e3
+    return per_call_ms(fn, n=n, warmup=1)
 
 
 def main() -> None:

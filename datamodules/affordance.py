@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
+from datamodules.scene import images_to_tensor
 from datamodules.umd import AFFORDANCES, PURPOSES, grasp_map, load_umd, purposes_of, region_maps
 
 
@@ -36,14 +37,12 @@ def depth_channel(depth: np.ndarray) -> np.ndarray:
 
 def encode_images(images, size: int) -> torch.Tensor:
     """(N, C, size, size) float: RGB in [0, 1] (+ the depth channel when present)."""
-    out = []
-    for im in images:
-        rgb = cv2.resize(np.ascontiguousarray(im[..., :3]).astype(np.uint8), (size, size), interpolation=cv2.INTER_AREA)
-        chans = [rgb.astype(np.float32) / 255.0]
-        if im.shape[-1] == 4:
-            chans.append(cv2.resize(im[..., 3].astype(np.float32), (size, size), interpolation=cv2.INTER_NEAREST)[..., None])
-        out.append(np.concatenate(chans, axis=-1))
-    return torch.from_numpy(np.stack(out)).permute(0, 3, 1, 2).contiguous()
+    rgb = images_to_tensor([np.ascontiguousarray(im[..., :3]).astype(np.uint8) for im in images], size)
+    if images[0].shape[-1] != 4:
+        return rgb
+    depth = np.stack([cv2.resize(im[..., 3].astype(np.float32), (size, size), interpolation=cv2.INTER_NEAREST)
+                      for im in images])
+    return torch.cat([rgb, torch.from_numpy(depth)[:, None]], dim=1)
 
 
 def encode_targets(targets, size: int):

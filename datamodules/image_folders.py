@@ -6,11 +6,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from graspkit.errors import GraspkitError
-from perception.image_io import read_rgb
+from perception.image_io import read_rgb, shrink_to
 
 EXTENSIONS = (".jpg", ".jpeg", ".png", ".bmp")
 
@@ -22,13 +21,6 @@ class ImageFolderDataset:
     paths: list[Path]
     images: np.ndarray  # object array of HxWx3 uint8 RGB
     labels: np.ndarray
-
-
-def _shrink(image: np.ndarray, max_side: int) -> np.ndarray:
-    scale = max_side / max(image.shape[:2])
-    if scale >= 1.0:
-        return image
-    return cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
 
 
 def load_image_folders(root: str | Path, classes: list[str] | None = None, max_side: int = 256) -> ImageFolderDataset:
@@ -50,7 +42,7 @@ def load_image_folders(root: str | Path, classes: list[str] | None = None, max_s
         for path in files:
             # Grayscale images occur in Caltech-101; they are real colourless photos, so they
             # are expanded to three equal channels rather than refused.
-            images.append(_shrink(read_rgb(path, allow_gray=True), max_side))
+            images.append(shrink_to(read_rgb(path, allow_gray=True), max_side))
             paths.append(path)
             labels.append(k)
     array = np.empty(len(images), dtype=object)

@@ -17,14 +17,12 @@ from sklearn.cluster import MiniBatchKMeans
 from sklearn.svm import LinearSVC
 
 from graspkit.errors import GraspkitError
+from models.scores import softmax
+from perception.image_io import shrink_to
 
 
 def to_gray(image: np.ndarray, max_side: int) -> np.ndarray:
-    gray = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY) if image.ndim == 3 else image
-    scale = max_side / max(gray.shape)
-    if scale < 1.0:
-        gray = cv2.resize(gray, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
-    return gray
+    return shrink_to(cv2.cvtColor(image, cv2.COLOR_RGB2GRAY) if image.ndim == 3 else image, max_side)
 
 
 def describe(gray: np.ndarray, descriptor: str = "sift", detector: str = "dense", step: int = 8,
@@ -100,9 +98,7 @@ class BoVWClassifier(ClassifierMixin, BaseEstimator):
         return scores if scores.ndim == 2 else np.column_stack([-scores, scores])
 
     def predict_proba(self, images) -> np.ndarray:
-        s = self.decision_function(images)
-        e = np.exp(s - s.max(axis=1, keepdims=True))
-        return e / e.sum(axis=1, keepdims=True)
+        return softmax(self.decision_function(images))
 
     def predict(self, images) -> np.ndarray:
         return self.classes_[np.argmax(self.decision_function(images), axis=1)]

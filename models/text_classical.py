@@ -16,15 +16,10 @@ from sklearn.preprocessing import normalize
 from sklearn.svm import SVC
 
 from datamodules.text_preprocessing import TextPreprocessor
+from models.scores import softmax
 
 # Tokens are already split and normalised by TextPreprocessor.
 _TOKENS = dict(token_pattern=r"\S+", lowercase=False)
-
-
-def softmax(scores: np.ndarray) -> np.ndarray:
-    z = scores - scores.max(axis=1, keepdims=True)
-    e = np.exp(z)
-    return e / e.sum(axis=1, keepdims=True)
 
 
 class TextClassifier(ClassifierMixin, BaseEstimator):

@@ -13,6 +13,14 @@ MAX_PIXELS = 40_000_000  # ~ 7000 x 5700; beyond that a scene image is almost su
 MIN_SIDE = 8
 
 
+def shrink_to(image: np.ndarray, max_side: int) -> np.ndarray:
+    """The image with its longer side at most `max_side` (area interpolation; never enlarged)."""
+    scale = max_side / max(image.shape[:2])
+    if scale >= 1.0:
+        return image
+    return cv2.resize(image, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+
+
 def check_rgb(image: np.ndarray, source: str = "image") -> np.ndarray:
     """An HxWx3 uint8 RGB image, or a GraspkitError saying what is wrong with it."""
     if not isinstance(image, np.ndarray):
