@@ -1,9 +1,9 @@
-# Entry config: python train.py [task=text] [model=text_svm] [key=value ...]
+# Entry config: python train.py [task=text|affordance|scene|shape3d] [model=...] [key=value ...]
 defaults:
   - _self_
   - task: text
   - data: ${task}  # each task's default data (conf/data/<task>.yaml)
-  - model: text_svm
+  - model: ${task}  # each task's default model (conf/model/<task>.yaml)
   - trainer: default
   - callbacks: default
   - logger: default

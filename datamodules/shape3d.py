@@ -82,8 +82,9 @@ class Shape3DDataModule(L.LightningDataModule):
         self.num_workers = num_workers
         self.inputs = None
 
-    def _key(self, obj: str, k: int) -> str:
-        blob = json.dumps([PIPELINE_VERSION, obj, k, self.seed, asdict(self.capture), asdict(self.registration), asdict(self.segmentation)],
+    def _key(self, obj: str, k: int, mesh_sha1: str) -> str:
+        # the mesh's bytes are part of the key: another mesh under the same name is another capture
+        blob = json.dumps([PIPELINE_VERSION, obj, mesh_sha1, k, self.seed, asdict(self.capture), asdict(self.registration), asdict(self.segmentation)],
                           sort_keys=True)
         return hashlib.sha1(blob.encode()).hexdigest()[:16]
 
@@ -100,11 +101,18 @@ class Shape3DDataModule(L.LightningDataModule):
         clouds, labels, groups, captures, rot, trans = [], [], [], [], [], []
         self.failed = []
         jobs = [(o, k) for o in names for k in range(self.captures_per_object)]
+        digests = {}
+        for obj in names:
+            mesh_path = self.mesh_dir / f"{obj}.ply"
+            if not mesh_path.is_file():
+                raise GraspkitError(f"mesh not found: {mesh_path} (data.mesh_dir={self.mesh_dir})")
+            digests[obj] = hashlib.sha1(mesh_path.read_bytes()).hexdigest()
         for obj, k in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)", unit="capture"):
-            path = self.cache_dir / f"{obj}_{self._key(obj, k)}.npz"
+            path = self.cache_dir / f"{obj}_{self._key(obj, k, digests[obj])}.npz"
             if not path.is_file():
+                mesh = load_mesh(self.mesh_dir / f"{obj}.ply")  # a bad mesh is an input error, not a capture outcome
                 try:
-                    result = reconstruct(load_mesh(self.mesh_dir / f"{obj}.ply"), self.capture, self.registration,
+                    result = reconstruct(mesh, self.capture, self.registration,
                                          self.segmentation, seed=self.seed * 1000 + k + 17 * names.index(obj))
                 except GraspkitError as exc:
                     # a capture whose views cannot be registered is a real outcome of the

@@ -8,7 +8,8 @@ GraspGLM: Saxena-style 51-d cell features (perception/texture_features.py) -> on
 regression (a generalized linear model with logit link) per purpose, over the grid cells of
 training images. Images of a purpose are weighted `match_weight`; images of other purposes,
 labelled with their own grasp map, `other_weight` (the paper's weighting of categories whose
-intrinsic purpose matches vs. not; 0 leaves them out). The map is normalised by its maximum
+intrinsic purpose matches vs. not; 0 leaves them out). A purpose that no training image
+has learns from every object's own grasp region (weight 1). The map is normalised by its maximum
 and `threshold` gives grasp cells.
 
 Inputs are lists of RGB uint8 images (extra channels, such as depth, are ignored); targets
@@ -24,6 +25,7 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
 from datamodules.umd import PURPOSES
+from graspkit.errors import GraspkitError
 from perception.shape_context import ShapeContext
 from perception.texture_features import CellFeatures, cell_labels
 
@@ -114,27 +116,25 @@ class GraspGLM(BaseEstimator):
         self.models_ = []
         for p in PURPOSES:
             X, y, w = [], [], []
+            # A purpose no training image has learns from every object's own grasp region.
+            other_weight = self.other_weight if any(p in labels for labels in own) else 1.0
             for i, labels in enumerate(own):
                 if p in labels:
                     X.append(flat[i]), y.append(labels[p]), w.append(np.full(rows * cols, self.match_weight))
-                elif labels and self.other_weight > 0:
+                elif labels and other_weight > 0:
                     # another purpose's object: its own grasp region (any one) as the label
                     other = next(iter(labels.values()))
-                    X.append(flat[i]), y.append(other), w.append(np.full(rows * cols, self.other_weight))
+                    X.append(flat[i]), y.append(other), w.append(np.full(rows * cols, other_weight))
             if not X or len(np.unique(np.concatenate(y))) < 2:
-                self.models_.append(None)
-                continue
+                raise GraspkitError(f"grasp_glm: no training image has a grasp region for '{p}' or any other purpose")
             glm = LogisticRegression(C=self.C, max_iter=self.max_iter)
             glm.fit(self.scaler_.transform(np.concatenate(X)), np.concatenate(y), sample_weight=np.concatenate(w))
             self.models_.append(glm)
-        if all(m is None for m in self.models_):
-            raise ValueError("no purpose has training images with a grasp map")
         return self
 
     def predict_outputs(self, images) -> dict:
         F = self.cell_features(images)
         n, rows, cols, dim = F.shape
         X = self.scaler_.transform(F.reshape(-1, dim))
-        fallback = next(m for m in self.models_ if m is not None)
-        maps = np.stack([(m or fallback).predict_proba(X)[:, 1].reshape(n, rows, cols) for m in self.models_], axis=1)
+        maps = np.stack([m.predict_proba(X)[:, 1].reshape(n, rows, cols) for m in self.models_], axis=1)
         return {"grasp_maps": maps}

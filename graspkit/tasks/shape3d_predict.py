@@ -47,8 +47,9 @@ class Shape3DPredictor:
 
     @staticmethod
     def cloud_from_file(path) -> np.ndarray:
-        """A .ply/.pcd/.xyz cloud already in a table frame (z up, z = 0 on the table), or with
-        a table in it (then the table is found and removed)."""
+        """A .ply/.pcd/.xyz object cloud already in a table frame (z up along the table normal,
+        no table points), e.g. one written by `--out`; it is only shifted so its lowest point
+        is at z = 0. Clouds with the table still in them are not segmented here."""
         import open3d as o3d
 
         path = Path(path)
