@@ -176,7 +176,8 @@ def _sensor(depth: np.ndarray, cfg: CaptureConfig, rng) -> np.ndarray:
 def calibrate_noise(paths) -> dict:
     """Depth noise of real captures: RANSAC-fit the table plane and report the residual std of
     the inliers within 2 cm, their mean depth, and the hole fraction within sensor range."""
-    from perception.geometry import backproject, fit_plane_ransac
+    from perception.cloud_segmentation import SegmentationConfig, table_plane
+    from perception.geometry import backproject
 
     rows = []
     for p in paths:
@@ -184,7 +185,7 @@ def calibrate_noise(paths) -> dict:
             depth, K = c["depth"], c["K"]
         pts = backproject(depth, K)
         valid = np.isfinite(pts[..., 2])
-        plane = fit_plane_ransac(pts[valid], 0.01, 300, 0)
+        plane = table_plane(pts[valid], SegmentationConfig(plane_distance=0.01, plane_iterations=300))
         res = pts[valid] @ plane[:3] + plane[3]
         near = np.abs(res) < 0.02
         rows.append((float(np.std(res[near])), float(pts[valid][near][:, 2].mean()),

@@ -127,11 +127,13 @@ class DepthSegmenter:
     def __call__(self, rgb: np.ndarray, depth: np.ndarray | None = None, K: np.ndarray | None = None) -> Segmentation:
         if depth is None or K is None:
             raise GraspkitError("segmentation variant 'depth' needs a depth image and intrinsics (an RGB-D .npz capture)")
-        from perception.geometry import backproject, fit_plane_ransac
+        from perception.cloud_segmentation import SegmentationConfig, table_plane
+        from perception.geometry import backproject
 
         points = backproject(depth, K)  # HxWx3, NaN where no reading
         valid = np.isfinite(points[..., 2])
-        plane = fit_plane_ransac(points[valid], self.plane_distance, self.ransac_iterations, self.seed)
+        plane = table_plane(points[valid], SegmentationConfig(plane_distance=self.plane_distance,
+                                                              plane_iterations=self.ransac_iterations, seed=self.seed))
         height = np.full(depth.shape, np.nan, np.float32)
         height[valid] = points[valid] @ plane[:3] + plane[3]
         with np.errstate(invalid="ignore"):

@@ -66,15 +66,20 @@ def main(task: str, sweep_dir: str) -> None:
         + f"{summary}"
         f"<!-- results:{task}:end -->"
     )
+    replace_block(task, block)
+    print(f"README.md: {task} results from {sweep}")
+
+
+def replace_block(name: str, block: str) -> None:
+    """Put `block` (which starts and ends with the markers) between README's markers for `name`."""
     readme = ROOT / "README.md"
     text = readme.read_text()
-    start, end = f"<!-- results:{task}:start -->", f"<!-- results:{task}:end -->"
+    start, end = f"<!-- results:{name}:start -->", f"<!-- results:{name}:end -->"
     if start not in text or end not in text:
         sys.exit(f"error: README.md has no {start} ... {end} block")
     head, rest = text.split(start, 1)
     _, tail = rest.split(end, 1)
     readme.write_text(head + block + tail)
-    print(f"README.md: {task} results from {sweep}")
 
 
 if __name__ == "__main__":

@@ -153,3 +153,12 @@ def test_bad_camera_transform_is_refused():
 
     with pytest.raises(GraspkitError, match="rigid"):
         CameraConfig.from_dict({"K": np.eye(3), "T_base_camera": np.diag([2.0, 1, 1, 1])})
+
+
+def test_perception_report_runs_on_the_real_data():
+    from scripts.perception_report import report
+
+    text = report(None)
+    assert "**24** components" in text
+    rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| capture")]
+    assert len(rows) == 10 and all(r.split(" | ")[2] == "1" for r in rows)  # one depth component each
