@@ -27,10 +27,13 @@ def consistency_marks(correct: np.ndarray) -> list[str]:
 
 
 def confusion(true: np.ndarray, predictions: np.ndarray, n_classes: int) -> np.ndarray:
-    """Counts over all repeats: rows true class, columns predicted class."""
+    """Counts over all repeats: rows true class, columns predicted class. Entries below 0
+    (samples a repeat did not test) are skipped."""
     m = np.zeros((n_classes, n_classes), dtype=int)
+    true = np.asarray(true)
     for row in np.atleast_2d(predictions):
-        np.add.at(m, (true, row), 1)
+        tested = row >= 0
+        np.add.at(m, (true[tested], row[tested]), 1)
     return m
 
 

@@ -41,9 +41,7 @@ class SceneTask:
         metrics["eval/acc_mean"], metrics["eval/acc_std"] = mean_std(per_repeat)
         for r, acc in enumerate(per_repeat):
             metrics[f"eval/acc_repeat{r}"] = float(acc)
-        matrix = np.zeros((len(dm.label_names),) * 2, dtype=int)
-        for row, mask in zip(preds, tested):
-            matrix += confusion(dm.labels[mask], row[mask][None, :], len(dm.label_names))
+        matrix = confusion(dm.labels, preds, len(dm.label_names))
         precision, recall = per_class_precision_recall(matrix)
         for name, p, r in zip(dm.label_names, precision, recall):
             metrics[f"eval/precision_{name}"], metrics[f"eval/recall_{name}"] = float(p), float(r)

@@ -59,10 +59,7 @@ class Shape3DTask:
         for key, (pred, splits) in results.items():
             accs = [float((pred.predictions[s.repeat, s.test] == dm.labels[s.test]).mean()) for s in splits]
             metrics[f"eval/acc_{key}_mean"], metrics[f"eval/acc_{key}_std"] = mean_std(accs)
-            tested = pred.predictions >= 0
-            matrix = np.zeros((len(dm.label_names),) * 2, dtype=int)
-            for row, mask in zip(pred.predictions, tested):
-                matrix += confusion(dm.labels[mask], row[mask][None, :], len(dm.label_names))
+            matrix = confusion(dm.labels, pred.predictions, len(dm.label_names))
             precision, recall = per_class_precision_recall(matrix)
             for name, p, r in zip(dm.label_names, precision, recall):
                 metrics[f"eval/{key}_precision_{name}"], metrics[f"eval/{key}_recall_{name}"] = float(p), float(r)
