@@ -163,3 +163,15 @@ def export_fitted(est, kind: str, folder: Path, example=None, input_name: str = 
     if ckpt is not None and ckpt.last_model_path:
         meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
     return meta
+
+
+def open_export(folder: Path, task: str) -> tuple[dict, object, object]:
+    """(model.json, ONNX Runtime session or None, scikit-learn estimator or None) of an export,
+    refusing one written by another task."""
+    folder = Path(folder)
+    meta = read_meta(folder)
+    if meta["task"] != task:
+        raise GraspkitError(f"{folder} is a '{meta['task']}' export, not a {task} export")
+    if meta.get("format") == "onnx":
+        return meta, onnx_session(folder, meta["artifact"]), None
+    return meta, None, load_estimator(folder, meta["artifact"])

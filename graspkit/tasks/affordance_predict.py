@@ -17,20 +17,14 @@ from graspkit.tasks.affordance import normalise, overlay_png, to_grid
 class AffordancePredictor:
     def __init__(self, export_dir: str | Path):
         self.folder = Path(export_dir)
-        self.meta = ex.read_meta(self.folder)
-        if self.meta["task"] != "affordance":
-            raise GraspkitError(f"{self.folder} is a '{self.meta['task']}' export, not an affordance export")
+        self.meta, self.session, self.estimator = ex.open_export(self.folder, "affordance")
         self.outputs = tuple(self.meta.get("outputs", ()))
         self.cols, self.rows = self.meta.get("grid", [64, 48])
         self.threshold = float(self.meta.get("threshold", 0.5))
-        if self.meta.get("format") == "onnx":
-            self.session = ex.onnx_session(self.folder, self.meta["artifact"])
+        if self.session is not None:
             self.size = int(self.meta["image_size"])
             if int(self.meta.get("in_channels", 3)) != 3:
                 raise GraspkitError("this export expects RGB + depth input; predict.py --image gives RGB only")
-        else:
-            self.estimator = ex.load_estimator(self.folder, self.meta["artifact"])
-            self.session = None
 
     def _run(self, rgb: np.ndarray) -> dict:
         if self.session is not None:

@@ -29,17 +29,11 @@ def make_segmenter(settings: dict, has_depth: bool):
 class ScenePredictor:
     def __init__(self, export_dir: str | Path):
         self.folder = Path(export_dir)
-        self.meta = ex.read_meta(self.folder)
-        if self.meta["task"] != "scene":
-            raise GraspkitError(f"{self.folder} is a '{self.meta['task']}' export, not a scene export")
+        self.meta, self.session, self.estimator = ex.open_export(self.folder, "scene")
         self.labels = list(self.meta["label_names"])
         self.segmentation = self.meta.get("segmentation", {})
-        if self.meta.get("format") == "onnx":
-            self.session = ex.onnx_session(self.folder, self.meta["artifact"])
+        if self.session is not None:
             self.size = int(self.meta["image_size"])
-        else:
-            self.estimator = ex.load_estimator(self.folder, self.meta["artifact"])
-            self.session = None
 
     def classify(self, crops: list[np.ndarray]) -> np.ndarray:
         if not crops:

@@ -18,17 +18,10 @@ from perception.render import CaptureConfig, load_mesh
 class Shape3DPredictor:
     def __init__(self, export_dir: str | Path):
         self.folder = Path(export_dir)
-        self.meta = ex.read_meta(self.folder)
-        if self.meta["task"] != "shape3d":
-            raise GraspkitError(f"{self.folder} is a '{self.meta['task']}' export, not a shape3d export")
+        self.meta, self.session, self.estimator = ex.open_export(self.folder, "shape3d")
         self.labels = list(self.meta["label_names"])
         self.segmentation = SegmentationConfig(**self.meta.get("segmentation", {}))
         self.clusters = None  # object-sized clusters left above the table (RGB-D input)
-        if self.meta.get("format") == "onnx":
-            self.session = ex.onnx_session(self.folder, self.meta["artifact"])
-        else:
-            self.estimator = ex.load_estimator(self.folder, self.meta["artifact"])
-            self.session = None
 
     # ------------------------------------------------------------------ inputs -> object cloud
     def cloud_from_mesh(self, path) -> np.ndarray:
