@@ -17,3 +17,7 @@ seed: 42
 optimized_metric: ${task.optimized_metric}
 # Fit a final model on all data after the protocol and write export/ (set false in sweeps to save time).
 export: true
+# Continue a stopped run in its own folder: python train.py ... resume=true hydra.run.dir=DIR
+# (finished splits are read back, the split in training restarts from its last.ckpt).
+resume: false
+split_checkpoint_every: 5  # epochs between a CV split's last.ckpt writes (what resume restarts from)

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
+from datamodules.sampling import shuffled_loader
 from datamodules.scene import images_to_tensor
 from datamodules.umd import AFFORDANCES, PURPOSES, grasp_map, load_umd, purposes_of, region_maps
 
@@ -103,9 +104,7 @@ class AffordanceDataModule(L.LightningDataModule):
         return {"in_channels": self.in_channels, "num_purposes": len(PURPOSES), "num_regions": len(AFFORDANCES)}
 
     def train_dataloader(self):
-        g = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g,
-                          num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
+        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
 
     def val_dataloader(self):
         return []

@@ -13,6 +13,7 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
+from datamodules.sampling import shuffled_loader
 from datamodules.image_folders import load_image_folders
 
 
@@ -55,9 +56,7 @@ class SceneImageDataModule(L.LightningDataModule):
         return {"num_classes": len(self.label_names)}
 
     def train_dataloader(self):
-        g = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g,
-                          num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
+        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
 
     def val_dataloader(self):
         return [] if self.val_set is None else DataLoader(self.val_set, batch_size=self.batch_size)

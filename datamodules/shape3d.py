@@ -16,6 +16,7 @@ import torch
 from torch.utils.data import DataLoader, TensorDataset
 from tqdm.auto import tqdm
 
+from datamodules.sampling import shuffled_loader
 from graspkit.errors import GraspkitError
 from perception.cloud_segmentation import SegmentationConfig, foreground_mask, remove_table
 from perception.projection import centred, table_frame
@@ -151,9 +152,7 @@ class Shape3DDataModule(L.LightningDataModule):
         return {"num_classes": len(self.label_names)}
 
     def train_dataloader(self):
-        g = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g,
-                          drop_last=len(self.train_set) > self.batch_size, num_workers=self.num_workers)
+        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers, drop_last=len(self.train_set) > self.batch_size)
 
     def val_dataloader(self):
         return []

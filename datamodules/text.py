@@ -15,6 +15,7 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
+from datamodules.sampling import shuffled_loader
 from datamodules.text_grasps import GRASP_NAMES, POWER_PRECISION, SOURCES, load_text_grasps
 from datamodules.text_preprocessing import TextPreprocessor
 from graspkit.errors import GraspkitError
@@ -132,8 +133,7 @@ class TextGraspDataModule(L.LightningDataModule):
         return {"embedding_matrix": torch.from_numpy(self.embedding), "num_classes": len(self.label_names)}
 
     def train_dataloader(self):
-        g = torch.Generator().manual_seed(self.seed)
-        return DataLoader(self.train_set, batch_size=self.batch_size, shuffle=True, generator=g, num_workers=self.num_workers)
+        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers)
 
     def val_dataloader(self):
         if self.val_set is None:

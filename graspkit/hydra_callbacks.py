@@ -29,10 +29,15 @@ def collect_jobs(sweep_dir: Path) -> list[dict]:
             "task": ((cfg or {}).get("task") or {}).get("name"),
             "model": model.get("name", job_dir.name),
             "data": ((cfg or {}).get("data") or {}).get("name"),
-            "metrics": json.loads(metrics_file.read_text()),
+            "metrics": {**json.loads(metrics_file.read_text()), **_timing(job_dir)},
             "paper": model.get("paper") or {},
         })
     return jobs
+
+
+def _timing(job_dir: Path) -> dict:
+    path = job_dir / "timing.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
 
 
 def _job_number(path: Path) -> int:

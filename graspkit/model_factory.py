@@ -6,13 +6,16 @@ from __future__ import annotations
 import logging
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable
 
 import lightning as L
 from hydra.utils import instantiate
+from lightning.pytorch.callbacks import ModelCheckpoint
 from omegaconf import DictConfig, OmegaConf
 
 from graspkit.errors import GraspkitError
+from graspkit.resume import ProtocolState, RngState, global_rank
 from models.lightning_estimator import LightningEstimator
 
 
@@ -31,10 +34,20 @@ class ModelSpec:
     name: str
     kind: str  # "estimator" or "lightning"
     make: Callable[[int], object]  # split index -> fresh estimator
+    state_dir: Path | None = None  # where finished splits are kept (resume); None = not kept
+    resume: bool = False
+    writer: bool = True  # False on DDP ranks > 0: they read the state, rank 0 writes it
+
+    def protocol_state(self, key: str = "cv") -> ProtocolState | None:
+        if self.state_dir is None:
+            return None
+        return ProtocolState(self.state_dir / key, self.resume, self.writer)
 
 
 def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
-    def make(quiet: bool = True) -> L.Trainer:
+    def make(quiet: bool = True, checkpoint_dir: Path | None = None) -> L.Trainer:
+        """quiet: a CV split (no bars, loggers or configured checkpoints); `checkpoint_dir`
+        then gets the split's own last.ckpt every epoch (resume)."""
         callbacks = []
         for name, cb in (cfg.get("callbacks") or {}).items():
             if cb is None or "_target_" not in cb:
@@ -42,19 +55,29 @@ def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
             if quiet and name != "early_stopping":  # folds: no checkpoints or progress bars
                 continue
             callbacks.append(instantiate(cb))
+        callbacks.append(RngState())  # resumed epochs replay the same random streams
+        if quiet and checkpoint_dir is not None:
+            # One file, last.ckpt, rewritten every `split_checkpoint_every` epochs.
+            callbacks.append(ModelCheckpoint(dirpath=checkpoint_dir, filename="last", save_top_k=1, monitor=None,
+                                             every_n_epochs=int(cfg.get("split_checkpoint_every", 5)),
+                                             enable_version_counter=False, save_last=False))
         loggers = []
         if not quiet:
             loggers = [instantiate(lg) for lg in (cfg.get("logger") or {}).values() if lg and "_target_" in lg]
         overrides = dict(callbacks=callbacks, logger=loggers or False)
         if quiet:
-            overrides.update(enable_checkpointing=False, enable_progress_bar=False, enable_model_summary=False)
+            overrides.update(enable_checkpointing=checkpoint_dir is not None, enable_progress_bar=False,
+                             enable_model_summary=False)
         return instantiate(cfg.trainer, **overrides)
 
     return make
 
 
-def build_model(cfg: DictConfig, datamodule) -> ModelSpec:
+def build_model(cfg: DictConfig, datamodule, state_dir: Path | None = None) -> ModelSpec:
+    """`state_dir`: keep finished splits (and the split in training) there for resume=true."""
     model_cfg = cfg.model
+    resume = bool(cfg.get("resume", False))
+    state = dict(state_dir=state_dir, resume=resume, writer=global_rank() == 0)
     has_est, has_mod = "estimator" in model_cfg, "module" in model_cfg
     if has_est == has_mod:
         raise GraspkitError(f"model config '{model_cfg.get('name')}' needs exactly one of 'estimator' or 'module'")
@@ -64,17 +87,22 @@ def build_model(cfg: DictConfig, datamodule) -> ModelSpec:
         # classifiers: fit/predict/predict_proba; dense-output models (maps): fit/predict_outputs
         if not (hasattr(probe, "fit") and (hasattr(probe, "predict_proba") or hasattr(probe, "predict_outputs"))):
             raise GraspkitError(f"{type(probe).__name__} is not a scikit-learn-style estimator (fit and predict_proba or predict_outputs)")
-        return ModelSpec(model_cfg.name, "estimator", lambda k: instantiate(model_cfg.estimator))
+        return ModelSpec(model_cfg.name, "estimator", lambda k: instantiate(model_cfg.estimator), **state)
     module_factory = instantiate(model_cfg.module)
     target = getattr(module_factory, "func", module_factory)
     if not (isinstance(target, type) and issubclass(target, L.LightningModule)):
         raise GraspkitError(f"model.module must be a (partial) LightningModule, got {target!r}")
     quiet_lightning()
     trainer_factory = _trainer_factory(cfg)
+    # The final (exported) fit checkpoints where the model_checkpoint callback writes.
+    final_dir = (cfg.get("callbacks") or {}).get("model_checkpoint", {}) or {}
+    final_dir = Path(final_dir["dirpath"]) if resume and final_dir.get("dirpath") else None
     return ModelSpec(
         model_cfg.name,
         "lightning",
-        lambda k: LightningEstimator(module_factory, datamodule, trainer_factory, seed=seed + k),
+        lambda k: LightningEstimator(module_factory, datamodule, trainer_factory, seed=seed + k,
+                                     resume=resume, final_checkpoint_dir=final_dir),
+        **state,
     )
 
 

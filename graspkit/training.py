@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
 import time
 from pathlib import Path
 
@@ -12,6 +14,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import build_model
+from graspkit.resume import global_rank
 
 
 def write_json_atomic(path: Path, payload) -> None:
@@ -38,27 +41,61 @@ def instantiate_datamodule(cfg: DictConfig):
     return instantiate(data)
 
 
+def check_strategy(cfg: DictConfig) -> None:
+    """Lightning starts DDP ranks by re-running the command line; inside a local multirun
+    each rank would re-run the whole sweep. Clusters start ranks themselves (submitit)."""
+    strategy = str(cfg.get("trainer", {}).get("strategy", "") or "")
+    if not strategy.startswith("ddp") or strategy.startswith("ddp_spawn"):
+        return
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
+        hc = HydraConfig.get()
+    except ValueError:  # not under @hydra.main (tests compose configs directly)
+        return
+    if hc.mode == RunMode.MULTIRUN and "BasicLauncher" in str(hc.launcher.get("_target_", "")):
+        raise GraspkitError("trainer=ddp in a local multirun would start every rank on the whole sweep; "
+                            "run the jobs one at a time, or use hydra/launcher=slurm")
+
+
 def train(cfg: DictConfig) -> float:
-    output_dir = Path(cfg.paths.output_dir)
+    rank = global_rank()
+    # DDP ranks > 0 run the same fits (every collective needs them) in a scratch folder, so a
+    # run leaves one set of outputs: rank 0's.
+    output_dir = Path(cfg.paths.output_dir) if rank == 0 else Path(tempfile.mkdtemp(prefix=f"graspkit-rank{rank}-"))
     output_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        return _train(cfg, output_dir, rank)
+    finally:
+        if rank != 0:
+            shutil.rmtree(output_dir, ignore_errors=True)
+
+
+def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     L.seed_everything(int(cfg.seed), workers=True, verbose=False)
     check_pairing(cfg)
+    check_strategy(cfg)
     task = instantiate(cfg.task.runner)
     datamodule = instantiate_datamodule(cfg)
     datamodule.setup()
-    model = build_model(cfg, datamodule)
+    # Finished splits live in the run dir (rank 0 writes, every rank reads) for resume=true.
+    model = build_model(cfg, datamodule, state_dir=Path(cfg.paths.output_dir) / "protocol_state")
     protocol = instantiate(cfg.task.protocol)
 
     started = time.perf_counter()
     predictions = task.cross_validate(model, datamodule, protocol)
     metrics = task.evaluate(predictions, datamodule, output_dir, model.name)
-    metrics["time/cv_seconds"] = round(time.perf_counter() - started, 3)
+    # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
+    timing = {"time/cv_seconds": round(time.perf_counter() - started, 3)}
 
     if cfg.get("export", True):
         task.fit_and_export(model, datamodule, output_dir / "export", cfg)
 
+    write_json_atomic(output_dir / "timing.json", timing)
     write_json_atomic(output_dir / "metrics.json", metrics)
-    task.print_report(metrics, model.name, cfg.model.get("paper") or {}, output_dir)
+    if rank == 0:
+        task.print_report(metrics, model.name, cfg.model.get("paper") or {}, output_dir)
     name = cfg.get("optimized_metric")
     if name and name not in metrics:
         raise GraspkitError(f"optimized_metric '{name}' is not among the metrics: {sorted(metrics)}")

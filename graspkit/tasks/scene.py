@@ -30,7 +30,7 @@ class SceneTask:
 
     def cross_validate(self, model: ModelSpec, dm, protocol) -> ProtocolPredictions:
         return run_protocol(model.make, dm.inputs, dm.labels, protocol, len(dm.label_names),
-                            desc=f"{model.name} on {dm.name}")
+                            desc=f"{model.name} on {dm.name}", state=model.protocol_state())
 
     def evaluate(self, result: ProtocolPredictions, dm, out: Path, model_name: str) -> dict:
         preds = result.predictions

@@ -45,7 +45,8 @@ class Shape3DTask:
         for key, proto in (("seen", self.seen), ("unseen", self.unseen)):
             grouped = _Grouped(proto, dm.groups)
             out[key] = (run_protocol(model.make, dm.inputs, dm.labels, grouped, len(dm.label_names),
-                                     desc=f"{model.name} {key}"), grouped.splits(dm.labels))
+                                     desc=f"{model.name} {key}", state=model.protocol_state(key)),
+                        grouped.splits(dm.labels))
         return out
 
     def evaluate(self, results: dict, dm, out: Path, model_name: str) -> dict:

@@ -34,7 +34,8 @@ class TextTask:
         if dm.augment_power_precision:  # objects by index, so training texts can be augmented
             X, make = np.arange(len(dm.labels)), lambda k: _Augmenting(model.make(k), dm)
         return run_protocol(make, X, dm.labels, protocol, len(dm.label_names),
-                            transductive_inputs=model.kind == "lightning", desc=f"{model.name} CV")
+                            transductive_inputs=model.kind == "lightning", desc=f"{model.name} CV",
+                            state=model.protocol_state())
 
     def evaluate(self, result: ProtocolPredictions, dm, out: Path, model_name: str) -> dict:
         preds = result.predictions
