@@ -1,0 +1,83 @@
+"""Runs that must survive the real world: determinism, kill-and-resume, DDP with two processes."""
+
+import json
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from conftest import ROOT, run_cli
+
+# A real Lightning model under the real protocol, small enough for CI: 2 folds, 1 repeat.
+CNN_RUN = ["train.py", "model=text_cnn", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
+           "trainer.max_epochs=40", "export=false", "logger=none", "split_checkpoint_every=2"]
+
+
+def _metrics(run: Path) -> dict:
+    return json.loads((run / "metrics.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    run = tmp_path_factory.mktemp("uninterrupted")
+    proc = run_cli(*CNN_RUN, f"hydra.run.dir={run}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return run
+
+
+def test_two_runs_with_one_seed_give_identical_metrics(uninterrupted, tmp_path):
+    proc = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "metrics.json").read_text() == (uninterrupted / "metrics.json").read_text()
+    np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
+    assert "time/cv_seconds" in json.loads((tmp_path / "timing.json").read_text())
+
+
+def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_path):
+    ckpt = tmp_path / "protocol_state" / "cv" / "split_001" / "last.ckpt"
+    proc = subprocess.Popen([sys.executable, *CNN_RUN, f"hydra.run.dir={tmp_path}"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 600
+    while not ckpt.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)  # no clean-up of any kind: as a lost node or OOM kill
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed mid-split"
+    assert not (tmp_path / "metrics.json").exists()
+    killed_at = torch.load(ckpt, weights_only=True)["epoch"]
+    assert 0 < killed_at < 40  # stopped inside the second split's training
+    assert (tmp_path / "protocol_state" / "cv" / "split_000.npz").is_file()
+
+    resumed = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}", "resume=true")
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    assert _metrics(tmp_path) == _metrics(uninterrupted)
+    np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
+
+
+def test_ddp_two_cpu_processes_leave_one_set_of_outputs(tmp_path):
+    before = set(Path(tempfile.gettempdir()).glob("graspkit-rank*"))
+    proc = run_cli("train.py", "model=text_cnn", "trainer=ddp", "trainer.accelerator=cpu", "trainer.devices=2",
+                   "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=2",
+                   f"hydra.run.dir={tmp_path}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (tmp_path / "train_ddp_process_1.log").is_file()  # a second rank really ran
+    assert len(list(tmp_path.rglob("metrics.json"))) == 1
+    assert len(list(tmp_path.rglob("model.onnx"))) == 1
+    assert sorted(p.name for p in (tmp_path / "protocol_state" / "cv").iterdir()) == ["split_000.npz", "split_001.npz"]
+    assert set(Path(tempfile.gettempdir()).glob("graspkit-rank*")) == before  # rank 1's scratch removed
+    assert _metrics(tmp_path)["cv/repeats"] == 1
+
+
+def test_ddp_inside_a_local_multirun_is_a_one_line_error(tmp_path):
+    from conftest import assert_one_line_error
+
+    proc = run_cli("train.py", "-m", "model=text_cnn", "trainer=ddp", "trainer.accelerator=cpu",
+                   f"hydra.sweep.dir={tmp_path}")
+    assert_one_line_error(proc)
+    assert "multirun" in proc.stderr
