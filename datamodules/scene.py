@@ -15,6 +15,8 @@ from torch.utils.data import DataLoader, TensorDataset
 
 from datamodules.sampling import shuffled_loader
 from datamodules.image_folders import load_image_folders
+from graspkit.errors import GraspkitError
+from perception.segmentation import EdgeSegmenter, Instance, crop
 
 
 def images_to_tensor(images, size: int) -> torch.Tensor:
@@ -27,8 +29,15 @@ def images_to_tensor(images, size: int) -> torch.Tensor:
 class SceneImageDataModule(L.LightningDataModule):
     def __init__(self, root: str, name: str = "images", classes: list[str] | None = None, image_size: int = 96,
                  max_side: int = 256, batch_size: int = 32, val_fraction: float = 0.0, seed: int = 0,
-                 num_workers: int = 0):
+                 num_workers: int = 0, segment: str = "none", segmentation: dict | None = None,
+                 crop_margin: float = 0.1):
+        """`segment`: "none" classifies whole images (the paper's training images); "edge" first
+        crops each image to the objects the paper's edge segmentation finds (as predict.py does
+        in a scene), with `segmentation` the EdgeSegmenter settings."""
         super().__init__()
+        if segment not in ("none", "edge"):
+            raise GraspkitError(f"data.segment must be none or edge, not {segment!r}")
+        self.segment, self.segmentation, self.crop_margin = segment, dict(segmentation or {}), float(crop_margin)
         self.root, self.name, self.classes = root, name, list(classes) if classes else None
         self.image_size, self.max_side = int(image_size), int(max_side)
         self.batch_size, self.val_fraction, self.seed, self.num_workers = batch_size, val_fraction, seed, num_workers
@@ -38,8 +47,24 @@ class SceneImageDataModule(L.LightningDataModule):
         if self.dataset is None:
             self.dataset = load_image_folders(self.root, self.classes, self.max_side)
             self.inputs = self.dataset.images
+            if self.segment == "edge":
+                crops = np.empty(len(self.inputs), dtype=object)  # ragged: one array per image
+                for i, im in enumerate(self.inputs):
+                    crops[i] = self._object_crop(im)
+                self.inputs = crops
             self.labels = self.dataset.labels
             self.label_names = self.dataset.label_names
+
+    def _object_crop(self, rgb: np.ndarray) -> np.ndarray:
+        """The box around every segmented component (the whole image if none is found)."""
+        seg = EdgeSegmenter(**self.segmentation)(rgb)
+        if not seg.instances:
+            return rgb
+        boxes = np.array([inst.bbox for inst in seg.instances])
+        x0, y0 = boxes[:, 0].min(), boxes[:, 1].min()
+        x1, y1 = (boxes[:, 0] + boxes[:, 2]).max(), (boxes[:, 1] + boxes[:, 3]).max()
+        union = Instance(np.zeros(rgb.shape[:2], bool), (int(x0), int(y0), int(x1 - x0), int(y1 - y0)), 0)
+        return crop(rgb, union, self.crop_margin)
 
     def encode(self, images) -> torch.Tensor:
         return images_to_tensor(images, self.image_size)

@@ -12,3 +12,6 @@ if not OmegaConf.has_resolver("graspkit_root"):
 if not OmegaConf.has_resolver("eval_views"):
     # views for a sweep at 30 degrees apart: 90 -> 4, 180 -> 7
     OmegaConf.register_new_resolver("eval_views", lambda sweep: int(round(float(sweep) / 30.0)) + 1)
+if not OmegaConf.has_resolver("rows_for_cols"):
+    # the paper's 4:3 grid (64 x 48): sweeping grid_cols keeps the aspect
+    OmegaConf.register_new_resolver("rows_for_cols", lambda cols: int(round(int(cols) * 3 / 4)))

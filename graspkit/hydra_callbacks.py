@@ -25,6 +25,7 @@ def collect_jobs(sweep_dir: Path) -> list[dict]:
         model = (cfg or {}).get("model", {}) or {}
         jobs.append({
             "job": job_dir.name,
+            "optimized_metric": _optimized_metric(cfg_file),
             "overrides": yaml.safe_load(ovr_file.read_text()) if ovr_file.is_file() else [],
             "task": ((cfg or {}).get("task") or {}).get("name"),
             "model": model.get("name", job_dir.name),
@@ -33,6 +34,70 @@ def collect_jobs(sweep_dir: Path) -> list[dict]:
             "paper": model.get("paper") or {},
         })
     return jobs
+
+
+def _optimized_metric(cfg_file: Path) -> str | None:
+    if not cfg_file.is_file():
+        return None
+    try:
+        from omegaconf import OmegaConf
+
+        return OmegaConf.select(OmegaConf.load(cfg_file), "optimized_metric")
+    except Exception:  # an interpolation this process cannot resolve: no headline metric
+        return None
+
+
+def swept_values(jobs: list[dict]) -> dict[str, list[str]]:
+    """Override keys whose value differs between jobs -> each job's value (as written)."""
+    per_job = [dict(o.split("=", 1) for o in j["overrides"] if "=" in o) for j in jobs]
+    keys = sorted({k for ov in per_job for k in ov})
+    return {k: [ov.get(k, "(default)") for ov in per_job] for k in keys
+            if len({ov.get(k, "(default)") for ov in per_job}) > 1}
+
+
+def _as_number(text: str):
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def sweep_plot(jobs: list[dict], path: Path) -> Path | None:
+    """The optimised metric against each swept value (one panel per swept key): every job a
+    dot, the mean over the other keys' values a line. Returns the PNG, or None if nothing varies."""
+    swept = swept_values(jobs)
+    metric = next((j["optimized_metric"] for j in jobs if j.get("optimized_metric")), None)
+    if not swept or metric is None or not any(metric in j["metrics"] for j in jobs):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(swept), figsize=(4.2 * len(swept), 3.4), squeeze=False)
+    y = [j["metrics"].get(metric, float("nan")) for j in jobs]
+    for ax, (key, values) in zip(axes[0], swept.items()):
+        numeric = all(_as_number(v) is not None for v in values)
+        levels = sorted(set(values), key=_as_number) if numeric else sorted(set(values), key=values.index)
+        xs = [_as_number(v) for v in values] if numeric else [levels.index(v) for v in values]
+        ax.scatter(xs, y, alpha=0.6)
+        centres = [_as_number(v) if numeric else i for i, v in enumerate(levels)]
+        means = [np_mean([yy for yy, v in zip(y, values) if v == level]) for level in levels]
+        ax.plot(centres, means, "-o", color="C1", label="mean")
+        if not numeric:
+            ax.set_xticks(range(len(levels)), [lv[-18:] for lv in levels], rotation=30, ha="right", fontsize=8)
+        ax.set_xlabel(key, fontsize=9)
+        ax.set_ylabel(metric, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def np_mean(values: list[float]) -> float:
+    finite = [v for v in values if v == v]
+    return sum(finite) / len(finite) if finite else float("nan")
 
 
 def _timing(job_dir: Path) -> dict:
@@ -112,6 +177,9 @@ def write_summary(sweep_dir: Path) -> list[dict]:
         tables = sweep_dir / j["job"] / "tables.md"
         if tables.is_file():
             text += "\n" + tables.read_text()
+    plot = sweep_plot(jobs, sweep_dir / "sweep_plot.png")
+    if plot is not None:
+        text += f"\n![metric against the swept values]({plot.name})\n"
     (sweep_dir / "summary.md").write_text(text)
     per_object = per_object_markdown(sweep_dir, jobs)
     if per_object:

@@ -54,7 +54,7 @@ def check_strategy(cfg: DictConfig) -> None:
         hc = HydraConfig.get()
     except ValueError:  # not under @hydra.main (tests compose configs directly)
         return
-    if hc.mode == RunMode.MULTIRUN and "BasicLauncher" in str(hc.launcher.get("_target_", "")):
+    if hc.mode == RunMode.MULTIRUN and "submitit" not in str(hc.launcher.get("_target_", "")):
         raise GraspkitError("trainer=ddp in a local multirun would start every rank on the whole sweep; "
                             "run the jobs one at a time, or use hydra/launcher=slurm")
 

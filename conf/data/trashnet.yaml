@@ -8,5 +8,10 @@ classes: null  # null = every class folder
 image_size: 64  # CNN input side (pixels)
 max_side: 256  # images are kept at most this large (BoVW works at this size)
 batch_size: 32
+# none: whole images (the paper's classifier training); edge: crop each image to what the
+# paper's edge segmentation finds first, as predict.py does with objects in a scene.
+segment: none
+segmentation: ${task.runner.segmentation.edge}
+crop_margin: ${task.runner.segmentation.crop_margin}
 val_fraction: 0.0
 seed: ${seed}

@@ -9,4 +9,5 @@ estimator:
   min_df: 2
   C: 1.0
   embeddings: ${data.embeddings}
+  embedding_dim: ${data.embedding_dim}
   embedding_weight: 1.0

@@ -3,7 +3,7 @@ name: affordance
 runner:
   _target_: graspkit.tasks.affordance.AffordanceTask
   grid_cols: 64  # the paper's 64 x 48 grid
-  grid_rows: 48
+  grid_rows: ${rows_for_cols:${.grid_cols}}  # 48: 4:3 like the images
   threshold: 0.5  # on the max-normalised probability map: grasp cells
   min_fraction: 0.5  # a ground-truth cell is a grasp cell when half of it is covered
   overlays: true  # PNGs of predicted vs. true grasp maps (last round) in overlays/
