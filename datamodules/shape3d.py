@@ -108,7 +108,7 @@ class Shape3DDataModule(L.LightningDataModule):
             if not mesh_path.is_file():
                 raise GraspkitError(f"mesh not found: {mesh_path} (data.mesh_dir={self.mesh_dir})")
             digests[obj] = hashlib.sha1(mesh_path.read_bytes()).hexdigest()
-        for obj, k in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)", unit="capture"):
+        for obj, k in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)", unit="capture", disable=None):
             path = self.cache_dir / f"{obj}_{self._key(obj, k, digests[obj])}.npz"
             if not path.is_file():
                 mesh = load_mesh(self.mesh_dir / f"{obj}.ply")  # a bad mesh is an input error, not a capture outcome

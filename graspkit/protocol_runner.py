@@ -29,9 +29,16 @@ def run_protocol(make_estimator: Callable[[int], object], X, y, protocol, n_clas
     of refitted; a Lightning estimator checkpoints the split it trains (`checkpoint_dir`)."""
     X = np.asarray(X, dtype=object)
     y = np.asarray(y)
+    # disable=None: bars on terminals only; `with`: an error closes (clears) the bar first, so
+    # the CLI's one-line error is the only line left on stderr.
+    with tqdm(list(protocol.splits(y)), desc=desc, unit="fold", leave=False, disable=None) as bar:
+        return _run_splits(bar, make_estimator, X, y, protocol, n_classes, transductive_inputs, state)
+
+
+def _run_splits(splits, make_estimator, X, y, protocol, n_classes, transductive_inputs, state) -> ProtocolPredictions:
     preds = np.full((protocol.n_repeats, len(y)), -1, dtype=int)
     probs = np.zeros((protocol.n_repeats, len(y), n_classes))
-    for k, split in enumerate(tqdm(list(protocol.splits(y)), desc=desc, unit="fold", leave=False)):
+    for k, split in enumerate(splits):
         saved = state.load(k, split.test) if state is not None else None
         if saved is not None:
             pred, proba, classes = saved["pred"], saved["proba"], saved["classes"]

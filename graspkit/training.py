@@ -88,6 +88,9 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     metrics = task.evaluate(predictions, datamodule, output_dir, model.name)
     # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
     timing = {"time/cv_seconds": round(time.perf_counter() - started, 3)}
+    name = cfg.get("optimized_metric")
+    if name and name not in metrics:  # before anything is written: a sweep's metric typo fails clean
+        raise GraspkitError(f"optimized_metric '{name}' is not among the metrics: {sorted(metrics)}")
 
     if cfg.get("export", True):
         task.fit_and_export(model, datamodule, output_dir / "export", cfg)
@@ -96,7 +99,4 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     write_json_atomic(output_dir / "metrics.json", metrics)
     if rank == 0:
         task.print_report(metrics, model.name, cfg.model.get("paper") or {}, output_dir)
-    name = cfg.get("optimized_metric")
-    if name and name not in metrics:
-        raise GraspkitError(f"optimized_metric '{name}' is not among the metrics: {sorted(metrics)}")
     return float(metrics[name]) if name else None

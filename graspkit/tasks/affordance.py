@@ -66,22 +66,26 @@ class AffordanceTask:
     # ------------------------------------------------------------------ protocol
     def cross_validate(self, model: ModelSpec, dm, protocol) -> list[RoundOutputs]:
         rounds, state = [], model.protocol_state()
-        for k, split in enumerate(tqdm(list(protocol.splits(dm.categories_)), desc=f"{model.name} rounds", unit="round", leave=False)):
-            saved = state.load(k, split.test) if state is not None else None
-            if saved is not None:  # resume: this round finished before the run was stopped
-                out = {key[4:]: v for key, v in saved.items() if key.startswith("out_")}
-            else:
-                est = model.make(k)
-                if state is not None and hasattr(est, "checkpoint_dir"):
-                    est.checkpoint_dir = state.checkpoint_dir(k)
-                est.fit(dm.inputs[split.train], dm.targets[split.train])
-                out = predict_outputs(est, model.kind, dm.inputs[split.test])
-                if "grasp_maps" in out:
-                    out["grasp_grid"] = to_grid(out["grasp_maps"], self.cols, self.rows)
-                if state is not None:
-                    state.save(k, test=split.test, **{f"out_{key}": v for key, v in out.items()})
-            rounds.append(RoundOutputs(split.test, out))
+        with tqdm(list(protocol.splits(dm.categories_)), desc=f"{model.name} rounds", unit="round", leave=False,
+                  disable=None) as bar:  # closed (cleared) before an error's one line
+            for k, split in enumerate(bar):
+                rounds.append(self._round(model, dm, state, k, split))
         return rounds
+
+    def _round(self, model: ModelSpec, dm, state, k: int, split) -> RoundOutputs:
+        saved = state.load(k, split.test) if state is not None else None
+        if saved is not None:  # resume: this round finished before the run was stopped
+            return RoundOutputs(split.test, {key[4:]: v for key, v in saved.items() if key.startswith("out_")})
+        est = model.make(k)
+        if state is not None and hasattr(est, "checkpoint_dir"):
+            est.checkpoint_dir = state.checkpoint_dir(k)
+        est.fit(dm.inputs[split.train], dm.targets[split.train])
+        out = predict_outputs(est, model.kind, dm.inputs[split.test])
+        if "grasp_maps" in out:
+            out["grasp_grid"] = to_grid(out["grasp_maps"], self.cols, self.rows)
+        if state is not None:
+            state.save(k, test=split.test, **{f"out_{key}": v for key, v in out.items()})
+        return RoundOutputs(split.test, out)
 
     # ------------------------------------------------------------------ metrics
     def evaluate(self, rounds: list[RoundOutputs], dm, out: Path, model_name: str) -> dict:

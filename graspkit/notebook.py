@@ -1,0 +1,48 @@
+"""What the task notebooks share: find a paper sweep or run a small one, show its tables.
+
+A notebook shows the full paper experiment when its sweep folder exists (made by the README's
+command); otherwise, or with GRASPKIT_NOTEBOOK_QUICK=1 (CI), it runs the same experiment with
+a smaller protocol into logs/notebooks/<name>, so every notebook runs on a fresh clone.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from graspkit import REPO_ROOT
+
+
+def paper_sweep(name: str, full: str, quick: list[str]) -> Path:
+    """The sweep folder to show: `full` (relative to the repo) if it holds a summary and quick
+    mode is off, else a fresh quick run of `train.py -m <quick...>`."""
+    full_dir = REPO_ROOT / full
+    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "summary.json").is_file():
+        print(f"showing the full paper experiment: {full_dir}")
+        return full_dir
+    out = REPO_ROOT / "logs" / "notebooks" / name
+    cmd = [sys.executable, "train.py", "-m", *quick, f"hydra.sweep.dir={out}"]
+    print("running a small version of the paper experiment:\n  python " + " ".join(cmd[1:]))
+    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"the experiment failed:\n{proc.stderr[-3000:]}")
+    return out
+
+
+def predict(*args) -> subprocess.CompletedProcess:
+    """predict.py as a user runs it (exports need nothing from the training code's data)."""
+    proc = subprocess.run([sys.executable, "predict.py", *map(str, args)], cwd=REPO_ROOT, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(proc.stderr.strip())
+    return proc
+
+
+def job_dirs(sweep: Path, file: str) -> list[Path]:
+    """The sweep's job folders that hold `file`, in job order."""
+    def number(p: Path) -> int:
+        head = p.name.split("_", 1)[0]
+        return int(head) if head.isdigit() else 10**9
+
+    return sorted((p for p in Path(sweep).iterdir() if (p / file).exists()), key=number)

@@ -1,0 +1,132 @@
+"""Writes notebooks/*.ipynb (outputs stripped) from the cell sources below: one notebook per
+task with the paper table, plots and a predict example.  python scripts/make_notebooks.py"""
+
+from pathlib import Path
+
+import nbformat
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+SETUP = """import json, sys
+from pathlib import Path
+ROOT = Path.cwd().parent if Path.cwd().name == 'notebooks' else Path.cwd()
+sys.path.insert(0, str(ROOT))
+from IPython.display import Image, Markdown, display
+from graspkit.notebook import job_dirs, paper_sweep, predict"""
+
+NOTEBOOKS = {
+    "text_grasps": [
+        new_markdown_cell("# Text → grasp type\n\nThe paper's table (ours beside the paper's), the confusion matrices, "
+                          "the per-object ✓/○/× table (the paper's Tables VII/VIII) and a prediction by object name.\n\n"
+                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_final`."),
+        new_code_cell(SETUP + """
+SWEEP = paper_sweep('text', 'logs/paper_text_final', ['experiment=paper_text', 'task.protocol.n_repeats=1'])
+display(Markdown((SWEEP / 'summary.md').read_text()))"""),
+        new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
+    print(job.name)
+    display(Image(filename=str(job / 'confusion_matrix.png'), width=360))"""),
+        new_code_cell("display(Markdown((SWEEP / 'per_object.md').read_text()))"),
+        new_markdown_cell("## Predict from WordNet\nThe export needs no training data; `--object` picks the graspable sense of the word."),
+        new_code_cell("""export = next(SWEEP.glob('*_text_svm_glove/export'))
+result = json.loads(predict(export, '--object', 'sponge', '--json').stdout)
+print(json.dumps(result, indent=1))"""),
+    ],
+    "purpose_maps": [
+        new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
+                          "vs. true (green) grasp maps.\n\nFull experiment: "
+                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v1`."),
+        new_code_cell(SETUP + """
+SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v1',
+                    ['experiment=paper_purpose', 'task.protocol.n_rounds=1', 'trainer.max_epochs=10'])
+display(Markdown((SWEEP / 'summary.md').read_text()))"""),
+        new_code_cell("""import matplotlib.pyplot as plt
+import matplotlib.image as mpimg
+
+def overlay_grid(job, n=8, cols=4):
+    files = sorted((job / 'overlays').glob('*.png'))[:n]
+    rows = (len(files) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.4 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis('off')
+    for ax, f in zip(axes.ravel(), files):
+        ax.imshow(mpimg.imread(f))
+        ax.set_title(f.stem, fontsize=7)
+    fig.suptitle(job.name)
+    fig.tight_layout()
+    plt.show()
+
+for job in job_dirs(SWEEP, 'overlays'):
+    overlay_grid(job)"""),
+        new_markdown_cell("## Predict on one image\n`predict.py` runs an export without the training data."),
+        new_code_cell("""import tempfile, zipfile
+tmp = Path(tempfile.mkdtemp())
+with zipfile.ZipFile(ROOT / 'data/umd_i/UMD_i.zip') as z:
+    name = next(n for n in sorted(z.namelist()) if 'hammer' in n and n.endswith('_rgb.jpg'))
+    (tmp / 'hammer.jpg').write_bytes(z.read(name))
+export = next(SWEEP.glob('*_heatmap_cnn/export'))
+result = json.loads(predict(export, '--image', tmp / 'hammer.jpg', '--out', tmp / 'maps', '--json').stdout)
+print(json.dumps(result, indent=1)[:1500])
+for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
+    display(Image(filename=str(png), width=480))"""),
+    ],
+    "scene_parsing": [
+        new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
+                          "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
+                          "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
+                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v2`."),
+        new_code_cell(SETUP + """
+SWEEP = paper_sweep('scene', 'logs/paper_scene_v2',
+                    ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=10'])
+display(Markdown((SWEEP / 'summary.md').read_text()))"""),
+        new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
+    print(job.name)
+    display(Image(filename=str(job / 'confusion_matrix.png'), width=360))"""),
+        new_markdown_cell("## Parse a real table scene\nDepth segmentation, the classifier on each crop, regionprops and the "
+                          "planar grasp; with the capture's intrinsics, the gripper pose in the camera frame."),
+        new_code_cell("""import tempfile
+tmp = Path(tempfile.mkdtemp())
+export = next(SWEEP.glob('*_bovw_svm/export'))
+objects = json.loads(predict(export, '--image', ROOT / 'data/rgbd_tabletop/red_mug.npz', '--out', tmp, '--json').stdout)
+print(json.dumps(objects, indent=1)[:1500])
+display(Image(filename=str(next(tmp.glob('*.png'))), width=480))"""),
+    ],
+    "grasp_types_3d": [
+        new_markdown_cell("# 3D grasp typing\n\nEigenshape classifiers (weighted Euclidean, MLP, SVM) and PointNet on "
+                          "rendered multi-view captures of real YCB meshes, seen and unseen objects, and a real RGB-D "
+                          "capture's segmented point cloud.\n\nFull experiment: "
+                          "`python train.py -m experiment=paper_shape3d hydra.sweep.dir=logs/paper_shape3d_v1`."),
+        new_code_cell(SETUP + """
+OBJECTS = '[025_mug,002_master_chef_can,006_mustard_bottle,005_tomato_soup_can,013_apple,056_tennis_ball,030_fork,031_spoon]'
+SWEEP = paper_sweep('shape3d', 'logs/paper_shape3d_v1',
+                    ['experiment=paper_shape3d', 'data.capture.sweep_deg=90', f'data.objects={OBJECTS}',
+                     'task.runner.unseen.n_splits=2', 'task.runner.seen.n_repeats=1', 'trainer.max_epochs=10',
+                     'data.n_points=256'])
+display(Markdown((SWEEP / 'summary.md').read_text()))"""),
+        new_code_cell("""for job in job_dirs(SWEEP, 'metrics.json'):
+    m = json.loads((job / 'metrics.json').read_text())
+    print(f"{job.name:28s} seen {m['eval/acc_seen_mean']:.3f}  unseen {m['eval/acc_unseen_mean']:.3f}  "
+          f"registration {m['registration/rot_err_deg_mean']:.2f} deg / {m['registration/trans_err_mm_mean']:.2f} mm")
+for png in sorted(SWEEP.glob('*/confusion_*.png'))[:4]:
+    display(Image(filename=str(png), width=320))"""),
+        new_markdown_cell("## A real RGB-D capture\nRANSAC table removal and foreground segmentation of a Kinect-style "
+                          "capture, the object's cloud rendered to an image, and its predicted grasp type."),
+        new_code_cell("""import tempfile
+tmp = Path(tempfile.mkdtemp())
+export = next(SWEEP.glob('*_pointnet/export'))
+result = json.loads(predict(export, '--rgbd', ROOT / 'data/rgbd_tabletop/red_mug.npz', '--out', tmp, '--json').stdout)
+print(json.dumps(result, indent=1))
+for png in sorted(tmp.glob('*.png')):
+    display(Image(filename=str(png), width=420))"""),
+    ],
+}
+
+
+def main() -> None:
+    folder = Path(__file__).resolve().parent.parent / "notebooks"
+    for name, cells in NOTEBOOKS.items():
+        nb = new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "display_name": "Python 3", "language": "python"}})
+        nbformat.write(nb, folder / f"{name}.ipynb")
+        print(folder / f"{name}.ipynb")
+
+
+if __name__ == "__main__":
+    main()

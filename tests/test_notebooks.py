@@ -1,0 +1,38 @@
+"""Every task notebook runs top to bottom on the vendored data (a small version of its paper
+experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs."""
+
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+
+from conftest import ROOT
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+def test_one_notebook_per_task():
+    assert [p.stem for p in NOTEBOOKS] == ["grasp_types_3d", "purpose_maps", "scene_parsing", "text_grasps"]
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_is_stripped(path):
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            assert cell.outputs == [] and cell.execution_count is None, f"{path.name}: outputs committed"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_notebook_executes(path, monkeypatch):
+    from nbclient import NotebookClient
+
+    monkeypatch.setenv("GRASPKIT_NOTEBOOK_QUICK", "1")
+    nb = nbformat.read(path, as_version=4)
+    NotebookClient(nb, timeout=1200, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    # the paper table and at least one figure were displayed
+    assert any("text/markdown" in o.get("data", {}) and "(ours)" in o["data"]["text/markdown"] for o in outputs)
+    assert any("image/png" in o.get("data", {}) for o in outputs)
