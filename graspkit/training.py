@@ -100,3 +100,23 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     if rank == 0:
         task.print_report(metrics, model.name, cfg.model.get("paper") or {}, output_dir)
     return float(metrics[name]) if name else None
+
+
+def export_run(cfg: DictConfig, folder: Path) -> Path:
+    """Re-export a finished run (export.py): Lightning models from the run's
+    checkpoints/last.ckpt without training again (a checkpoint short of max_epochs is trained
+    to the end, as resume=true would), estimators refit with the run's config and seed (the
+    fits are deterministic). Written atomically: a failure leaves no half-written folder."""
+    L.seed_everything(int(cfg.seed), workers=True, verbose=False)
+    check_pairing(cfg)
+    task = instantiate(cfg.task.runner)
+    datamodule = instantiate_datamodule(cfg)
+    datamodule.setup()
+    model = build_model(cfg, datamodule)
+    if model.kind == "lightning":
+        from graspkit.resume import last_checkpoint
+
+        ckpt_dir = Path(cfg.callbacks.model_checkpoint.dirpath)
+        if last_checkpoint(ckpt_dir) is None:
+            raise GraspkitError(f"no checkpoint to export: {ckpt_dir / 'last.ckpt'} is missing")
+    return task.fit_and_export(model, datamodule, folder, cfg)

@@ -10,6 +10,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from models.augment import colour_jitter, random_affine
+from models.schedules import one_cycle
 
 MEAN, STD = (0.5, 0.5, 0.5), (0.25, 0.25, 0.25)
 
@@ -104,7 +105,4 @@ class CropCNNModule(L.LightningModule):
 
     def configure_optimizers(self):
         opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        total = self.trainer.estimated_stepping_batches
-        sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=max(int(total), 1),
-                                                    pct_start=0.2)
-        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
+        return one_cycle(opt, self.hparams.lr, self.trainer)

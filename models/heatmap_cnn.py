@@ -11,6 +11,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from models.augment import colour_jitter, random_affine
+from models.schedules import one_cycle
 
 
 def _block(cin: int, cout: int) -> nn.Sequential:
@@ -115,6 +116,4 @@ class HeatmapCNNModule(L.LightningModule):
 
     def configure_optimizers(self):
         opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        total = max(int(self.trainer.estimated_stepping_batches), 1)
-        sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=self.hparams.lr, total_steps=total, pct_start=0.2)
-        return {"optimizer": opt, "lr_scheduler": {"scheduler": sched, "interval": "step"}}
+        return one_cycle(opt, self.hparams.lr, self.trainer)

@@ -12,12 +12,16 @@ from torch import nn
 
 class TextCNN(nn.Module):
     def __init__(self, vocab_size: int, embed_dim: int, num_classes: int, channels: int = 64,
-                 kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3):
+                 kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3,
+                 pool: str = "max"):
         super().__init__()
+        if pool not in ("max", "max_mean"):
+            raise ValueError(f"pool must be max or max_mean, not {pool!r}")
+        self.pool = pool
         self.embedding = nn.Embedding(vocab_size, embed_dim, padding_idx=0)
         self.conv1 = nn.Conv1d(embed_dim, channels, kernel_size, padding=kernel_size // 2)
         self.conv2 = nn.Conv1d(channels, channels, kernel_size, padding=kernel_size // 2)
-        self.dense1 = nn.Linear(channels, hidden[0])
+        self.dense1 = nn.Linear(channels * (2 if pool == "max_mean" else 1), hidden[0])
         self.dense2 = nn.Linear(hidden[0], hidden[1])
         self.out = nn.Linear(hidden[1], num_classes)
         self.dropout = nn.Dropout(dropout)
@@ -28,8 +32,13 @@ class TextCNN(nn.Module):
         x = self.embedding(ids).transpose(1, 2)
         x = F.relu(self.conv1(x)) * mask  # padded positions stay zero, so padding never matters
         x = F.relu(self.conv2(x))
-        x = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
-        x = torch.where(torch.isfinite(x) & (x > torch.finfo(x.dtype).min), x, torch.zeros_like(x))
+        peak = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
+        peak = torch.where(torch.isfinite(peak) & (peak > torch.finfo(x.dtype).min), peak, torch.zeros_like(peak))
+        if self.pool == "max_mean":  # beyond the paper: how often a feature fires, beside its peak
+            count = mask.sum(dim=2).clamp(min=1)
+            x = torch.cat([peak, (x * mask).sum(dim=2) / count], dim=1)
+        else:
+            x = peak
         x = self.dropout(F.relu(self.dense1(x)))
         x = F.relu(self.dense2(x))
         return self.out(x)
@@ -49,14 +58,15 @@ class SigmoidScores(nn.Module):
 class TextCNNModule(L.LightningModule):
     def __init__(self, embedding_matrix: torch.Tensor, num_classes: int = 4, channels: int = 64,
                  kernel_size: int = 3, hidden: tuple = (64, 32), dropout: float = 0.3, lr: float = 2e-3,
-                 weight_decay: float = 0.0, freeze_embedding: bool = False, token_dropout: float = 0.0):
+                 weight_decay: float = 0.0, freeze_embedding: bool = False, token_dropout: float = 0.0,
+                 pool: str = "max"):
         super().__init__()
         # The embedding matrix lives in the state_dict, not in hparams (keeps .ckpt loadable
         # with weights_only=True and small).
         self.save_hyperparameters(ignore=["embedding_matrix"])
         self.hparams["vocab_size"], self.hparams["embed_dim"] = map(int, embedding_matrix.shape)
         self.net = TextCNN(int(embedding_matrix.shape[0]), int(embedding_matrix.shape[1]), num_classes,
-                           channels, kernel_size, tuple(hidden), dropout)
+                           channels, kernel_size, tuple(hidden), dropout, pool)
         with torch.no_grad():
             self.net.embedding.weight.copy_(torch.as_tensor(embedding_matrix, dtype=torch.float32))
         self.net.embedding.weight.requires_grad_(not freeze_embedding)

@@ -1,0 +1,88 @@
+"""export.py: re-exports a run from its checkpoint (the same predictions as train.py's export),
+and refuses bad run folders and checkpoints in one line without leaving a half-written export."""
+
+import json
+import shutil
+
+import pytest
+
+from conftest import ROOT, assert_one_line_error, run_cli
+
+TEXT = "a round fruit with a thick peel"
+
+
+@pytest.fixture(scope="module")
+def cnn_run(tmp_path_factory):
+    run = tmp_path_factory.mktemp("text_cnn_run")
+    proc = run_cli("train.py", "model=text_cnn", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
+                   "trainer.max_epochs=3", f"hydra.run.dir={run}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return run
+
+
+@pytest.fixture(scope="module")
+def crop_run(tmp_path_factory):
+    """A checkpoint of another task (scene crop CNN)."""
+    run = tmp_path_factory.mktemp("crop_cnn_run")
+    proc = run_cli("train.py", "task=scene", "model=crop_cnn", "data.image_size=32", "task.protocol.n_repeats=1",
+                   "trainer.max_epochs=1", "logger=none", f"hydra.run.dir={run}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return run
+
+
+def _predict(export):
+    proc = run_cli("predict.py", export, "--text", TEXT, "--json")
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(proc.stdout)["probabilities"]
+
+
+def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
+    proc = run_cli("export.py", cnn_run, "--out", tmp_path / "deploy")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    meta = json.loads((tmp_path / "deploy" / "model.json").read_text())
+    assert meta["task"] == "text" and meta["model"] == "text_cnn"
+    again, original = _predict(tmp_path / "deploy"), _predict(cnn_run / "export")
+    assert again.keys() == original.keys()
+    assert all(abs(again[k] - original[k]) < 1e-6 for k in again)
+
+
+def test_export_of_an_estimator_run(tmp_path):
+    run = tmp_path / "run"
+    assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", f"hydra.run.dir={run}").returncode == 0
+    proc = run_cli("export.py", run, "--out", tmp_path / "deploy")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert _predict(tmp_path / "deploy") == _predict(run / "export")
+
+
+def _copy_run(run, tmp_path):
+    copy = tmp_path / "run"
+    shutil.copytree(run, copy, ignore=shutil.ignore_patterns("export", "protocol_state"))
+    return copy
+
+
+def test_bad_runs_and_checkpoints(cnn_run, crop_run, tmp_path):
+    out = tmp_path / "deploy"
+    assert_one_line_error(run_cli("export.py", tmp_path / "missing", "--out", out))
+    (tmp_path / "empty").mkdir()
+    assert_one_line_error(run_cli("export.py", tmp_path / "empty", "--out", out))
+
+    broken_cfg = _copy_run(cnn_run, tmp_path / "a")
+    (broken_cfg / ".hydra" / "config.yaml").write_text("task: [unclosed\n")
+    assert_one_line_error(run_cli("export.py", broken_cfg, "--out", out))
+
+    no_ckpt = _copy_run(cnn_run, tmp_path / "b")
+    shutil.rmtree(no_ckpt / "checkpoints")
+    proc = run_cli("export.py", no_ckpt, "--out", out)
+    assert_one_line_error(proc)
+    assert "last.ckpt" in proc.stderr
+
+    truncated = _copy_run(cnn_run, tmp_path / "c")
+    ckpt = truncated / "checkpoints" / "last.ckpt"
+    ckpt.write_bytes(ckpt.read_bytes()[:2000])
+    assert_one_line_error(run_cli("export.py", truncated, "--out", out))
+
+    foreign = _copy_run(cnn_run, tmp_path / "d")  # a scene checkpoint in a text run
+    shutil.copy(crop_run / "checkpoints" / "last.ckpt", foreign / "checkpoints" / "last.ckpt")
+    assert_one_line_error(run_cli("export.py", foreign, "--out", out))
+
+    assert not out.exists() and not list(tmp_path.glob("**/deploy.partial"))
