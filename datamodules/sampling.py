@@ -32,8 +32,10 @@ class EpochShuffleSampler(Sampler[int]):
         yield from torch.randperm(self.n, generator=g).tolist()
 
 
-def shuffled_loader(dataset, batch_size: int, seed: int, num_workers: int = 0, drop_last: bool = False) -> DataLoader:
+def shuffled_loader(dataset, batch_size: int, seed: int, num_workers: int = 0, drop_last: bool = False,
+                    collate_fn=None) -> DataLoader:
     """The training loader every datamodule uses. Its own generator (worker base seeds) keeps
     the global RNG, which dropout and augmentation draw from, untouched by data loading."""
     return DataLoader(dataset, batch_size=batch_size, sampler=EpochShuffleSampler(len(dataset), seed),
-                      generator=torch.Generator().manual_seed(seed), num_workers=num_workers, drop_last=drop_last)
+                      generator=torch.Generator().manual_seed(seed), num_workers=num_workers, drop_last=drop_last,
+                      collate_fn=collate_fn)

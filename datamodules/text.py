@@ -13,7 +13,7 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, TensorDataset
+from torch.utils.data import DataLoader, TensorDataset, default_collate
 
 from datamodules.sampling import shuffled_loader
 from datamodules.text_grasps import GRASP_NAMES, POWER_PRECISION, SOURCES, load_text_grasps
@@ -21,6 +21,15 @@ from datamodules.text_preprocessing import TextPreprocessor
 from graspkit.errors import GraspkitError
 
 PAD, UNK = "<pad>", "<unk>"
+
+
+def trim_padding(batch):
+    """Stack a batch and cut the padding columns after its longest text: the text models mask
+    padding, so the result is the same, at the cost of the batch's real length, not max_len
+    (one source description is ~15 tokens, a whole object's ~110)."""
+    ids, y = default_collate(batch)
+    length = int((ids != 0).sum(dim=1).max().clamp(min=1))
+    return ids[:, :length], y
 
 
 class TextGraspDataModule(L.LightningDataModule):
@@ -135,12 +144,13 @@ class TextGraspDataModule(L.LightningDataModule):
         return {"embedding_matrix": torch.from_numpy(self.embedding), "num_classes": len(self.label_names)}
 
     def train_dataloader(self):
-        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers)
+        return shuffled_loader(self.train_set, self.batch_size, self.seed, num_workers=self.num_workers,
+                               collate_fn=trim_padding)
 
     def val_dataloader(self):
         if self.val_set is None:
             return []
-        return DataLoader(self.val_set, batch_size=self.batch_size, num_workers=self.num_workers)
+        return DataLoader(self.val_set, batch_size=self.batch_size, num_workers=self.num_workers, collate_fn=trim_padding)
 
     def export_metadata(self) -> dict:
         return {"vocabulary": self.vocabulary, "max_len": self.max_len, "preprocessing": self.preprocessing}

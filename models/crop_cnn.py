@@ -30,12 +30,41 @@ class ResidualBlock(nn.Module):
         return F.relu(self.bn2(self.conv2(y)) + self.skip(x))
 
 
-class CropCNN(nn.Module):
-    def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3):
+class OrientedGradients(nn.Module):
+    """A fixed (not learned) first layer: Sobel gradients of the gray image, soft-binned into
+    `bins` orientation channels (magnitude x max(0, cos(angle - bin angle))^power), the input
+    SIFT histograms are built from; the net sees them beside the colour channels. A prior for a net trained from
+    scratch on ~30 images per class; everything after it is learned."""
+
+    def __init__(self, bins: int = 8, power: int = 3):
         super().__init__()
+        sobel = torch.tensor([[-1.0, 0.0, 1.0], [-2.0, 0.0, 2.0], [-1.0, 0.0, 1.0]]) / 8.0
+        self.register_buffer("kernels", torch.stack([sobel, sobel.T]).unsqueeze(1))  # (2, 1, 3, 3): d/dx, d/dy
+        angles = torch.arange(bins) * (2 * torch.pi / bins)
+        self.register_buffer("directions", torch.stack([angles.cos(), angles.sin()], dim=1))  # (bins, 2)
+        self.register_buffer("luma", torch.tensor([0.299, 0.587, 0.114]).view(1, 3, 1, 1))
+        self.power, self.out_channels = int(power), bins
+
+    def forward(self, rgb):
+        gray = (rgb * self.luma).sum(dim=1, keepdim=True)
+        g = F.conv2d(F.pad(gray, (1, 1, 1, 1), mode="replicate"), self.kernels)  # (N, 2, H, W)
+        mag = torch.sqrt((g * g).sum(dim=1, keepdim=True) + 1e-8)
+        along = torch.einsum("kc,nchw->nkhw", self.directions, g)  # magnitude x cos(angle - bin)
+        binned = F.relu(along) ** self.power / mag ** (self.power - 1)
+        return binned * 8.0  # ~unit scale for the stem's batch norm
+
+
+class CropCNN(nn.Module):
+    def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3,
+                 front_end: str = "learned"):
+        super().__init__()
+        if front_end not in ("learned", "oriented_gradients"):
+            raise ValueError(f"front_end must be learned or oriented_gradients, not {front_end!r}")
         self.register_buffer("mean", torch.tensor(MEAN).view(1, 3, 1, 1))
         self.register_buffer("std", torch.tensor(STD).view(1, 3, 1, 1))
-        self.stem = nn.Sequential(nn.Conv2d(3, widths[0], 3, 2, 1, bias=False), nn.BatchNorm2d(widths[0]), nn.ReLU())
+        self.front = OrientedGradients() if front_end == "oriented_gradients" else None
+        cin = 3 + (self.front.out_channels if self.front is not None else 0)
+        self.stem = nn.Sequential(nn.Conv2d(cin, widths[0], 3, 2, 1, bias=False), nn.BatchNorm2d(widths[0]), nn.ReLU())
         blocks, cin = [], widths[0]
         for i, w in enumerate(widths):
             blocks.append(ResidualBlock(cin, w, 1 if i == 0 else 2))
@@ -44,7 +73,10 @@ class CropCNN(nn.Module):
         self.head = nn.Sequential(nn.Dropout(dropout), nn.Linear(cin, num_classes))
 
     def forward(self, x):
-        x = (x - self.mean) / self.std
+        if self.front is not None:
+            x = torch.cat([self.front(x), (x - self.mean) / self.std], dim=1)
+        else:
+            x = (x - self.mean) / self.std
         x = self.blocks(self.stem(x))
         return self.head(x.mean(dim=(2, 3)))
 
@@ -67,10 +99,11 @@ class CropCNNModule(L.LightningModule):
     def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3,
                  lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
                  rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
-                 vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True):
+                 vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True,
+                 front_end: str = "learned"):
         super().__init__()
         self.save_hyperparameters()
-        self.net = CropCNN(num_classes, tuple(widths), dropout)
+        self.net = CropCNN(num_classes, tuple(widths), dropout, front_end)
 
     def forward(self, images):
         return self.net(images)

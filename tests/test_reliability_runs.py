@@ -81,3 +81,27 @@ def test_ddp_inside_a_local_multirun_is_a_one_line_error(tmp_path):
                    f"hydra.sweep.dir={tmp_path}")
     assert_one_line_error(proc)
     assert "multirun" in proc.stderr
+
+
+def test_every_checkpoint_load_is_weights_only():
+    """torch.load and Trainer.fit(ckpt_path=...) in the project's code all pass weights_only=True
+    (a pickle in a checkpoint is never executed)."""
+    import ast
+
+    calls = []
+    for folder in ("graspkit", "models", "datamodules", "evaluation", "perception", "scripts", "benchmarks"):
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if not isinstance(node, ast.Call):
+                    continue
+                func = node.func
+                is_torch_load = isinstance(func, ast.Attribute) and func.attr == "load" and \
+                    isinstance(func.value, ast.Name) and func.value.id == "torch"
+                kwargs = {k.arg: k.value for k in node.keywords}
+                if is_torch_load or "ckpt_path" in kwargs:
+                    calls.append((path.name, node.lineno))
+                    flag = kwargs.get("weights_only")
+                    assert isinstance(flag, ast.Constant) and flag.value is True, f"{path}:{node.lineno}"
+    for path in (ROOT / "train.py", ROOT / "predict.py", ROOT / "export.py"):
+        assert "pickle" not in path.read_text()
+    assert calls  # the resume path is among them

@@ -39,9 +39,13 @@ def test_bovw_fit_predict_beats_chance(trash):
     assert (clf.predict(trash.images[test]) == trash.labels[test]).mean() > 0.45  # chance is 0.33
 
 
-def test_crop_cnn_forward_backward(trash):
+FRONT_ENDS = ["learned", "oriented_gradients"]
+
+
+@pytest.mark.parametrize("front_end", FRONT_ENDS)
+def test_crop_cnn_forward_backward(trash, front_end):
     torch.manual_seed(0)
-    module = CropCNNModule(num_classes=3)
+    module = CropCNNModule(num_classes=3, front_end=front_end)
     x = images_to_tensor(trash.images[:4], 64)
     assert x.shape == (4, 3, 64, 64) and 0 <= x.min() and x.max() <= 1
     logits = module(module._augment(x))
@@ -51,11 +55,12 @@ def test_crop_cnn_forward_backward(trash):
     assert not missing
 
 
-def test_crop_cnn_onnx_matches_eager(tmp_path, trash):
+@pytest.mark.parametrize("front_end", FRONT_ENDS)
+def test_crop_cnn_onnx_matches_eager(tmp_path, trash, front_end):
     from graspkit.export import onnx_session, save_onnx
 
     torch.manual_seed(0)
-    module = CropCNNModule(num_classes=3)
+    module = CropCNNModule(num_classes=3, front_end=front_end)
     x = images_to_tensor(trash.images[:5], 64)
     eager = module.inference_module()(x).detach().numpy()
     name = save_onnx(module.inference_module(), x[:2], tmp_path, "images", "probabilities",
@@ -63,3 +68,13 @@ def test_crop_cnn_onnx_matches_eager(tmp_path, trash):
     onnx = onnx_session(tmp_path, name).run(None, {"images": x.numpy()})[0]
     assert onnx.shape == (5, 3) and np.abs(onnx - eager).max() < 1e-5
     assert np.allclose(onnx.sum(1), 1, atol=1e-5)
+
+
+def test_oriented_gradients_bin_a_known_edge():
+    """A vertical step from dark to bright (gradient along +x) lights the 0-degree bin, not 180."""
+    from models.crop_cnn import OrientedGradients
+
+    img = torch.zeros(1, 3, 16, 16)
+    img[..., 8:] = 1.0
+    bins = OrientedGradients(bins=8)(img)[0, :, 8, 7:9].sum(dim=1)
+    assert bins.argmax() == 0 and bins[4] == 0 and bins[0] > 0

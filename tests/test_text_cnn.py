@@ -10,11 +10,11 @@ from models.text_cnn import TextCNNModule
 VOCAB, DIM, LEN = 50, 50, 40
 
 
-@pytest.fixture()
-def module():
+@pytest.fixture(params=["max", "max_mean"])
+def module(request):
     torch.manual_seed(0)
     emb = torch.randn(VOCAB, DIM) * 0.1
-    return TextCNNModule(emb, num_classes=4)
+    return TextCNNModule(emb, num_classes=4, pool=request.param)
 
 
 def batch(b=3):
@@ -78,3 +78,17 @@ def test_truncated_onnx_is_refused(module, tmp_path):
 def test_hparams_exclude_embedding(module):
     assert "embedding_matrix" not in module.hparams
     assert module.hparams["vocab_size"] == VOCAB and module.hparams["embed_dim"] == DIM
+
+
+def test_trimmed_batches_equal_padded_ones(module):
+    """The training collate cuts trailing padding; the net's output must not change."""
+    from datamodules.text import trim_padding
+
+    module.eval()
+    ids, y = batch()
+    trimmed, _ = trim_padding([(ids[i], y[i]) for i in range(len(y))])
+    assert trimmed.shape[1] == LEN  # rows 1 and 2 are full length
+    short, _ = trim_padding([(ids[0], y[0])])
+    assert short.shape[1] == 10
+    # equal up to float32 convolution round-off over different lengths
+    torch.testing.assert_close(module(short), module(ids[:1]), atol=1e-3, rtol=1e-3)
