@@ -17,4 +17,5 @@ module:
   jitter: 0.3
   fill: 1.0
   tta_flip: true
+  front_end: learned  # or oriented_gradients: a fixed Sobel orientation-bin layer beside RGB
 max_epochs: 150  # the trainer's default; trainer.max_epochs=N overrides
