@@ -126,7 +126,7 @@ def test_trainer_variants_compose(trainer):
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("train", overrides=[f"trainer={trainer}", "model=text_cnn"])
     assert cfg.trainer._target_ == "lightning.Trainer"
-    assert cfg.trainer.max_epochs == 60  # the model config sets it (conf/model/text_cnn.yaml)
+    assert cfg.trainer.max_epochs == 30  # inherited from the default trainer
     if trainer == "ddp":
         assert cfg.trainer.strategy == "ddp" and cfg.trainer.devices == 2
     else:
