@@ -54,6 +54,8 @@ def main(task: str, sweep_dir: str) -> None:
     if not (sweep / "summary.md").is_file():
         sys.exit(f"error: {sweep}/summary.md not found (run the multirun first)")
     summary = (sweep / "summary.md").read_text()
+    # the sweep plot's link is relative to the sweep folder, not to the README
+    summary = "\n".join(l for l in summary.splitlines() if not l.startswith("![")).rstrip() + "\n"
     jobs = json.loads((sweep / "summary.json").read_text()) if (sweep / "summary.json").is_file() else []
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
     extra = comparisons(task, jobs)
