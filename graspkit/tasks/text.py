@@ -93,7 +93,7 @@ class TextTask:
         return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
-        table = Table(title=f"text -> grasp type: {model_name} ({metrics['cv/repeats']} x stratified 10-fold CV)")
+        table = Table(title=f"text -> grasp type: {model_name} ({metrics['cv/repeats']} x stratified k-fold CV)")
         for col in ("metric", "ours (mean ± std)", "paper"):
             table.add_column(col)
         for key in ("acc_lenient", "acc_strict"):
