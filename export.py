@@ -11,21 +11,14 @@ deployment folder.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import graspkit  # noqa: F401  (registers the config resolvers)
-from graspkit.errors import GraspkitError, run_cli
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line and exit 2, like every other bad input
-        sys.stderr.write(f"error: {message}\n")
-        raise SystemExit(2)
+from graspkit.errors import GraspkitError, OneLineArgumentParser, run_cli
 
 
 def main(argv=None) -> Path:
-    p = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = OneLineArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("run_dir", help="a train.py run folder (…/runs/<time>_<model>)")
     p.add_argument("--out", help="where to write the export (default: RUN_DIR/export)")
     args = p.parse_args(argv)

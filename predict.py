@@ -15,20 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-from graspkit.errors import GraspkitError, run_cli
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line and exit 2, like every other bad input
-        sys.stderr.write(f"error: {message}\n")
-        raise SystemExit(2)
+from graspkit.errors import GraspkitError, OneLineArgumentParser, run_cli
 
 
 def parse_args(argv=None):
-    p = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = OneLineArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("export_dir", help="an export folder written by train.py (…/export)")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--text", help="text task: a description of the object")

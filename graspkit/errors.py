@@ -6,6 +6,7 @@ missing file, a corrupt export or a bad override reads the same way everywhere.
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 from typing import Callable, NoReturn
@@ -41,3 +42,10 @@ def run_cli(main: Callable[[], object]) -> object:
             raise
         name = exc.__class__.__name__
         fail(f"{name}: {one_line(exc)}")
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """argparse whose usage errors read like every other bad input: one line, exit 2."""
+
+    def error(self, message):
+        fail(message)

@@ -11,6 +11,7 @@ import csv
 import json
 from pathlib import Path
 
+import numpy as np
 import yaml
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig
@@ -18,7 +19,7 @@ from omegaconf import DictConfig
 
 def collect_jobs(sweep_dir: Path) -> list[dict]:
     jobs = []
-    for metrics_file in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: _job_number(p.parent)):
+    for metrics_file in sorted(Path(sweep_dir).glob("*/metrics.json"), key=lambda p: job_number(p.parent)):
         job_dir = metrics_file.parent
         cfg_file, ovr_file = job_dir / ".hydra" / "config.yaml", job_dir / ".hydra" / "overrides.yaml"
         cfg = yaml.safe_load(cfg_file.read_text()) if cfg_file.is_file() else {}
@@ -82,7 +83,7 @@ def sweep_plot(jobs: list[dict], path: Path) -> Path | None:
         xs = [_as_number(v) for v in values] if numeric else [levels.index(v) for v in values]
         ax.scatter(xs, y, alpha=0.6)
         centres = [_as_number(v) if numeric else i for i, v in enumerate(levels)]
-        means = [np_mean([yy for yy, v in zip(y, values) if v == level]) for level in levels]
+        means = [float(np.nanmean([yy for yy, v in zip(y, values) if v == level])) for level in levels]
         ax.plot(centres, means, "-o", color="C1", label="mean")
         if not numeric:
             ax.set_xticks(range(len(levels)), [lv[-18:] for lv in levels], rotation=30, ha="right", fontsize=8)
@@ -95,17 +96,13 @@ def sweep_plot(jobs: list[dict], path: Path) -> Path | None:
     return path
 
 
-def np_mean(values: list[float]) -> float:
-    finite = [v for v in values if v == v]
-    return sum(finite) / len(finite) if finite else float("nan")
-
-
 def _timing(job_dir: Path) -> dict:
     path = job_dir / "timing.json"
     return json.loads(path.read_text()) if path.is_file() else {}
 
 
-def _job_number(path: Path) -> int:
+def job_number(path: Path) -> int:
+    """A sweep job folder's number (`3_text_cnn` -> 3); other folders sort last."""
     head = path.name.split("_", 1)[0]
     return int(head) if head.isdigit() else 10**9
 

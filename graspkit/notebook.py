@@ -41,8 +41,6 @@ def predict(*args) -> subprocess.CompletedProcess:
 
 def job_dirs(sweep: Path, file: str) -> list[Path]:
     """The sweep's job folders that hold `file`, in job order."""
-    def number(p: Path) -> int:
-        head = p.name.split("_", 1)[0]
-        return int(head) if head.isdigit() else 10**9
+    from graspkit.hydra_callbacks import job_number
 
-    return sorted((p for p in Path(sweep).iterdir() if (p / file).exists()), key=number)
+    return sorted((p for p in Path(sweep).iterdir() if (p / file).exists()), key=job_number)

@@ -72,9 +72,21 @@ def train(cfg: DictConfig) -> float:
             shutil.rmtree(output_dir, ignore_errors=True)
 
 
+def check_resume(cfg: DictConfig) -> None:
+    """resume=true in a folder with nothing saved is a mistyped or fresh hydra.run.dir: say so
+    rather than silently start again from scratch."""
+    if not cfg.get("resume", False):
+        return
+    run = Path(cfg.paths.output_dir)
+    if not any(p.exists() for p in (run / "protocol_state", run / "checkpoints" / "last.ckpt")):
+        raise GraspkitError(f"resume=true but {run} holds no saved run (protocol_state/ or checkpoints/last.ckpt); "
+                            "pass the stopped run's folder as hydra.run.dir=..., or drop resume=true")
+
+
 def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     L.seed_everything(int(cfg.seed), workers=True, verbose=False)
     check_pairing(cfg)
+    check_resume(cfg)
     check_strategy(cfg)
     task = instantiate(cfg.task.runner)
     datamodule = instantiate_datamodule(cfg)

@@ -149,6 +149,7 @@ TRAIN_CASES = [
     ["model=text_cnn", "data.embeddings=/nonexistent/glove.txt"],
     ["data.embedding_dim=500", "model=text_svm_glove"],
     ["task=scene", "data.segment=watershed"],
+    ["resume=true", "model=text_nb"],  # nothing saved in the run folder to resume from
 ]
 
 

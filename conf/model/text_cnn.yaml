@@ -1,8 +1,9 @@
 name: text_cnn
 task: text
 paper: {cv/acc_lenient_mean: 0.75}
-# Tried under the paper's protocol, none better over 10 repeats: 128 filters + dropout 0.5 +
-# 60 epochs (0.649, 4x the time), max+mean pooling, per-source samples, frozen GloVe, no stemming.
+# Tried: 128 filters + dropout 0.5 + 60 epochs scored 0.649 over the paper's 10 repeats (this
+# default 0.643) at 4x the time; max+mean pooling, per-source samples, frozen GloVe and no
+# stemming, on 1-3 repeats, did not beat that.
 # A partial LightningModule: each fold completes it with its embedding matrix and class count.
 module:
   _target_: models.text_cnn.TextCNNModule

@@ -10,14 +10,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 from omegaconf import DictConfig
-from rich.console import Console
-from rich.table import Table
 from tqdm.auto import tqdm
 
 from datamodules.umd import AFFORDANCES, PURPOSES
 from evaluation.affordance import cell_rates, f1_binary, purpose_errors, weighted_f_measure
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.report import results_table, show
 from perception.texture_features import cell_labels
 
 TASK = "affordance"
@@ -206,17 +205,14 @@ class AffordanceTask:
         return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
-        table = Table(title=f"purpose-based grasping on UMD-i: {model_name} ({metrics['eval/rounds']} rounds of category halves)")
-        for col in ("metric (%)", "ours (mean ± std)", "paper"):
-            table.add_column(col)
+        table = results_table(f"purpose-based grasping on UMD-i: {model_name} ({metrics['eval/rounds']} rounds of category halves)", "metric (%)")
         for key in ("eval/purpose_error", "eval/grasp_fp", "eval/grasp_fn"):
             if f"{key}_mean" in metrics:
                 table.add_row(key.split("/")[1], f"{metrics[f'{key}_mean']:.2f} ± {metrics[f'{key}_std']:.2f}",
                               f"{PAPER_TABLES[f'{key}_mean']:.2f}")
         if "eval/fwb_macro" in metrics:
             table.add_row("region F^w_beta (0-1)", f"{metrics['eval/fwb_macro']:.3f}", "")
-        Console().print(table)
-        Console().print(f"outputs: {out} (tables.md has the per-category tables)")
+        show(table, out, "tables.md has the per-category tables")
 
 
 def overlay_png(rgb: np.ndarray, grid: np.ndarray, truth: np.ndarray | None, threshold: float, path: Path) -> Path:

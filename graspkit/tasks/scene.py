@@ -10,13 +10,12 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
-from rich.console import Console
-from rich.table import Table
 
 from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, run_protocol
+from graspkit.report import results_table, show
 
 TASK = "scene"
 
@@ -84,12 +83,9 @@ class SceneTask:
         return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
-        table = Table(title=f"scene objects: {model_name} ({metrics['eval/repeats']} balanced 70/30 splits)")
-        for col in ("metric", "ours (mean ± std)", "paper"):
-            table.add_column(col)
+        table = results_table(f"scene objects: {model_name} ({metrics['eval/repeats']} balanced 70/30 splits)")
         ref = paper.get("eval/acc_mean")
         table.add_row("accuracy", f"{metrics['eval/acc_mean']:.3f} ± {metrics['eval/acc_std']:.3f}",
                       "" if ref is None else f"{ref:.2f}")
         table.add_row("mean class recall", f"{metrics['eval/mean_class_recall']:.3f}", "")
-        Console().print(table)
-        Console().print(f"outputs: {out}")
+        show(table, out)

@@ -9,13 +9,12 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
-from rich.console import Console
-from rich.table import Table
 
 from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import run_protocol
+from graspkit.report import results_table, show
 
 TASK = "shape3d"
 
@@ -85,14 +84,11 @@ class Shape3DTask:
         return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
-        table = Table(title=f"3D grasp types: {model_name} ({metrics['eval/objects']} objects, {metrics['eval/captures']} captures)")
-        for col in ("metric", "ours (mean ± std)", "paper"):
-            table.add_column(col)
+        table = results_table(f"3D grasp types: {model_name} ({metrics['eval/objects']} objects, {metrics['eval/captures']} captures)")
         for key in ("seen", "unseen"):
             ref = paper.get(f"eval/acc_{key}_mean")
             table.add_row(f"accuracy, {key} objects", f"{metrics[f'eval/acc_{key}_mean']:.3f} ± {metrics[f'eval/acc_{key}_std']:.3f}",
                           "" if ref is None else f"{ref:.3f}")
         table.add_row("registration error (mean)", f"{metrics['registration/rot_err_deg_mean']:.2f} deg, "
                       f"{metrics['registration/trans_err_mm_mean']:.2f} mm", "")
-        Console().print(table)
-        Console().print(f"outputs: {out}")
+        show(table, out)

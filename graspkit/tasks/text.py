@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 from omegaconf import DictConfig
-from rich.console import Console
-from rich.table import Table
 
 from evaluation.classification import (
     confusion,
@@ -22,6 +20,7 @@ from evaluation.classification import (
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, run_protocol
+from graspkit.report import results_table, show
 
 TASK = "text"
 
@@ -93,17 +92,14 @@ class TextTask:
         return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
-        table = Table(title=f"text -> grasp type: {model_name} ({metrics['cv/repeats']} x stratified k-fold CV)")
-        for col in ("metric", "ours (mean ± std)", "paper"):
-            table.add_column(col)
+        table = results_table(f"text -> grasp type: {model_name} ({metrics['cv/repeats']} x stratified k-fold CV)")
         for key in ("acc_lenient", "acc_strict"):
             mean, std = metrics[f"cv/{key}_mean"], metrics[f"cv/{key}_std"]
             ref = paper.get(f"cv/{key}_mean")
             table.add_row(key, f"{mean:.3f} ± {std:.3f}", "" if ref is None else f"{ref:.2f}")
         table.add_row("objects ✓ / ○ / ×",
                       f"{metrics['cv/objects_always_right']} / {metrics['cv/objects_sometimes_right']} / {metrics['cv/objects_never_right']}", "")
-        Console().print(table)
-        Console().print(f"outputs: {out}")
+        show(table, out)
 
 
 class _Augmenting:
