@@ -9,14 +9,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from conftest import DESCRIPTIONS, VOTES
 from graspkit.errors import GraspkitError
 
-FUZZ = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# derandomize: CI must fail or pass the same way on every run (a random seed once failed one run in
+# many); run with `--hypothesis-seed=N` and derandomize off to explore new examples by hand.
+FUZZ = settings(max_examples=60, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 
 
 def _write(suffix: str, data: bytes) -> Path:
@@ -143,14 +145,19 @@ def text_export(tmp_path_factory):
     return out / "export"
 
 
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=80, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.text(max_size=400))
+@example("UK")  # once summed to 1 + 1.0000000001e-6 after rounding
 def test_text_predictor_any_unicode(text_export, text):
     from graspkit.tasks.text_predict import TextPredictor
 
     predictor = TextPredictor(text_export)
     try:
         result = predictor.predict(text)
-        assert abs(sum(result["probabilities"].values()) - 1) < 1e-6
+        # probabilities are rounded to 6 decimals, so 4 of them may sum to 1 +- 2e-6
+        probabilities = np.array(list(result["probabilities"].values()))
+        assert np.isfinite(probabilities).all() and (probabilities >= 0).all()
+        assert abs(probabilities.sum() - 1) <= 1e-5
     except GraspkitError:
         pass
