@@ -21,15 +21,18 @@ from datamodules.text_preprocessing import TextPreprocessor
 from graspkit.errors import GraspkitError
 
 PAD, UNK = "<pad>", "<unk>"
+# What a neural model trains on: each object's whole document (the paper), each of its source
+# descriptions as a sample of its own, or both. Evaluation always reads the whole document.
+TRAIN_DOCUMENTS = ("object", "sources", "object_and_sources")
 
 
 def trim_padding(batch):
     """Stack a batch and cut the padding columns after its longest text: the text models mask
     padding, so the result is the same, at the cost of the batch's real length, not max_len
     (one source description is ~15 tokens, a whole object's ~110)."""
-    ids, y = default_collate(batch)
+    ids, *rest = default_collate(batch)
     length = int((ids != 0).sum(dim=1).max().clamp(min=1))
-    return ids[:, :length], y
+    return (ids[:, :length], *rest)
 
 
 class TextGraspDataModule(L.LightningDataModule):
@@ -47,7 +50,8 @@ class TextGraspDataModule(L.LightningDataModule):
         embedding_dim: int | None = None,
         seed: int = 0,
         num_workers: int = 0,
-        source_samples: bool = False,
+        train_documents: str = "object",
+        vote_targets: bool = False,
         name: str = "text_grasps",
     ):
         super().__init__()
@@ -68,7 +72,10 @@ class TextGraspDataModule(L.LightningDataModule):
         self.embedding_dim = embedding_dim
         self.seed = seed
         self.num_workers = num_workers
-        self.source_samples = source_samples
+        if train_documents not in TRAIN_DOCUMENTS:
+            raise GraspkitError(f"train_documents must be one of {', '.join(TRAIN_DOCUMENTS)}, not {train_documents!r}")
+        self.train_documents = train_documents
+        self.vote_targets = vote_targets
         self.label_names = list(GRASP_NAMES)
         self.dataset = None
         self.vocabulary: list[str] | None = None
@@ -81,6 +88,22 @@ class TextGraspDataModule(L.LightningDataModule):
             self.labels = self.dataset.labels
             self.accepted = self.dataset.accepted
             self.objects = self.dataset.objects
+            # Training texts -> their object's crowd-vote fractions (plain and augmented texts).
+            fractions = self.dataset.votes / np.clip(self.dataset.votes.sum(axis=1, keepdims=True), 1, None)
+            self._fractions = {}
+            for texts in (self.texts, self.training_texts(np.arange(len(self.labels)))):
+                self._fractions.update({t: f for t, f in zip(texts, fractions)})
+
+    def target_fractions(self, train_texts, train_labels) -> np.ndarray:
+        """Per training text the target the net learns: the crowd's vote fractions with
+        `vote_targets` (beyond the paper: an object 12/8 between two grasps is taught as such,
+        the ambiguity the lenient rule accepts), else the one-hot majority label."""
+        if not self.vote_targets:
+            return np.eye(len(self.label_names))[np.asarray(train_labels, dtype=int)]
+        missing = [t for t in train_texts if t not in self._fractions]
+        if missing:
+            raise GraspkitError("vote_targets needs the dataset's own texts; got a text without votes")
+        return np.stack([self._fractions[t] for t in train_texts])
 
     def training_texts(self, index: np.ndarray) -> np.ndarray:
         """Texts of training objects; with augmentation, each gets the word 'power' or
@@ -124,20 +147,27 @@ class TextGraspDataModule(L.LightningDataModule):
         self.embedding, self.embedding_coverage = embedding_matrix(
             vocab, kv, lambda t: [w for w, _ in surface.get(t, Counter()).most_common()] + [t], seed=self.seed
         )
-        if self.source_samples:
-            # Each source description of a training object is also a sample of its own (about
-            # 9x more, shorter documents); evaluation still reads the full concatenation.
-            pairs = [(t, l) for text, l in zip(train_texts, train_labels) for t in [text, *text.split("\n")] if t.strip()]
-            train_texts, train_labels = [t for t, _ in pairs], [l for _, l in pairs]
+        targets = self.target_fractions(train_texts, train_labels)
+        if self.train_documents != "object":
+            # Each source description of a training object is a sample of its own (~9x more,
+            # ~15-token documents, so cheap batches). At test time a max-pooling net reads the
+            # whole document, which is (up to windows across source boundaries) the max over
+            # its sources' features: the same features it was trained on.
+            whole = self.train_documents == "object_and_sources"
+            triples = [(t, l, f) for text, l, f in zip(train_texts, train_labels, targets)
+                       for t in ([text] if whole else []) + text.split("\n") if t.strip()]
+            train_texts, train_labels, targets = [t for t, _, _ in triples], [l for _, l, _ in triples], [f for *_, f in triples]
         ids = self.encode(train_texts)
         y = torch.as_tensor(np.asarray(train_labels), dtype=torch.long)
+        target = torch.as_tensor(np.asarray(targets), dtype=torch.float32)
         n_val = int(round(self.val_fraction * len(y)))
         if n_val:
             order = torch.randperm(len(y), generator=torch.Generator().manual_seed(self.seed))
             val, train = order[:n_val], order[n_val:]
-            self.train_set, self.val_set = TensorDataset(ids[train], y[train]), TensorDataset(ids[val], y[val])
+            self.train_set = TensorDataset(ids[train], y[train], target[train])
+            self.val_set = TensorDataset(ids[val], y[val], target[val])
         else:
-            self.train_set, self.val_set = TensorDataset(ids, y), None
+            self.train_set, self.val_set = TensorDataset(ids, y, target), None
 
     def model_kwargs(self) -> dict:
         """What a neural model needs from this fold: embedding init and output size."""

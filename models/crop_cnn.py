@@ -100,7 +100,7 @@ class CropCNNModule(L.LightningModule):
                  lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
                  rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
                  vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True,
-                 front_end: str = "learned"):
+                 front_end: str = "learned", mixup: float = 0.0):
         super().__init__()
         self.save_hyperparameters()
         self.net = CropCNN(num_classes, tuple(widths), dropout, front_end)
@@ -116,8 +116,19 @@ class CropCNNModule(L.LightningModule):
 
     def training_step(self, batch, batch_idx):
         images, y = batch
-        logits = self(self._augment(images))
-        loss = F.cross_entropy(logits, y, label_smoothing=self.hparams.label_smoothing)
+        images = self._augment(images)
+        smoothing = self.hparams.label_smoothing
+        if self.hparams.mixup > 0:
+            # mixup (Zhang et al. 2018): convex pairs of crops and of their labels, a regulariser
+            # for a net trained from scratch on ~30 images per class.
+            lam = float(torch.distributions.Beta(self.hparams.mixup, self.hparams.mixup).sample())
+            perm = torch.randperm(len(y), device=images.device)
+            logits = self(lam * images + (1 - lam) * images[perm])
+            loss = lam * F.cross_entropy(logits, y, label_smoothing=smoothing) + \
+                (1 - lam) * F.cross_entropy(logits, y[perm], label_smoothing=smoothing)
+        else:
+            logits = self(images)
+            loss = F.cross_entropy(logits, y, label_smoothing=smoothing)
         self.log_dict({"train/loss": loss, "train/acc": (logits.argmax(1) == y).float().mean()},
                       on_epoch=True, on_step=False, batch_size=len(y))
         return loss

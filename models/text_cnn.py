@@ -44,6 +44,59 @@ class TextCNN(nn.Module):
         return self.out(x)
 
 
+class TextCNNEnsemble(nn.Module):
+    """`members` TextCNNs from different initialisations, trained side by side on the same
+    batches; the ensemble's score is their mean sigmoid score. With ~90 training documents a
+    single net's out-of-fold accuracy swings by a few points from seed to seed; averaging
+    members removes most of that variance.
+
+    The members run as one net: their embeddings side by side in one table, every layer a
+    grouped convolution (groups = members; the dense layers as 1x1 convolutions), so a step
+    costs about one member's Python overhead, not `members` of them. Member m is exactly a
+    TextCNN (its own slice of every weight)."""
+
+    def __init__(self, members: int, vocab_size: int, embed_dim: int, num_classes: int, channels: int = 64,
+                 kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3,
+                 pool: str = "max"):
+        super().__init__()
+        if pool not in ("max", "max_mean"):
+            raise ValueError(f"pool must be max or max_mean, not {pool!r}")
+        M, self.n, self.pool, self.num_classes = members, members, pool, num_classes
+        self.embedding = nn.Embedding(vocab_size, M * embed_dim, padding_idx=0)
+        self.conv1 = nn.Conv1d(M * embed_dim, M * channels, kernel_size, padding=kernel_size // 2, groups=M)
+        self.conv2 = nn.Conv1d(M * channels, M * channels, kernel_size, padding=kernel_size // 2, groups=M)
+        pooled = channels * (2 if pool == "max_mean" else 1)
+        self.dense1 = nn.Conv1d(M * pooled, M * hidden[0], 1, groups=M)
+        self.dense2 = nn.Conv1d(M * hidden[0], M * hidden[1], 1, groups=M)
+        self.out = nn.Conv1d(M * hidden[1], M * num_classes, 1, groups=M)
+        self.dropout = nn.Dropout(dropout)
+        self.channels = channels
+
+    def member_logits(self, ids: torch.Tensor) -> torch.Tensor:
+        """Token ids (B, L) -> every member's logits (M, B, C)."""
+        mask = (ids != 0).unsqueeze(1)
+        x = self.embedding(ids).transpose(1, 2)
+        x = F.relu(self.conv1(x)) * mask
+        x = F.relu(self.conv2(x))
+        peak = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
+        peak = torch.where(torch.isfinite(peak) & (peak > torch.finfo(x.dtype).min), peak, torch.zeros_like(peak))
+        if self.pool == "max_mean":  # per member: its peaks, then its means
+            mean = (x * mask).sum(dim=2) / mask.sum(dim=2).clamp(min=1)
+            B = ids.shape[0]
+            x = torch.cat([peak.view(B, self.n, -1), mean.view(B, self.n, -1)], dim=2).reshape(B, -1)
+        else:
+            x = peak
+        x = self.dropout(F.relu(self.dense1(x.unsqueeze(2))))
+        x = F.relu(self.dense2(x))
+        logits = self.out(x).view(ids.shape[0], self.n, self.num_classes)
+        return logits.transpose(0, 1)
+
+    def forward(self, ids: torch.Tensor) -> torch.Tensor:
+        """Log-odds of the members' mean sigmoid score, so sigmoid(forward) is the ensemble."""
+        mean = torch.sigmoid(self.member_logits(ids)).mean(0).clamp(1e-7, 1 - 1e-7)
+        return torch.log(mean) - torch.log1p(-mean)
+
+
 class SigmoidScores(nn.Module):
     """Eager/ONNX inference head: ids -> sigmoid scores (the paper's output layer)."""
 
@@ -59,30 +112,41 @@ class TextCNNModule(L.LightningModule):
     def __init__(self, embedding_matrix: torch.Tensor, num_classes: int = 4, channels: int = 64,
                  kernel_size: int = 3, hidden: tuple = (64, 32), dropout: float = 0.3, lr: float = 2e-3,
                  weight_decay: float = 0.0, freeze_embedding: bool = False, token_dropout: float = 0.0,
-                 pool: str = "max"):
+                 pool: str = "max", members: int = 1):
         super().__init__()
         # The embedding matrix lives in the state_dict, not in hparams (keeps .ckpt loadable
         # with weights_only=True and small).
         self.save_hyperparameters(ignore=["embedding_matrix"])
         self.hparams["vocab_size"], self.hparams["embed_dim"] = map(int, embedding_matrix.shape)
-        self.net = TextCNN(int(embedding_matrix.shape[0]), int(embedding_matrix.shape[1]), num_classes,
-                           channels, kernel_size, tuple(hidden), dropout, pool)
-        with torch.no_grad():
-            self.net.embedding.weight.copy_(torch.as_tensor(embedding_matrix, dtype=torch.float32))
+        if members < 1:
+            raise ValueError(f"members must be >= 1, not {members}")
+        shape = dict(vocab_size=int(embedding_matrix.shape[0]), embed_dim=int(embedding_matrix.shape[1]),
+                     num_classes=num_classes, channels=channels, kernel_size=kernel_size, hidden=tuple(hidden),
+                     dropout=dropout, pool=pool)
+        self.net = TextCNN(**shape) if members == 1 else TextCNNEnsemble(members, **shape)
+        with torch.no_grad():  # every member starts from GloVe
+            self.net.embedding.weight.copy_(torch.as_tensor(embedding_matrix, dtype=torch.float32).repeat(1, members))
         self.net.embedding.weight.requires_grad_(not freeze_embedding)
 
     def forward(self, ids):
         return self.net(ids)
 
     def _loss(self, batch):
-        ids, y = batch
+        ids, y, *soft = batch  # soft: per-class target scores (one-hot or vote fractions)
         if self.training and self.hparams.token_dropout > 0:
             # Word dropout: each epoch sees a different subset of every description's words,
             # which regularises a CNN trained on ~90 documents.
             keep = torch.rand(ids.shape, device=ids.device) >= self.hparams.token_dropout
             ids = ids * keep
-        logits = self(ids)
-        loss = F.binary_cross_entropy_with_logits(logits, F.one_hot(y, logits.shape[1]).float())
+        if isinstance(self.net, TextCNNEnsemble):  # each member learns on its own loss
+            members = self.net.member_logits(ids)
+            target = (soft[0] if soft else F.one_hot(y, members.shape[-1]).float()).expand_as(members)
+            loss = F.binary_cross_entropy_with_logits(members, target) * members.shape[0]
+            logits = torch.sigmoid(members).mean(0)
+        else:
+            logits = self(ids)
+            target = soft[0] if soft else F.one_hot(y, logits.shape[1]).float()
+            loss = F.binary_cross_entropy_with_logits(logits, target)
         acc = (logits.argmax(1) == y).float().mean()
         return loss, acc
 

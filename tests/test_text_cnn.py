@@ -10,11 +10,13 @@ from models.text_cnn import TextCNNModule
 VOCAB, DIM, LEN = 50, 50, 40
 
 
-@pytest.fixture(params=["max", "max_mean"])
+@pytest.fixture(params=[("max", 1), ("max_mean", 1), ("max", 3), ("max_mean", 2)],
+                ids=lambda p: f"{p[0]}-members{p[1]}")
 def module(request):
     torch.manual_seed(0)
     emb = torch.randn(VOCAB, DIM) * 0.1
-    return TextCNNModule(emb, num_classes=4, pool=request.param)
+    pool, members = request.param
+    return TextCNNModule(emb, num_classes=4, pool=pool, members=members)
 
 
 def batch(b=3):
@@ -92,3 +94,64 @@ def test_trimmed_batches_equal_padded_ones(module):
     assert short.shape[1] == 10
     # equal up to float32 convolution round-off over different lengths
     torch.testing.assert_close(module(short), module(ids[:1]), atol=1e-3, rtol=1e-3)
+
+
+@pytest.mark.parametrize("pool", ["max", "max_mean"])
+def test_ensemble_member_is_a_text_cnn(pool):
+    """Member k of the grouped ensemble computes exactly what a TextCNN with member k's slice
+    of every weight computes (so an ensemble is M paper CNNs, not a different net)."""
+    from models.text_cnn import TextCNN, TextCNNEnsemble
+
+    torch.manual_seed(0)
+    M, k, C, H = 3, 1, 64, (64, 32)
+    ensemble = TextCNNEnsemble(M, VOCAB, DIM, 4, C, 3, H, pool=pool).eval()
+    single = TextCNN(VOCAB, DIM, 4, C, 3, H, pool=pool).eval()
+    sliced = {"embedding.weight": ensemble.embedding.weight[:, k * DIM:(k + 1) * DIM]}
+    for name, width in (("conv1", C), ("conv2", C), ("dense1", H[0]), ("dense2", H[1]), ("out", 4)):
+        layer = getattr(ensemble, name)
+        weight = layer.weight[k * width:(k + 1) * width]
+        sliced[f"{name}.weight"] = weight if name.startswith("conv") else weight[..., 0]
+        sliced[f"{name}.bias"] = layer.bias[k * width:(k + 1) * width]
+    single.load_state_dict(sliced)
+    ids, _ = batch()
+    torch.testing.assert_close(ensemble.member_logits(ids)[k], single(ids), atol=1e-5, rtol=1e-5)
+    mean = torch.sigmoid(ensemble.member_logits(ids)).mean(0)
+    torch.testing.assert_close(torch.sigmoid(ensemble(ids)), mean, atol=1e-6, rtol=1e-5)
+
+
+def test_vote_targets_are_the_crowds_fractions(tmp_path):
+    """data.vote_targets: a training object's target is its votes / 20, not one-hot."""
+    from datamodules.text import TextGraspDataModule
+    from conftest import DESCRIPTIONS, VOTES
+
+    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), vote_targets=True, embeddings="none")
+    dm.setup()
+    index = np.arange(10)
+    targets = dm.target_fractions(dm.texts[index], dm.labels[index])
+    np.testing.assert_allclose(targets, dm.dataset.votes[index] / dm.dataset.votes[index].sum(1, keepdims=True))
+    np.testing.assert_allclose(targets.sum(1), 1.0)
+    plain = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none")
+    plain.setup()
+    np.testing.assert_array_equal(plain.target_fractions(plain.texts[index], plain.labels[index]),
+                                  np.eye(4)[plain.labels[index]])
+
+
+def test_train_documents_sources_splits_objects_into_descriptions():
+    """data.train_documents=sources: one training sample per source description, each with its
+    object's label; evaluation inputs stay whole documents."""
+    from datamodules.text import TextGraspDataModule
+    from conftest import DESCRIPTIONS, VOTES
+    from graspkit.errors import GraspkitError
+
+    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents="sources")
+    dm.setup()
+    index = np.arange(6)
+    dm.set_fold(dm.texts[index], dm.labels[index])
+    n_sources = [len([t for t in text.split("\n") if t.strip()]) for text in dm.texts[index]]
+    ids, y, target = dm.train_set.tensors
+    assert len(y) == sum(n_sources) and sum(n_sources) > len(index)
+    np.testing.assert_array_equal(y.numpy(), np.repeat(dm.labels[index], n_sources))
+    np.testing.assert_array_equal(target.numpy(), np.eye(4)[y.numpy()])
+    assert dm.encode(dm.texts[:1]).shape == (1, dm.max_len)  # a whole document to predict
+    with pytest.raises(GraspkitError, match="train_documents"):
+        TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), train_documents="paragraphs")

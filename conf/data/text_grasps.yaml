@@ -18,5 +18,6 @@ embedding_dim: null  # null = the source's; fewer = its top principal components
 batch_size: 16
 max_len: 400
 val_fraction: 0.0  # > 0 holds out part of each training fold for validation / early stopping
-source_samples: false  # neural models: also train on each source description as its own sample
+train_documents: ${oc.select:model.train_documents,object}  # a model config may set its own; neural models: object (the paper), sources (each source description a sample), object_and_sources
+vote_targets: false  # neural models: learn the crowd's vote fractions, not one-hot majority labels
 seed: ${seed}

@@ -18,4 +18,5 @@ module:
   fill: 1.0
   tta_flip: true
   front_end: learned  # or oriented_gradients: a fixed Sobel orientation-bin layer beside RGB
+  mixup: 0.0  # > 0: mixup with Beta(mixup, mixup) mixing weights
 max_epochs: 150  # the trainer's default; trainer.max_epochs=N overrides
