@@ -114,21 +114,25 @@ class CropCNNModule(L.LightningModule):
                                 vflip=h.vflip, fill=h.fill)
         return colour_jitter(images, h.jitter, h.jitter, h.jitter) if h.jitter else images
 
-    def training_step(self, batch, batch_idx):
-        images, y = batch
+    def training_loss(self, images, y):
+        """Augmented (and with `mixup`, mixed) training batch -> (loss, logits)."""
         images = self._augment(images)
         smoothing = self.hparams.label_smoothing
-        if self.hparams.mixup > 0:
-            # mixup (Zhang et al. 2018): convex pairs of crops and of their labels, a regulariser
-            # for a net trained from scratch on ~30 images per class.
-            lam = float(torch.distributions.Beta(self.hparams.mixup, self.hparams.mixup).sample())
-            perm = torch.randperm(len(y), device=images.device)
-            logits = self(lam * images + (1 - lam) * images[perm])
-            loss = lam * F.cross_entropy(logits, y, label_smoothing=smoothing) + \
-                (1 - lam) * F.cross_entropy(logits, y[perm], label_smoothing=smoothing)
-        else:
+        if self.hparams.mixup <= 0:
             logits = self(images)
-            loss = F.cross_entropy(logits, y, label_smoothing=smoothing)
+            return F.cross_entropy(logits, y, label_smoothing=smoothing), logits
+        # mixup (Zhang et al. 2018): convex pairs of crops and of their labels, a regulariser
+        # for a net trained from scratch on ~30 images per class.
+        lam = float(torch.distributions.Beta(self.hparams.mixup, self.hparams.mixup).sample())
+        perm = torch.randperm(len(y), device=images.device)
+        logits = self(lam * images + (1 - lam) * images[perm])
+        loss = lam * F.cross_entropy(logits, y, label_smoothing=smoothing) + \
+            (1 - lam) * F.cross_entropy(logits, y[perm], label_smoothing=smoothing)
+        return loss, logits
+
+    def training_step(self, batch, batch_idx):
+        images, y = batch
+        loss, logits = self.training_loss(images, y)
         self.log_dict({"train/loss": loss, "train/acc": (logits.argmax(1) == y).float().mean()},
                       on_epoch=True, on_step=False, batch_size=len(y))
         return loss

@@ -42,15 +42,15 @@ def test_bovw_fit_predict_beats_chance(trash):
 FRONT_ENDS = ["learned", "oriented_gradients"]
 
 
-@pytest.mark.parametrize("front_end", FRONT_ENDS)
-def test_crop_cnn_forward_backward(trash, front_end):
+@pytest.mark.parametrize("front_end,mixup", [("learned", 0.0), ("oriented_gradients", 0.0), ("learned", 0.2)])
+def test_crop_cnn_forward_backward(trash, front_end, mixup):
     torch.manual_seed(0)
-    module = CropCNNModule(num_classes=3, front_end=front_end)
+    module = CropCNNModule(num_classes=3, front_end=front_end, mixup=mixup)
     x = images_to_tensor(trash.images[:4], 64)
     assert x.shape == (4, 3, 64, 64) and 0 <= x.min() and x.max() <= 1
-    logits = module(module._augment(x))
-    assert logits.shape == (4, 3) and torch.isfinite(logits).all()
-    torch.nn.functional.cross_entropy(logits, torch.tensor([0, 1, 2, 0])).backward()
+    loss, logits = module.training_loss(x, torch.tensor([0, 1, 2, 0]))
+    assert logits.shape == (4, 3) and torch.isfinite(logits).all() and torch.isfinite(loss)
+    loss.backward()
     missing = [n for n, p in module.named_parameters() if p.grad is None or not torch.isfinite(p.grad).all()]
     assert not missing
 
