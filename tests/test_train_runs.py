@@ -126,7 +126,7 @@ def test_trainer_variants_compose(trainer):
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("train", overrides=[f"trainer={trainer}", "model=text_cnn"])
     assert cfg.trainer._target_ == "lightning.Trainer"
-    assert cfg.trainer.max_epochs == 30  # inherited from the default trainer
+    assert cfg.trainer.max_epochs == cfg.model.max_epochs == 10  # the model's, through the default trainer
     if trainer == "ddp":
         assert cfg.trainer.strategy == "ddp" and cfg.trainer.devices == 2
     else:
