@@ -73,7 +73,7 @@ class TextGraspDataModule(L.LightningDataModule):
         self.seed = seed
         self.num_workers = num_workers
         if train_documents not in TRAIN_DOCUMENTS:
-            raise GraspkitError(f"train_documents must be one of {', '.join(TRAIN_DOCUMENTS)}, not {train_documents!r}")
+            raise GraspkitError(f"data.train_documents must be one of {', '.join(TRAIN_DOCUMENTS)}, not {train_documents!r}")
         self.train_documents = train_documents
         self.vote_targets = vote_targets
         self.label_names = list(GRASP_NAMES)

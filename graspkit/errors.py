@@ -40,8 +40,22 @@ def run_cli(main: Callable[[], object]) -> object:
     except Exception as exc:  # config composition, OmegaConf and I/O errors from libraries
         if os.environ.get("GRASPKIT_DEBUG"):  # developers: GRASPKIT_DEBUG=1 shows the traceback
             raise
+        cause = _user_cause(exc)
+        if cause is not None:  # e.g. Hydra's InstantiationException around a constructor's check
+            fail(one_line(cause))
         name = exc.__class__.__name__
         fail(f"{name}: {one_line(exc)}")
+
+
+def _user_cause(exc: BaseException) -> GraspkitError | None:
+    """The GraspkitError a library wrapped (raise ... from), if any."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, GraspkitError):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__
+    return None
 
 
 class OneLineArgumentParser(argparse.ArgumentParser):

@@ -10,6 +10,13 @@ import torch.nn.functional as F
 from torch import nn
 
 
+def masked_peak(x: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Global max pool over real tokens only, (B, C, L) -> (B, C); a text with no tokens pools
+    to zeros, not to -inf."""
+    peak = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
+    return torch.where(torch.isfinite(peak) & (peak > torch.finfo(x.dtype).min), peak, torch.zeros_like(peak))
+
+
 class TextCNN(nn.Module):
     def __init__(self, vocab_size: int, embed_dim: int, num_classes: int, channels: int = 64,
                  kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3,
@@ -32,8 +39,7 @@ class TextCNN(nn.Module):
         x = self.embedding(ids).transpose(1, 2)
         x = F.relu(self.conv1(x)) * mask  # padded positions stay zero, so padding never matters
         x = F.relu(self.conv2(x))
-        peak = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
-        peak = torch.where(torch.isfinite(peak) & (peak > torch.finfo(x.dtype).min), peak, torch.zeros_like(peak))
+        peak = masked_peak(x, mask)
         if self.pool == "max_mean":  # beyond the paper: how often a feature fires, beside its peak
             count = mask.sum(dim=2).clamp(min=1)
             x = torch.cat([peak, (x * mask).sum(dim=2) / count], dim=1)
@@ -51,9 +57,10 @@ class TextCNNEnsemble(nn.Module):
     members removes most of that variance.
 
     The members run as one net: their embeddings side by side in one table, every layer a
-    grouped convolution (groups = members; the dense layers as 1x1 convolutions), so a step
-    costs about one member's Python overhead, not `members` of them. Member m is exactly a
-    TextCNN (its own slice of every weight)."""
+    grouped convolution (groups = members; the dense layers as 1x1 convolutions). Member m is
+    exactly a TextCNN (its own slice of every weight). On CPU this is not cheaper per member
+    than separate nets (measured: the grouped convolution backward dominates a step), only
+    simpler to train and export as one module."""
 
     def __init__(self, members: int, vocab_size: int, embed_dim: int, num_classes: int, channels: int = 64,
                  kernel_size: int = 3, hidden: tuple[int, int] = (64, 32), dropout: float = 0.3,
@@ -70,7 +77,6 @@ class TextCNNEnsemble(nn.Module):
         self.dense2 = nn.Conv1d(M * hidden[0], M * hidden[1], 1, groups=M)
         self.out = nn.Conv1d(M * hidden[1], M * num_classes, 1, groups=M)
         self.dropout = nn.Dropout(dropout)
-        self.channels = channels
 
     def member_logits(self, ids: torch.Tensor) -> torch.Tensor:
         """Token ids (B, L) -> every member's logits (M, B, C)."""
@@ -78,8 +84,7 @@ class TextCNNEnsemble(nn.Module):
         x = self.embedding(ids).transpose(1, 2)
         x = F.relu(self.conv1(x)) * mask
         x = F.relu(self.conv2(x))
-        peak = x.masked_fill(~mask, torch.finfo(x.dtype).min).amax(dim=2)
-        peak = torch.where(torch.isfinite(peak) & (peak > torch.finfo(x.dtype).min), peak, torch.zeros_like(peak))
+        peak = masked_peak(x, mask)
         if self.pool == "max_mean":  # per member: its peaks, then its means
             mean = (x * mask).sum(dim=2) / mask.sum(dim=2).clamp(min=1)
             B = ids.shape[0]

@@ -150,6 +150,9 @@ TRAIN_CASES = [
     ["data.embedding_dim=500", "model=text_svm_glove"],
     ["task=scene", "data.segment=watershed"],
     ["resume=true", "model=text_nb"],  # nothing saved in the run folder to resume from
+    ["model=text_cnn", "data.train_documents=paragraphs"],
+    ["model=text_svm", "data.vote_targets=true"],  # a neural-only option a classical model would ignore
+    ["model=text_cnn", "model.module.members=0"],
 ]
 
 
@@ -158,6 +161,13 @@ def test_train_bad_input_table(tmp_path, overrides):
     run = tmp_path / "run"
     assert_one_line_error(run_cli(ROOT / "train.py", *overrides, f"hydra.run.dir={run}"))
     assert not (run / "metrics.json").exists() and not (run / "export").exists()
+
+
+def test_constructor_check_is_not_wrapped_by_hydra(tmp_path):
+    """A datamodule's own GraspkitError reads as itself, not as Hydra's InstantiationException."""
+    proc = run_cli(ROOT / "train.py", "model=text_cnn", "data.train_documents=paragraphs", f"hydra.run.dir={tmp_path}")
+    assert_one_line_error(proc)
+    assert proc.stderr.startswith("error: data.train_documents must be one of"), proc.stderr
 
 
 def test_corrupt_image_in_a_dataset_folder(tmp_path):

@@ -18,6 +18,7 @@ from evaluation.classification import (
     plot_confusion,
 )
 from graspkit import export as ex
+from graspkit.errors import GraspkitError
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, run_protocol
 from graspkit.report import results_table, show
@@ -29,6 +30,7 @@ class TextTask:
     name = TASK
 
     def cross_validate(self, model: ModelSpec, dm, protocol) -> ProtocolPredictions:
+        check_neural_options(model, dm)
         X, make = dm.texts, model.make
         if dm.augment_power_precision:  # objects by index, so training texts can be augmented
             X, make = np.arange(len(dm.labels)), lambda k: _Augmenting(model.make(k), dm)
@@ -100,6 +102,17 @@ class TextTask:
         table.add_row("objects ✓ / ○ / ×",
                       f"{metrics['cv/objects_always_right']} / {metrics['cv/objects_sometimes_right']} / {metrics['cv/objects_never_right']}", "")
         show(table, out)
+
+
+def check_neural_options(model: ModelSpec, dm) -> None:
+    """The options that only shape a neural model's training samples must not be silently
+    ignored by a classical one (an ablation would report a change that never happened)."""
+    if model.kind == "lightning":
+        return
+    if dm.train_documents != "object" or dm.vote_targets:
+        raise GraspkitError(f"data.train_documents={dm.train_documents} / data.vote_targets={dm.vote_targets} "
+                            f"apply to neural models only; {model.name} trains on whole documents and "
+                            "majority labels (use data.train_documents=object data.vote_targets=false)")
 
 
 class _Augmenting:
