@@ -6,7 +6,7 @@ paper: {cv/acc_lenient_mean: 0.75}
 # over the paper's 10 repeats, where whole-object documents for 30 epochs scored 0.643.
 # On the same 3 repeats (task.protocol.n_repeats=3): sources 0.720, + an ensemble of 3
 # (model.module.members=3) 0.713, + vote-fraction targets (data.vote_targets=true) 0.707;
-# whole documents 0.627, with members=3 0.667, with vote targets and members=5 0.690.
+# whole documents 0.627, with members=3 0.673, with vote targets and members=5 0.690.
 train_documents: sources  # read by conf/data/text_grasps.yaml
 max_epochs: 10  # read by conf/trainer/default.yaml
 # A partial LightningModule: each fold completes it with its embedding matrix and class count.
