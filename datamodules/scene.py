@@ -19,10 +19,27 @@ from graspkit.errors import GraspkitError
 from perception.segmentation import EdgeSegmenter, Instance, crop
 
 
-def images_to_tensor(images, size: int) -> torch.Tensor:
-    """RGB uint8 arrays of any size -> (N, 3, size, size) float in [0, 1] (aspect ratio not kept:
-    crops are classified whole, as the paper's classifier sees resized images)."""
-    out = np.stack([cv2.resize(im, (size, size), interpolation=cv2.INTER_AREA) for im in images])
+def letterbox(image: np.ndarray, size: int, fill: int = 255) -> np.ndarray:
+    """Resize the longer side to `size` and pad the shorter one evenly with `fill` (white, the
+    CNN's augmentation fill), so shapes keep their proportions."""
+    h, w = image.shape[:2]
+    scale = size / max(h, w)
+    nh, nw = max(1, round(h * scale)), max(1, round(w * scale))
+    small = cv2.resize(image, (nw, nh), interpolation=cv2.INTER_AREA)
+    out = np.full((size, size) + image.shape[2:], fill, dtype=image.dtype)
+    top, left = (size - nh) // 2, (size - nw) // 2
+    out[top:top + nh, left:left + nw] = small
+    return out
+
+
+def images_to_tensor(images, size: int, keep_aspect: bool = False) -> torch.Tensor:
+    """RGB uint8 arrays of any size -> (N, 3, size, size) float in [0, 1]. By default the aspect
+    ratio is not kept (crops are classified whole, as the paper's classifier sees resized
+    images); `keep_aspect` letterboxes instead."""
+    if keep_aspect:
+        out = np.stack([letterbox(im, size) for im in images])
+    else:
+        out = np.stack([cv2.resize(im, (size, size), interpolation=cv2.INTER_AREA) for im in images])
     return torch.from_numpy(out).permute(0, 3, 1, 2).float().div_(255.0)
 
 
@@ -30,7 +47,7 @@ class SceneImageDataModule(L.LightningDataModule):
     def __init__(self, root: str, name: str = "images", classes: list[str] | None = None, image_size: int = 96,
                  max_side: int = 256, batch_size: int = 32, val_fraction: float = 0.0, seed: int = 0,
                  num_workers: int = 0, segment: str = "none", segmentation: dict | None = None,
-                 crop_margin: float = 0.1):
+                 crop_margin: float = 0.1, keep_aspect: bool = False):
         """`segment`: "none" classifies whole images (the paper's training images); "edge" first
         crops each image to the objects the paper's edge segmentation finds (as predict.py does
         in a scene), with `segmentation` the EdgeSegmenter settings."""
@@ -39,7 +56,7 @@ class SceneImageDataModule(L.LightningDataModule):
             raise GraspkitError(f"data.segment must be none or edge, not {segment!r}")
         self.segment, self.segmentation, self.crop_margin = segment, dict(segmentation or {}), float(crop_margin)
         self.root, self.name, self.classes = root, name, list(classes) if classes else None
-        self.image_size, self.max_side = int(image_size), int(max_side)
+        self.image_size, self.max_side, self.keep_aspect = int(image_size), int(max_side), bool(keep_aspect)
         self.batch_size, self.val_fraction, self.seed, self.num_workers = batch_size, val_fraction, seed, num_workers
         self.dataset = None
 
@@ -67,7 +84,7 @@ class SceneImageDataModule(L.LightningDataModule):
         return crop(rgb, union, self.crop_margin)
 
     def encode(self, images) -> torch.Tensor:
-        return images_to_tensor(images, self.image_size)
+        return images_to_tensor(images, self.image_size, self.keep_aspect)
 
     def set_fold(self, images, labels, extra_inputs=()) -> None:
         x = self.encode(images)

@@ -78,3 +78,15 @@ def test_oriented_gradients_bin_a_known_edge():
     img[..., 8:] = 1.0
     bins = OrientedGradients(bins=8)(img)[0, :, 8, 7:9].sum(dim=1)
     assert bins.argmax() == 0 and bins[4] == 0 and bins[0] > 0
+
+
+def test_keep_aspect_letterboxes_instead_of_stretching():
+    """A 40 x 80 (h x w) black image: stretched it fills the square; letterboxed it becomes a
+    32-row black band centred between white rows, with its proportions kept."""
+    wide = np.zeros((40, 80, 3), np.uint8)
+    assert images_to_tensor([wide], 64).max() == 0
+    x = images_to_tensor([wide], 64, keep_aspect=True)[0]
+    assert x.shape == (3, 64, 64)
+    assert (x[:, 16:48] == 0).all() and (x[:, :16] == 1).all() and (x[:, 48:] == 1).all()
+    tall = images_to_tensor([np.zeros((80, 40, 3), np.uint8)], 64, keep_aspect=True)[0]
+    assert (tall[:, :, 16:48] == 0).all() and (tall[:, :, :16] == 1).all()

@@ -7,7 +7,8 @@ root: ${paths.data_dir}/trashnet_subset
 classes: null  # null = every class folder
 image_size: 64  # CNN input side (pixels)
 max_side: 256  # images are kept at most this large (BoVW works at this size)
-batch_size: 32
+keep_aspect: true  # CNN input: letterboxed to image_size (false: stretched to the square)
+batch_size: 16  # crop CNN: as chosen on Caltech (conf/data/caltech_objects.yaml)
 # none: whole images (the paper's classifier training); edge: crop each image to what the
 # paper's edge segmentation finds first, as predict.py does with objects in a scene.
 segment: none

@@ -17,6 +17,6 @@ module:
   jitter: 0.3
   fill: 1.0
   tta_flip: true
-  front_end: learned  # or oriented_gradients: a fixed Sobel orientation-bin layer beside RGB
+  front_end: oriented_gradients  # a fixed Sobel orientation-bin layer beside RGB; or learned (RGB only)
   mixup: 0.0  # > 0: mixup, Beta(mixup, mixup) weights (Caltech split 0 with oriented_gradients: 0.2 gave 0.792, 0 gave 0.833)
 max_epochs: 150  # the trainer's default; trainer.max_epochs=N overrides

@@ -78,7 +78,7 @@ class SceneTask:
             est.fit(X, y) if model.kind == "estimator" else est.fit(X, y, quiet=False)
             meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities"))
             if model.kind != "estimator":
-                meta["image_size"] = dm.image_size
+                meta["image_size"], meta["keep_aspect"] = dm.image_size, dm.keep_aspect
             ex.write_meta(tmp, meta)
         return folder
 

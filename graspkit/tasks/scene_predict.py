@@ -34,6 +34,7 @@ class ScenePredictor:
         self.segmentation = self.meta.get("segmentation", {})
         if self.session is not None:
             self.size = int(self.meta["image_size"])
+            self.keep_aspect = bool(self.meta.get("keep_aspect", False))  # exports before it had none
 
     def classify(self, crops: list[np.ndarray]) -> np.ndarray:
         if not crops:
@@ -41,7 +42,7 @@ class ScenePredictor:
         if self.session is not None:
             from datamodules.scene import images_to_tensor
 
-            x = images_to_tensor(crops, self.size).numpy()
+            x = images_to_tensor(crops, self.size, self.keep_aspect).numpy()
             return self.session.run(None, {"images": x})[0]
         return self.estimator.predict_proba(crops)
 
