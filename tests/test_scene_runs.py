@@ -59,12 +59,34 @@ def test_cnn_run_exports_onnx(cnn_run):
     out, value = cnn_run
     assert 0 <= value <= 1
     meta = json.loads((out / "export" / "model.json").read_text())
-    assert meta["format"] == "onnx" and meta["image_size"] == 64
+    assert meta["format"] == "onnx" and meta["image_size"] == 64 and meta["keep_aspect"] is True
     assert (out / "checkpoints" / "last.ckpt").is_file()
     import torch
 
     ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
     assert "state_dict" in ckpt
+
+
+def test_exported_cnn_sees_crops_as_training_did(cnn_run):
+    """No train/serve skew: predict.py's ONNX path (letterboxed like training, from model.json)
+    gives the checkpoint's own probabilities on a real, non-square image."""
+    import torch
+
+    from datamodules.scene import images_to_tensor
+    from graspkit.tasks.scene_predict import ScenePredictor
+    from models.crop_cnn import CropCNNModule
+    from perception.image_io import read_rgb
+
+    out, _ = cnn_run
+    image = read_rgb(TRASH / "metal" / "metal1.jpg")
+    assert image.shape[0] != image.shape[1]
+    ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
+    module = CropCNNModule(**ckpt["hyper_parameters"])
+    module.load_state_dict(ckpt["state_dict"])
+    with torch.no_grad():
+        eager = module.inference_module()(images_to_tensor([image], 64, keep_aspect=True)).numpy()
+    served = ScenePredictor(out / "export").classify([image])
+    assert served.shape == (1, 3) and np.abs(served - eager).max() < 1e-5
 
 
 @pytest.mark.parametrize("run", ["bovw_run", "cnn_run"])
