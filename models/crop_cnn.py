@@ -81,6 +81,22 @@ class CropCNN(nn.Module):
         return self.head(x.mean(dim=(2, 3)))
 
 
+class CropCNNEnsemble(nn.Module):
+    """`members` CropCNNs from different initialisations, trained side by side on the same
+    batches (each on its own loss). forward gives the log of the members' mean softmax, so a
+    softmax of it is the ensemble's probabilities."""
+
+    def __init__(self, members: int, num_classes: int, widths: tuple, dropout: float, front_end: str):
+        super().__init__()
+        self.members = nn.ModuleList(CropCNN(num_classes, widths, dropout, front_end) for _ in range(members))
+
+    def member_logits(self, x):
+        return torch.stack([m(x) for m in self.members])  # (M, N, C)
+
+    def forward(self, x):
+        return torch.log_softmax(self.member_logits(x), dim=2).exp().mean(0).clamp_min(1e-12).log()
+
+
 class SoftmaxWithFlip(nn.Module):
     """Inference: class probabilities averaged over the crop and its mirror image."""
 
@@ -100,10 +116,13 @@ class CropCNNModule(L.LightningModule):
                  lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
                  rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
                  vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True,
-                 front_end: str = "learned", mixup: float = 0.0):
+                 front_end: str = "learned", mixup: float = 0.0, members: int = 1):
         super().__init__()
         self.save_hyperparameters()
-        self.net = CropCNN(num_classes, tuple(widths), dropout, front_end)
+        if members < 1:
+            raise ValueError(f"members must be >= 1, not {members}")
+        shape = (num_classes, tuple(widths), dropout, front_end)
+        self.net = CropCNN(*shape) if members == 1 else CropCNNEnsemble(members, *shape)
 
     def forward(self, images):
         return self.net(images)
@@ -118,17 +137,24 @@ class CropCNNModule(L.LightningModule):
         """Augmented (and with `mixup`, mixed) training batch -> (loss, logits)."""
         images = self._augment(images)
         smoothing = self.hparams.label_smoothing
-        if self.hparams.mixup <= 0:
-            logits = self(images)
-            return F.cross_entropy(logits, y, label_smoothing=smoothing), logits
-        # mixup (Zhang et al. 2018): convex pairs of crops and of their labels, a regulariser
-        # for a net trained from scratch on ~30 images per class.
-        lam = float(torch.distributions.Beta(self.hparams.mixup, self.hparams.mixup).sample())
-        perm = torch.randperm(len(y), device=images.device)
-        logits = self(lam * images + (1 - lam) * images[perm])
-        loss = lam * F.cross_entropy(logits, y, label_smoothing=smoothing) + \
-            (1 - lam) * F.cross_entropy(logits, y[perm], label_smoothing=smoothing)
-        return loss, logits
+        targets, weights = [y], [1.0]
+        if self.hparams.mixup > 0:
+            # mixup (Zhang et al. 2018): convex pairs of crops and of their labels, a regulariser
+            # for a net trained from scratch on ~30 images per class.
+            lam = float(torch.distributions.Beta(self.hparams.mixup, self.hparams.mixup).sample())
+            perm = torch.randperm(len(y), device=images.device)
+            images = lam * images + (1 - lam) * images[perm]
+            targets, weights = [y, y[perm]], [lam, 1 - lam]
+
+        def loss_of(logits):
+            return sum(w * F.cross_entropy(logits, t, label_smoothing=smoothing) for w, t in zip(weights, targets))
+
+        if isinstance(self.net, CropCNNEnsemble):  # each member learns on its own loss
+            members = self.net.member_logits(images)
+            loss = sum(loss_of(m) for m in members)
+            return loss, torch.log_softmax(members, dim=2).exp().mean(0).log()
+        logits = self(images)
+        return loss_of(logits), logits
 
     def training_step(self, batch, batch_idx):
         images, y = batch

@@ -153,6 +153,7 @@ TRAIN_CASES = [
     ["model=text_cnn", "data.train_documents=paragraphs"],
     ["model=text_svm", "data.vote_targets=true"],  # a neural-only option a classical model would ignore
     ["model=text_cnn", "model.module.members=0"],
+    ["task=scene", "model=crop_cnn", "model.module.members=0"],
 ]
 
 

@@ -42,10 +42,11 @@ def test_bovw_fit_predict_beats_chance(trash):
 FRONT_ENDS = ["learned", "oriented_gradients"]
 
 
-@pytest.mark.parametrize("front_end,mixup", [("learned", 0.0), ("oriented_gradients", 0.0), ("learned", 0.2)])
-def test_crop_cnn_forward_backward(trash, front_end, mixup):
+@pytest.mark.parametrize("front_end,mixup,members", [("learned", 0.0, 1), ("oriented_gradients", 0.0, 1),
+                                                     ("learned", 0.2, 1), ("oriented_gradients", 0.2, 2)])
+def test_crop_cnn_forward_backward(trash, front_end, mixup, members):
     torch.manual_seed(0)
-    module = CropCNNModule(num_classes=3, front_end=front_end, mixup=mixup)
+    module = CropCNNModule(num_classes=3, front_end=front_end, mixup=mixup, members=members, widths=(8, 16, 16, 32))
     x = images_to_tensor(trash.images[:4], 64)
     assert x.shape == (4, 3, 64, 64) and 0 <= x.min() and x.max() <= 1
     loss, logits = module.training_loss(x, torch.tensor([0, 1, 2, 0]))
@@ -55,12 +56,12 @@ def test_crop_cnn_forward_backward(trash, front_end, mixup):
     assert not missing
 
 
-@pytest.mark.parametrize("front_end", FRONT_ENDS)
-def test_crop_cnn_onnx_matches_eager(tmp_path, trash, front_end):
+@pytest.mark.parametrize("front_end,members", [(f, 1) for f in FRONT_ENDS] + [("oriented_gradients", 2)])
+def test_crop_cnn_onnx_matches_eager(tmp_path, trash, front_end, members):
     from graspkit.export import onnx_session, save_onnx
 
     torch.manual_seed(0)
-    module = CropCNNModule(num_classes=3, front_end=front_end)
+    module = CropCNNModule(num_classes=3, front_end=front_end, members=members)
     x = images_to_tensor(trash.images[:5], 64)
     eager = module.inference_module()(x).detach().numpy()
     name = save_onnx(module.inference_module(), x[:2], tmp_path, "images", "probabilities",
@@ -68,6 +69,19 @@ def test_crop_cnn_onnx_matches_eager(tmp_path, trash, front_end):
     onnx = onnx_session(tmp_path, name).run(None, {"images": x.numpy()})[0]
     assert onnx.shape == (5, 3) and np.abs(onnx - eager).max() < 1e-5
     assert np.allclose(onnx.sum(1), 1, atol=1e-5)
+
+
+def test_ensemble_scores_are_the_members_mean_probabilities(trash):
+    torch.manual_seed(0)
+    module = CropCNNModule(num_classes=3, members=3, widths=(8, 16, 16, 32), tta_flip=False).eval()
+    x = images_to_tensor(trash.images[:4], 64)
+    with torch.no_grad():
+        each = [torch.softmax(m(x), dim=1) for m in module.net.members]
+        scores = module.predict_scores(x)
+    assert len(each) == 3 and not torch.allclose(each[0], each[1])  # independent initialisations
+    assert torch.allclose(scores, torch.stack(each).mean(0), atol=1e-6)
+    with pytest.raises(ValueError, match="members"):
+        CropCNNModule(num_classes=3, members=0)
 
 
 def test_oriented_gradients_bin_a_known_edge():
