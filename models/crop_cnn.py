@@ -56,7 +56,7 @@ class OrientedGradients(nn.Module):
 
 class CropCNN(nn.Module):
     def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3,
-                 front_end: str = "learned"):
+                 front_end: str = "oriented_gradients"):
         super().__init__()
         if front_end not in ("learned", "oriented_gradients"):
             raise ValueError(f"front_end must be learned or oriented_gradients, not {front_end!r}")
@@ -116,7 +116,7 @@ class CropCNNModule(L.LightningModule):
                  lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
                  rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
                  vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True,
-                 front_end: str = "learned", mixup: float = 0.0, members: int = 1):
+                 front_end: str = "oriented_gradients", mixup: float = 0.0, members: int = 1):
         super().__init__()
         self.save_hyperparameters()
         if members < 1:
