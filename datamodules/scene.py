@@ -56,7 +56,9 @@ class SceneImageDataModule(L.LightningDataModule):
             raise GraspkitError(f"data.segment must be none or edge, not {segment!r}")
         self.segment, self.segmentation, self.crop_margin = segment, dict(segmentation or {}), float(crop_margin)
         self.root, self.name, self.classes = root, name, list(classes) if classes else None
-        self.image_size, self.max_side, self.keep_aspect = int(image_size), int(max_side), bool(keep_aspect)
+        if not isinstance(keep_aspect, bool):  # bool("no") is True: a typo must not flip the setting
+            raise GraspkitError(f"data.keep_aspect must be true or false, not {keep_aspect!r}")
+        self.image_size, self.max_side, self.keep_aspect = int(image_size), int(max_side), keep_aspect
         self.batch_size, self.val_fraction, self.seed, self.num_workers = batch_size, val_fraction, seed, num_workers
         self.dataset = None
 

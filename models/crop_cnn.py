@@ -119,8 +119,8 @@ class CropCNNModule(L.LightningModule):
                  front_end: str = "oriented_gradients", mixup: float = 0.0, members: int = 1):
         super().__init__()
         self.save_hyperparameters()
-        if members < 1:
-            raise ValueError(f"members must be >= 1, not {members}")
+        if not isinstance(members, int) or members < 1:
+            raise ValueError(f"members must be an integer >= 1, not {members!r}")
         shape = (num_classes, tuple(widths), dropout, front_end)
         self.net = CropCNN(*shape) if members == 1 else CropCNNEnsemble(members, *shape)
 

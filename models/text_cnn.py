@@ -123,8 +123,8 @@ class TextCNNModule(L.LightningModule):
         # with weights_only=True and small).
         self.save_hyperparameters(ignore=["embedding_matrix"])
         self.hparams["vocab_size"], self.hparams["embed_dim"] = map(int, embedding_matrix.shape)
-        if members < 1:
-            raise ValueError(f"members must be >= 1, not {members}")
+        if not isinstance(members, int) or members < 1:
+            raise ValueError(f"members must be an integer >= 1, not {members!r}")
         shape = dict(vocab_size=int(embedding_matrix.shape[0]), embed_dim=int(embedding_matrix.shape[1]),
                      num_classes=num_classes, channels=channels, kernel_size=kernel_size, hidden=tuple(hidden),
                      dropout=dropout, pool=pool)

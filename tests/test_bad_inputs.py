@@ -154,6 +154,8 @@ TRAIN_CASES = [
     ["model=text_svm", "data.vote_targets=true"],  # a neural-only option a classical model would ignore
     ["model=text_cnn", "model.module.members=0"],
     ["task=scene", "model=crop_cnn", "model.module.members=0"],
+    ["task=scene", "model=crop_cnn", "model.module.members=two"],
+    ["task=scene", "model=crop_cnn", "data.keep_aspect=maybe"],
 ]
 
 
