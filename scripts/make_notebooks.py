@@ -17,9 +17,9 @@ NOTEBOOKS = {
     "text_grasps": [
         new_markdown_cell("# Text → grasp type\n\nThe paper's table (ours beside the paper's), the confusion matrices, "
                           "the per-object ✓/○/× table (the paper's Tables VII/VIII) and a prediction by object name.\n\n"
-                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v4`."),
+                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v5`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('text', 'logs/paper_text_v4', ['experiment=paper_text', 'task.protocol.n_repeats=1'])
+SWEEP = paper_sweep('text', 'logs/paper_text_v5', ['experiment=paper_text', 'task.protocol.n_repeats=1'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)

@@ -2,11 +2,12 @@ name: text_cnn
 task: text
 paper: {cv/acc_lenient_mean: 0.75}
 # Trained on single source descriptions (data.train_documents, below: ~9 short samples per
-# object; the paper does not say what its CNN's training documents were) for 10 epochs: 0.726
-# over the paper's 10 repeats, where whole-object documents for 30 epochs scored 0.643.
-# On the same 3 repeats (task.protocol.n_repeats=3): sources 0.720, + an ensemble of 3
-# (model.module.members=3) 0.713, + vote-fraction targets (data.vote_targets=true) 0.707;
-# whole documents 0.627, with members=3 0.673, with vote targets and members=5 0.690.
+# object; the paper does not say what its CNN's training documents were) for 10 epochs; whole-
+# object documents for 30 epochs scored 0.643 over the paper's 10 repeats.
+# An ensemble of 3 nets of 32 channels (members, channels below): one 64-channel net's score
+# hangs on the seed (10 repeats: 0.726 with seed=42, 0.663 with seed=1, 0.675 with seed=2,
+# splits fixed by task.protocol.seed=42); the ensemble's does much less (3 repeats: 0.720 /
+# 0.717 with seeds 1 / 2, where the single net gives 0.657 / 0.660), for 1.65x the time.
 train_documents: sources  # read by conf/data/text_grasps.yaml
 max_epochs: 10  # read by conf/trainer/default.yaml
 # A partial LightningModule: each fold completes it with its embedding matrix and class count.
@@ -14,7 +15,7 @@ module:
   _target_: models.text_cnn.TextCNNModule
   _convert_: all
   _partial_: true
-  channels: 64
+  channels: 32  # per member
   kernel_size: 3
   hidden: [64, 32]
   dropout: 0.3
@@ -23,4 +24,4 @@ module:
   freeze_embedding: false
   pool: max  # or max_mean (beyond the paper)
   token_dropout: 0.0
-  members: 1  # > 1: an ensemble of independently initialised nets, mean sigmoid score
+  members: 3  # an ensemble of independently initialised nets, mean sigmoid score (1: the paper's single net)
