@@ -3,7 +3,7 @@ task: text
 paper: {cv/acc_lenient_mean: 0.75}
 # Trained on single source descriptions (data.train_documents, below: ~9 short samples per
 # object; the paper does not say what its CNN's training documents were) for 10 epochs; whole-
-# object documents for 30 epochs scored 0.643 over the paper's 10 repeats.
+# object documents for 30 epochs scored 0.643 over the paper's 10 repeats (members=1 channels=64).
 # An ensemble of 3 nets of 32 channels (members, channels below): one 64-channel net's score
 # hangs on the seed (10 repeats: 0.726 with seed=42, 0.663 with seed=1, 0.675 with seed=2,
 # splits fixed by task.protocol.seed=42). Over those three seeds on 3 repeats the single net
