@@ -72,9 +72,9 @@ for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
         new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
                           "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
                           "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v3`."),
+                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v4`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('scene', 'logs/paper_scene_v3',
+SWEEP = paper_sweep('scene', 'logs/paper_scene_v4',
                     ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=10'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):

@@ -39,7 +39,8 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
             b, c = metric("bovw_svm", "eval/acc_mean", data), metric("crop_cnn", "eval/acc_mean", data)
             if b is not None and c is not None:
                 verdict = "beats" if c > b else "does not beat"
-                lines.append(f"- {data}: crop_cnn {c:.3f} vs bovw_svm {b:.3f}: the CNN {verdict} BoVW ({c - b:+.3f}).")
+                line = f"- {data}: crop_cnn {c:.3f} vs bovw_svm {b:.3f}: the CNN {verdict} BoVW ({c - b:+.3f})"
+                lines.append(line + paired_splits(metric, data) + ".")
     if task == "shape3d":
         for j in jobs:
             m = j["metrics"]
@@ -47,6 +48,26 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
                 lines.append(f"- {j['model']} ({' '.join(j['overrides'])}): seen {m['eval/acc_seen_mean']:.3f}, "
                              f"unseen {m['eval/acc_unseen_mean']:.3f}")
     return lines
+
+
+def paired_splits(metric, data) -> str:
+    """Both classifiers ran on the same splits: their per-split accuracies side by side and the
+    standard error of the mean paired difference, which says whether the gap is larger than the
+    split-to-split noise."""
+    pairs = []
+    while True:
+        b, c = (metric(m, f"eval/acc_repeat{len(pairs)}", data) for m in ("bovw_svm", "crop_cnn"))
+        if b is None or c is None:
+            break
+        pairs.append((c, b))
+    if len(pairs) < 2:
+        return ""
+    diffs = [c - b for c, b in pairs]
+    mean = sum(diffs) / len(diffs)
+    se = (sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1) / len(diffs)) ** 0.5
+    per_split = ", ".join(f"{c:.3f}/{b:.3f}" for c, b in pairs)
+    return (f"; per split CNN/BoVW {per_split}; paired difference {mean:+.3f} ± {se:.3f} (standard error over "
+            f"{len(diffs)} splits; CNN ahead on {sum(d > 0 for d in diffs)}, behind on {sum(d < 0 for d in diffs)})")
 
 
 def main(task: str, sweep_dir: str) -> None:

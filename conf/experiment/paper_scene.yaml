@@ -10,6 +10,8 @@ hydra:
       data: caltech_objects,trashnet
       model: bovw_svm,crop_cnn
 
+# 5 random splits (the task's default): with 72 test images per Caltech split one split's
+# accuracy has a standard error of ~0.04, so 3 splits could not tell two classifiers 0.03 apart.
 task:
   protocol:
-    n_repeats: 3
+    n_repeats: 5
