@@ -10,6 +10,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 
 PROTOCOL = {
@@ -62,9 +64,8 @@ def paired_splits(metric, data) -> str:
         pairs.append((c, b))
     if len(pairs) < 2:
         return ""
-    diffs = [c - b for c, b in pairs]
-    mean = sum(diffs) / len(diffs)
-    se = (sum((d - mean) ** 2 for d in diffs) / (len(diffs) - 1) / len(diffs)) ** 0.5
+    diffs = np.array([c - b for c, b in pairs])
+    mean, se = diffs.mean(), diffs.std(ddof=1) / np.sqrt(len(diffs))
     per_split = ", ".join(f"{c:.3f}/{b:.3f}" for c, b in pairs)
     return (f"; per split CNN/BoVW {per_split}; paired difference {mean:+.3f} ± {se:.3f} (standard error over "
             f"{len(diffs)} splits; CNN ahead on {sum(d > 0 for d in diffs)}, behind on {sum(d < 0 for d in diffs)})")

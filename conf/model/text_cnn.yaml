@@ -7,8 +7,9 @@ paper: {cv/acc_lenient_mean: 0.75}
 # An ensemble of 3 nets of 32 channels (members, channels below): one 64-channel net's score
 # hangs on the seed (10 repeats: 0.726 with seed=42, 0.663 with seed=1, 0.675 with seed=2,
 # splits fixed by task.protocol.seed=42). Over those three seeds on 3 repeats the single net
-# averages 0.679, this ensemble 0.707 (0.683 / 0.720 / 0.717; 0.705 over six seeds, 42 and 1-5); 3 x 64 channels 0.711 and
-# 5 x 32 channels 0.705 cost more for no clear gain. README: "The CNN is an ensemble".
+# averages 0.679, this ensemble 0.707 (0.683 / 0.720 / 0.717; 0.705 over six seeds, 42 and
+# 1-5); 3 x 64 channels 0.711 and 5 x 32 channels 0.705 cost more for no clear gain.
+# README: "The CNN is an ensemble".
 train_documents: sources  # read by conf/data/text_grasps.yaml
 max_epochs: 10  # read by conf/trainer/default.yaml
 # A partial LightningModule: each fold completes it with its embedding matrix and class count.
