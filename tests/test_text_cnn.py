@@ -155,3 +155,22 @@ def test_train_documents_sources_splits_objects_into_descriptions():
     assert dm.encode(dm.texts[:1]).shape == (1, dm.max_len)  # a whole document to predict
     with pytest.raises(GraspkitError, match="train_documents"):
         TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), train_documents="paragraphs")
+
+
+def test_train_documents_object_and_sources_adds_the_whole_document():
+    """data.train_documents=object_and_sources: every training object gives its whole document
+    (the input seen at test time) and each of its source descriptions, all with its label."""
+    from datamodules.text import TextGraspDataModule
+    from conftest import DESCRIPTIONS, VOTES
+
+    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents="object_and_sources")
+    dm.setup()
+    index = np.arange(6)
+    dm.set_fold(dm.texts[index], dm.labels[index])
+    n_sources = [len([t for t in text.split("\n") if t.strip()]) for text in dm.texts[index]]
+    ids, y, _ = dm.train_set.tensors
+    assert len(y) == len(index) + sum(n_sources)
+    np.testing.assert_array_equal(y.numpy(), np.repeat(dm.labels[index], np.add(n_sources, 1)))
+    whole = dm.encode(dm.texts[index[:1]])
+    np.testing.assert_array_equal(ids[:1], whole)  # the first sample of an object is its whole document
+    assert (ids[1] != 0).sum() < (whole != 0).sum()
