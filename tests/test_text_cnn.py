@@ -136,41 +136,27 @@ def test_vote_targets_are_the_crowds_fractions(tmp_path):
                                   np.eye(4)[plain.labels[index]])
 
 
-def test_train_documents_sources_splits_objects_into_descriptions():
+@pytest.mark.parametrize("train_documents", ["sources", "object_and_sources"])
+def test_train_documents_split_objects_into_descriptions(train_documents):
     """data.train_documents=sources: one training sample per source description, each with its
-    object's label; evaluation inputs stay whole documents."""
+    object's label; object_and_sources: first the object's whole document (the input seen at test
+    time), then its sources. Evaluation inputs stay whole documents."""
     from datamodules.text import TextGraspDataModule
     from conftest import DESCRIPTIONS, VOTES
     from graspkit.errors import GraspkitError
 
-    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents="sources")
+    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents=train_documents)
     dm.setup()
     index = np.arange(6)
     dm.set_fold(dm.texts[index], dm.labels[index])
-    n_sources = [len([t for t in text.split("\n") if t.strip()]) for text in dm.texts[index]]
+    whole = int(train_documents == "object_and_sources")
+    per_object = np.array([len([t for t in text.split("\n") if t.strip()]) for text in dm.texts[index]]) + whole
     ids, y, target = dm.train_set.tensors
-    assert len(y) == sum(n_sources) and sum(n_sources) > len(index)
-    np.testing.assert_array_equal(y.numpy(), np.repeat(dm.labels[index], n_sources))
+    assert len(y) == per_object.sum() and per_object.sum() > len(index) * (1 + whole)
+    np.testing.assert_array_equal(y.numpy(), np.repeat(dm.labels[index], per_object))
     np.testing.assert_array_equal(target.numpy(), np.eye(4)[y.numpy()])
-    assert dm.encode(dm.texts[:1]).shape == (1, dm.max_len)  # a whole document to predict
+    first = dm.encode(dm.texts[:1])
+    assert first.shape == (1, dm.max_len)  # a whole document to predict
+    assert torch.equal(ids[:1], first) == bool(whole)  # the whole document is a training sample only then
     with pytest.raises(GraspkitError, match="train_documents"):
         TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), train_documents="paragraphs")
-
-
-def test_train_documents_object_and_sources_adds_the_whole_document():
-    """data.train_documents=object_and_sources: every training object gives its whole document
-    (the input seen at test time) and each of its source descriptions, all with its label."""
-    from datamodules.text import TextGraspDataModule
-    from conftest import DESCRIPTIONS, VOTES
-
-    dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents="object_and_sources")
-    dm.setup()
-    index = np.arange(6)
-    dm.set_fold(dm.texts[index], dm.labels[index])
-    n_sources = [len([t for t in text.split("\n") if t.strip()]) for text in dm.texts[index]]
-    ids, y, _ = dm.train_set.tensors
-    assert len(y) == len(index) + sum(n_sources)
-    np.testing.assert_array_equal(y.numpy(), np.repeat(dm.labels[index], np.add(n_sources, 1)))
-    whole = dm.encode(dm.texts[index[:1]])
-    np.testing.assert_array_equal(ids[:1], whole)  # the first sample of an object is its whole document
-    assert (ids[1] != 0).sum() < (whole != 0).sum()
