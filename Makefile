@@ -27,7 +27,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 $(WORDNET): | $(STAMP)
-	$(PY) -m graspkit.wordnet
+	$(PY) -m datamodules.wordnet
 
 train: setup
 	$(PY) train.py

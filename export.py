@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import graspkit  # noqa: F401  (registers the config resolvers)
+import graspkit.config  # noqa: F401  (registers the config resolvers)
 from graspkit.errors import GraspkitError, OneLineArgumentParser, run_cli
 
 

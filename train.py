@@ -13,7 +13,7 @@ os.environ.setdefault("HYDRA_FULL_ERROR", "1")
 import hydra  # noqa: E402
 from omegaconf import DictConfig  # noqa: E402
 
-import graspkit  # noqa: E402,F401  (registers the ${graspkit_root:} resolver)
+import graspkit.config  # noqa: E402,F401  (registers the config resolvers)
 from graspkit.errors import run_cli  # noqa: E402
 
 

@@ -16,7 +16,7 @@ import cv2  # noqa: E402
 import lightning as L  # noqa: E402
 import torch  # noqa: E402
 
-from datamodules.affordance import AffordanceDataModule, encode_images  # noqa: E402
+from datamodules.purpose import PurposeDataModule, encode_images  # noqa: E402
 from graspkit.model_factory import quiet_lightning  # noqa: E402
 from models.heatmap_cnn import HeatmapCNNModule  # noqa: E402
 from models.purpose_classical import GraspGLM  # noqa: E402
@@ -25,7 +25,7 @@ from perception.texture_features import CellFeatures  # noqa: E402
 
 def main() -> None:
     quiet_lightning()
-    dm = AffordanceDataModule(str(ROOT / "data" / "umd_i" / "UMD_i.zip"))
+    dm = PurposeDataModule(str(ROOT / "data" / "umd_i" / "UMD_i.zip"))
     dm.setup()
     vga = [cv2.resize(im, (640, 480)) for im in dm.inputs[:32]]
     bank = CellFeatures()

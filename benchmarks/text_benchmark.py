@@ -17,7 +17,7 @@ import torch  # noqa: E402
 from hydra import compose, initialize_config_dir  # noqa: E402
 from omegaconf import open_dict  # noqa: E402
 
-import graspkit  # noqa: E402,F401
+import graspkit.config  # noqa: E402,F401  (registers the config resolvers)
 from graspkit.training import train  # noqa: E402
 
 QUERY = "a writing instrument with a metal nib that draws ink from a reservoir"
@@ -42,7 +42,7 @@ def main() -> None:
     args = ap.parse_args()
     print(f"torch threads: {torch.get_num_threads()}")
     print(f"{'model':<16}{'CV wall s':>10}{'acc_lenient':>13}{'predict ms (exported)':>23}")
-    from graspkit.tasks.text_predict import TextPredictor
+    from graspkit.tasks.text.predictor import TextPredictor
 
     with tempfile.TemporaryDirectory() as tmp:
         for model in args.models.split(","):

@@ -1,4 +1,4 @@
-# Entry config: python train.py [task=text|affordance|scene|shape3d] [model=...] [key=value ...]
+# Entry config: python train.py [task=text|purpose|scene|shape3d] [model=...] [key=value ...]
 defaults:
   - _self_
   - task: text

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 from perception.image_io import read_rgb, shrink_to
 
 EXTENSIONS = (".jpg", ".jpeg", ".png", ".bmp")

@@ -7,40 +7,21 @@ Classical models receive the images themselves (object array of RGB arrays).
 
 from __future__ import annotations
 
-import cv2
 import lightning as L
 import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
+from datamodules.preprocessing import encode_rgb
 from datamodules.sampling import shuffled_loader
 from datamodules.image_folders import load_image_folders
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 from perception.segmentation import EdgeSegmenter, Instance, crop
 
 
-def letterbox(image: np.ndarray, size: int, fill: int = 255) -> np.ndarray:
-    """Resize the longer side to `size` and pad the shorter one evenly with `fill` (white, the
-    CNN's augmentation fill), so shapes keep their proportions."""
-    h, w = image.shape[:2]
-    scale = size / max(h, w)
-    nh, nw = max(1, round(h * scale)), max(1, round(w * scale))
-    small = cv2.resize(image, (nw, nh), interpolation=cv2.INTER_AREA)
-    out = np.full((size, size) + image.shape[2:], fill, dtype=image.dtype)
-    top, left = (size - nh) // 2, (size - nw) // 2
-    out[top:top + nh, left:left + nw] = small
-    return out
-
-
 def images_to_tensor(images, size: int, keep_aspect: bool = False) -> torch.Tensor:
-    """RGB uint8 arrays of any size -> (N, 3, size, size) float in [0, 1]. By default the aspect
-    ratio is not kept (crops are classified whole, as the paper's classifier sees resized
-    images); `keep_aspect` letterboxes instead."""
-    if keep_aspect:
-        out = np.stack([letterbox(im, size) for im in images])
-    else:
-        out = np.stack([cv2.resize(im, (size, size), interpolation=cv2.INTER_AREA) for im in images])
-    return torch.from_numpy(out).permute(0, 3, 1, 2).float().div_(255.0)
+    """`datamodules.preprocessing.encode_rgb` as a tensor (what the crop CNN trains on)."""
+    return torch.from_numpy(encode_rgb(images, size, keep_aspect))
 
 
 class SceneImageDataModule(L.LightningDataModule):

@@ -16,12 +16,13 @@ import torch
 from torch.utils.data import DataLoader, TensorDataset
 from tqdm.auto import tqdm
 
+from datamodules.preprocessing import encode_clouds
 from datamodules.sampling import shuffled_loader
-from graspkit.errors import GraspkitError
-from perception.cloud_segmentation import SegmentationConfig, foreground_mask, remove_table
-from perception.projection import centred, table_frame
-from perception.registration import RegistrationConfig, merge_views, registration_errors
-from perception.render import CaptureConfig, load_mesh, render_capture
+from perception.errors import GraspkitError
+from perception.cloud_segmentation import SegmentationConfig
+from perception.reconstruction import reconstruct
+from perception.registration import RegistrationConfig
+from perception.render import CaptureConfig, load_mesh
 
 
 # Part of every cache key: bump when the rendering / reconstruction code changes its output.
@@ -36,34 +37,6 @@ def read_grasp_types(path: Path) -> dict[str, str]:
     if not rows or not {"object", "grasp_type"} <= set(rows[0]):
         raise GraspkitError(f"{path}: needs columns object,grasp_type")
     return {r["object"]: r["grasp_type"] for r in rows if r["grasp_type"]}
-
-
-def reconstruct(mesh, capture: CaptureConfig, registration: RegistrationConfig, segmentation: SegmentationConfig,
-                seed: int) -> dict:
-    """One capture end to end: render, bi-layer foreground per view, sequential merging,
-    plane reduction, alignment. Returns the object cloud (table frame) and diagnostics."""
-    cap = render_capture(mesh, capture, seed)
-    depths = [np.where(foreground_mask(d, segmentation), d, np.nan) for d in cap.depth]
-    merged = merge_views(cap.intensity, depths, cap.K, registration)
-    rot, trans = registration_errors(merged.T_first_view, cap.T_world_camera)
-    # the table plane from the first view's full depth (the merged frame is that camera's)
-    from perception.cloud_segmentation import table_plane
-    from perception.registration import view_points
-
-    plane = table_plane(view_points(cap.depth[0], cap.K), segmentation)
-    obj, plane, clusters = remove_table(merged.points, segmentation, plane)
-    return {"points": centred(table_frame(obj, plane)).astype(np.float32), "rot_err_deg": np.array(rot),
-            "trans_err_mm": np.array(trans), "clusters": clusters}
-
-
-def sample_points(points: np.ndarray, n: int, rng: np.random.Generator, point_scale: float | None) -> np.ndarray:
-    """n points (with replacement when the cloud is smaller), centred on the centroid; scaled
-    into the unit sphere (point_scale None: size normalised away, as the paper's images) or
-    divided by a fixed `point_scale` in metres (size kept: a cue to the grasp type)."""
-    idx = rng.choice(len(points), n, replace=len(points) < n)
-    p = points[idx] - points.mean(axis=0)
-    p = p / (max(np.linalg.norm(p, axis=1).max(), 1e-6) if point_scale is None else float(point_scale))
-    return p.astype(np.float32)
 
 
 class Shape3DDataModule(L.LightningDataModule):
@@ -142,8 +115,7 @@ class Shape3DDataModule(L.LightningDataModule):
     def encode(self, clouds, pool: int = 1) -> torch.Tensor:
         """(N, pool * n_points, 3): deterministic samples for evaluation (pool 1) or a larger
         pool that training subsamples every step (pool 2)."""
-        rng = np.random.default_rng(self.seed)
-        return torch.from_numpy(np.stack([sample_points(c, pool * self.n_points, rng, self.point_scale) for c in clouds]))
+        return torch.from_numpy(encode_clouds(clouds, pool * self.n_points, self.point_scale, self.seed))
 
     def set_fold(self, clouds, labels, extra_inputs=()) -> None:
         self.train_set = TensorDataset(self.encode(clouds, pool=2), torch.as_tensor(np.asarray(labels), dtype=torch.long))

@@ -15,10 +15,11 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset, default_collate
 
+from datamodules.preprocessing import encode_tokens
 from datamodules.sampling import shuffled_loader
 from datamodules.text_grasps import GRASP_NAMES, POWER_PRECISION, SOURCES, load_text_grasps
 from datamodules.text_preprocessing import TextPreprocessor
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 PAD, UNK = "<pad>", "<unk>"
 # What a neural model trains on: each object's whole document (the paper), each of its source
@@ -119,11 +120,7 @@ class TextGraspDataModule(L.LightningDataModule):
     def encode(self, texts) -> torch.Tensor:
         if self.vocabulary is None:
             raise RuntimeError("call set_fold() before encode()")
-        ids = np.zeros((len(texts), self.max_len), dtype=np.int64)
-        for i, text in enumerate(texts):
-            row = [self.index.get(t, 1) for t in self.preprocessor.tokens(text)][: self.max_len]
-            ids[i, : len(row)] = row
-        return torch.from_numpy(ids)
+        return torch.from_numpy(encode_tokens([self.preprocessor.tokens(t) for t in texts], self.index, self.max_len))
 
     def set_fold(self, train_texts, train_labels, extra_inputs=()) -> None:
         """Vocabulary from the training texts (+ words of `extra_inputs` the embedding knows,
@@ -134,7 +131,7 @@ class TextGraspDataModule(L.LightningDataModule):
             for token, word in self.preprocessor.analyse(text):
                 counts[token] += 1
                 surface.setdefault(token, Counter())[word] += 1
-        from models.embeddings import embedding_matrix, load_keyed_vectors
+        from datamodules.embeddings import embedding_matrix, load_keyed_vectors
 
         kv = load_keyed_vectors(self.embeddings, self.embedding_dim)
         for text in extra_inputs:

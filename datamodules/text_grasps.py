@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 GRASP_NAMES = ["lateral", "medium_wrap", "tripod", "writing_tripod"]
 POWER_PRECISION = {0: "power", 1: "power", 2: "precision", 3: "precision"}

@@ -25,7 +25,7 @@ _ANY_TOKEN = re.compile(r"[A-Za-z]+")
 
 @functools.lru_cache(maxsize=None)
 def _lemma(word: str) -> str:
-    from graspkit.wordnet import load_wordnet
+    from datamodules.wordnet import load_wordnet
 
     return load_wordnet().morphy(word, "n") or word  # = WordNetLemmatizer().lemmatize(word)
 

@@ -30,7 +30,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 AFFORDANCES = ["grasp", "cut", "scoop", "contain", "pound", "support", "wrap-grasp"]
 PURPOSES = AFFORDANCES[1:]

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from sklearn.metrics import ConfusionMatrixDisplay, confusion_matrix, precision_recall_fscore_support
 
 CONSISTENT, MIXED, NEVER = "✓", "○", "×"
 
@@ -29,22 +30,24 @@ def consistency_marks(correct: np.ndarray) -> list[str]:
 def confusion(true: np.ndarray, predictions: np.ndarray, n_classes: int) -> np.ndarray:
     """Counts over all repeats: rows true class, columns predicted class. Entries below 0
     (samples a repeat did not test) are skipped."""
-    m = np.zeros((n_classes, n_classes), dtype=int)
     true = np.asarray(true)
-    for row in np.atleast_2d(predictions):
-        tested = row >= 0
-        np.add.at(m, (true[tested], row[tested]), 1)
-    return m
+    preds = np.atleast_2d(predictions)
+    tested = preds >= 0
+    return confusion_matrix(np.broadcast_to(true, preds.shape)[tested], preds[tested], labels=np.arange(n_classes))
 
 
 def per_class_precision_recall(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    tp = np.diag(matrix).astype(float)
-    precision = tp / np.clip(matrix.sum(axis=0), 1, None)
-    recall = tp / np.clip(matrix.sum(axis=1), 1, None)
+    """Per-class precision and recall of a confusion matrix (0 where a class was never
+    predicted / never present), as scikit-learn computes them."""
+    n = len(matrix)
+    true = np.repeat(np.repeat(np.arange(n), n), matrix.ravel())
+    pred = np.repeat(np.tile(np.arange(n), n), matrix.ravel())
+    precision, recall, _, _ = precision_recall_fscore_support(true, pred, labels=np.arange(n), zero_division=0)
     return precision, recall
 
 
 def plot_confusion(matrix: np.ndarray, labels: list[str], path: Path, title: str = "") -> Path:
+    """Row-normalised colours with the counts written in (scikit-learn's ConfusionMatrixDisplay)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -52,14 +55,12 @@ def plot_confusion(matrix: np.ndarray, labels: list[str], path: Path, title: str
 
     norm = matrix / np.clip(matrix.sum(axis=1, keepdims=True), 1, None)
     fig, ax = plt.subplots(figsize=(1.2 * len(labels) + 2, 1.2 * len(labels) + 1.5))
-    ax.imshow(norm, cmap="Blues", vmin=0, vmax=1)
-    ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right")
-    ax.set_yticks(range(len(labels)), labels)
+    disp = ConfusionMatrixDisplay(norm, display_labels=labels)
+    disp.plot(ax=ax, cmap="Blues", colorbar=False, xticks_rotation=45, im_kw={"vmin": 0, "vmax": 1}, values_format=".2f")
+    for (i, j), text in np.ndenumerate(disp.text_):  # the counts, not the row fractions
+        text.set_text(f"{matrix[i, j]}")
     ax.set_xlabel("predicted")
     ax.set_ylabel("true")
-    for i in range(len(labels)):
-        for j in range(len(labels)):
-            ax.text(j, i, f"{matrix[i, j]}", ha="center", va="center", color="white" if norm[i, j] > 0.5 else "black")
     ax.set_title(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -1,4 +1,12 @@
-"""Evaluation protocols (splits), defined once and shared by every model of a task."""
+"""Evaluation protocols (splits), defined once and shared by every model of a task.
+
+Each is a scikit-learn CV splitter (`split(X, y, groups)` yields (train, test) index arrays,
+`get_n_splits()`), so it also works in `cross_val_score` and friends; `splits(y, groups)`
+yields the same splits with their repeat and fold numbers, which the protocol runner and the
+per-repeat metrics use. The papers' protocols draw each repeat with its own seed (seed + r),
+which scikit-learn's repeated splitters do not, so the splitting loops are written here over
+sklearn's StratifiedKFold / StratifiedGroupKFold.
+"""
 
 from __future__ import annotations
 
@@ -17,8 +25,22 @@ class Split:
     test: np.ndarray
 
 
+class Protocol:
+    """The scikit-learn splitter interface over `splits(y, groups)`."""
+
+    def splits(self, y, groups=None) -> Iterator[Split]:  # pragma: no cover - every protocol defines it
+        raise NotImplementedError
+
+    def split(self, X=None, y=None, groups=None):
+        for s in self.splits(y, groups):
+            yield s.train, s.test
+
+    def get_n_splits(self, X=None, y=None, groups=None) -> int:
+        return len(self)
+
+
 @dataclass
-class RepeatedStratifiedKFold:
+class RepeatedStratifiedKFold(Protocol):
     """The paper's stratified k-fold CV, repeated with a different shuffle per repeat.
 
     Each object is tested exactly once per repeat, so per-repeat accuracy is over all objects
@@ -29,7 +51,7 @@ class RepeatedStratifiedKFold:
     n_repeats: int = 1
     seed: int = 0
 
-    def splits(self, labels: np.ndarray) -> Iterator[Split]:
+    def splits(self, labels: np.ndarray, groups=None) -> Iterator[Split]:
         labels = np.asarray(labels)
         smallest = np.bincount(labels).min() if len(labels) else 0
         if self.n_splits < 2 or smallest < self.n_splits:
@@ -47,7 +69,7 @@ class RepeatedStratifiedKFold:
 
 
 @dataclass
-class BalancedHoldout:
+class BalancedHoldout(Protocol):
     """The scene paper's protocol (Sec. II-C): balance every class down to the smallest one
     (a random subset per repeat), then a stratified random split, `train_fraction` for
     training and the rest for testing; repeated `n_repeats` times with different seeds.
@@ -58,7 +80,7 @@ class BalancedHoldout:
     seed: int = 0
     balance: bool = True
 
-    def splits(self, labels: np.ndarray) -> Iterator[Split]:
+    def splits(self, labels: np.ndarray, groups=None) -> Iterator[Split]:
         labels = np.asarray(labels)
         classes, counts = np.unique(labels, return_counts=True)
         per_class = int(counts.min()) if self.balance else None
@@ -83,7 +105,7 @@ class BalancedHoldout:
 
 
 @dataclass
-class CategoryHalves:
+class CategoryHalves(Protocol):
     """The purpose paper's protocol (Sec. V): within every category the images are split at
     random into halves, one for training and one for testing; `n_rounds` rounds with fresh
     random splits. A category of n images gives ceil(n/2) to training and floor(n/2) to
@@ -93,8 +115,15 @@ class CategoryHalves:
     n_rounds: int = 4
     seed: int = 0
 
-    def splits(self, categories) -> Iterator[Split]:
-        categories = np.asarray(categories)
+    @property
+    def n_repeats(self) -> int:
+        return self.n_rounds
+
+    def splits(self, y=None, groups=None) -> Iterator[Split]:
+        """`groups`: each image's category (the halves are drawn within categories)."""
+        if groups is None:
+            raise ValueError("CategoryHalves splits within categories: pass groups=categories")
+        categories = np.asarray(groups)
         for r in range(self.n_rounds):
             rng = np.random.default_rng(self.seed + r)
             train, test = [], []
@@ -110,14 +139,16 @@ class CategoryHalves:
 
 
 @dataclass
-class SeenObjectSplits:
+class SeenObjectSplits(Protocol):
     """Seen-object protocol: every object is in training; per repeat, one random capture of
     each object (with at least two) is held out for testing."""
 
     n_repeats: int = 2
     seed: int = 0
 
-    def splits_grouped(self, labels: np.ndarray, groups: np.ndarray) -> Iterator[Split]:
+    def splits(self, labels: np.ndarray, groups=None) -> Iterator[Split]:
+        if groups is None:
+            raise ValueError("SeenObjectSplits holds out captures per object: pass groups=object ids")
         groups = np.asarray(groups)
         for r in range(self.n_repeats):
             rng = np.random.default_rng(self.seed + r)
@@ -129,9 +160,12 @@ class SeenObjectSplits:
             test = np.sort(np.array(test, dtype=int))
             yield Split(r, 0, np.setdiff1d(np.arange(len(groups)), test), test)
 
+    def __len__(self) -> int:
+        return self.n_repeats
+
 
 @dataclass
-class UnseenObjectFolds:
+class UnseenObjectFolds(Protocol):
     """Unseen-object protocol: stratified group k-fold by object, so no capture of a test object
     is ever in training (scikit-learn StratifiedGroupKFold, shuffled)."""
 
@@ -139,9 +173,14 @@ class UnseenObjectFolds:
     seed: int = 0
     n_repeats: int = 1
 
-    def splits_grouped(self, labels: np.ndarray, groups: np.ndarray) -> Iterator[Split]:
+    def splits(self, labels: np.ndarray, groups=None) -> Iterator[Split]:
         from sklearn.model_selection import StratifiedGroupKFold
 
+        if groups is None:
+            raise ValueError("UnseenObjectFolds splits by object: pass groups=object ids")
         sgkf = StratifiedGroupKFold(self.n_splits, shuffle=True, random_state=self.seed)
         for f, (train, test) in enumerate(sgkf.split(np.zeros(len(labels)), labels, groups)):
             yield Split(0, f, train, test)
+
+    def __len__(self) -> int:
+        return self.n_splits

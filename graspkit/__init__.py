@@ -1,17 +1,17 @@
-"""graspkit: shared plumbing (errors, paths, export I/O, Hydra callbacks, task runners)."""
+"""graspkit: the task layer (task registry, protocol runner, training, export I/O) over
+perception/, datamodules/, models/ and evaluation/.
+
+Importing the package loads nothing heavy: predict.py and `graspkit.load_export` stay light.
+The config resolvers live in `graspkit.config` (imported by train.py and export.py).
+"""
 
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 REPO_ROOT = Path(__file__).resolve().parent.parent
 
-# ${graspkit_root:} in conf/paths: the repository, wherever it was cloned.
-if not OmegaConf.has_resolver("graspkit_root"):
-    OmegaConf.register_new_resolver("graspkit_root", lambda: str(REPO_ROOT))
-if not OmegaConf.has_resolver("eval_views"):
-    # views for a sweep at 30 degrees apart: 90 -> 4, 180 -> 7
-    OmegaConf.register_new_resolver("eval_views", lambda sweep: int(round(float(sweep) / 30.0)) + 1)
-if not OmegaConf.has_resolver("rows_for_cols"):
-    # the paper's 4:3 grid (64 x 48): sweeping grid_cols keeps the aspect
-    OmegaConf.register_new_resolver("rows_for_cols", lambda cols: int(round(int(cols) * 3 / 4)))
+
+def load_export(path):
+    """The task predictor of an export folder; see graspkit.api."""
+    from graspkit.api import load_export as _load
+
+    return _load(path)

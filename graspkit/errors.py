@@ -11,11 +11,11 @@ import os
 import sys
 from typing import Callable, NoReturn
 
+from perception.errors import GraspkitError
+
+__all__ = ["GraspkitError", "OneLineArgumentParser", "fail", "one_line", "run_cli"]
+
 EXIT_USER_ERROR = 2
-
-
-class GraspkitError(Exception):
-    """An error caused by the user's input (file, config, text), reported as one line."""
 
 
 def one_line(exc: BaseException) -> str:

@@ -69,24 +69,20 @@ def read_meta(folder: Path) -> dict:
 
 
 # ----------------------------------------------------------------------------- scikit-learn
-def trusted_types() -> list[str]:
-    """Types beyond skops' defaults (scikit-learn, NumPy) that a graspkit file may contain:
-    our estimators and the few library types they hold. Anything else is refused."""
-    return [
-        "datamodules.text_preprocessing.TextPreprocessor",
-        "models.text_classical.NaiveBayesText",
-        "models.text_classical.TfidfSVMText",
-        "models.text_classical.TfidfGloveSVMText",
-        "models.text_classical.BM25PlusText",
-        "models.text_classical.BM25PlusClassifier",
-        "models.text_classical.MeanEmbedding",
-        "models.scene_bovw.BoVWClassifier",
-        "models.purpose_classical.PurposeSVM",
-        "models.purpose_classical.GraspGLM",
-        "models.eigenshape.EigenshapeClassifier",
-        "rank_bm25.BM25Plus",
-        "scipy.sparse._csr.csr_matrix",
-    ]
+def trusted_types(task: str) -> list[str]:
+    """Types beyond skops' defaults (scikit-learn, NumPy) that a `task` export may contain: the
+    task's estimators and the few library types they hold (its TaskSpec). Anything else is refused."""
+    from graspkit.registry import trusted_types as declared
+
+    return declared(task)
+
+
+def check_task(meta: dict, folder: Path, task: str) -> None:
+    """Refuse an export written by another task (legacy names of `task` are accepted)."""
+    from graspkit.registry import get
+
+    if meta["task"] != task and get(meta["task"]).name != task:
+        raise GraspkitError(f"{folder} is a '{meta['task']}' export, not a {task} export")
 
 
 def save_estimator(estimator, folder: Path) -> str:
@@ -96,7 +92,7 @@ def save_estimator(estimator, folder: Path) -> str:
     return SKOPS_FILE
 
 
-def load_estimator(folder: Path, artifact: str):
+def load_estimator(folder: Path, artifact: str, task: str):
     import skops.io as sio
 
     path = Path(folder) / artifact
@@ -106,7 +102,7 @@ def load_estimator(folder: Path, artifact: str):
         untrusted = sio.get_untrusted_types(file=path)
     except Exception as exc:
         raise GraspkitError(f"{path} is not a readable skops file ({type(exc).__name__})") from None
-    refused = sorted(set(untrusted) - set(trusted_types()))
+    refused = sorted(set(untrusted) - set(trusted_types(task)))
     if refused:
         raise GraspkitError(f"{path} contains types graspkit does not trust: {', '.join(refused[:5])}")
     try:
@@ -170,8 +166,7 @@ def open_export(folder: Path, task: str) -> tuple[dict, object, object]:
     refusing one written by another task."""
     folder = Path(folder)
     meta = read_meta(folder)
-    if meta["task"] != task:
-        raise GraspkitError(f"{folder} is a '{meta['task']}' export, not a {task} export")
+    check_task(meta, folder, task)
     if meta.get("format") == "onnx":
         return meta, onnx_session(folder, meta["artifact"]), None
-    return meta, None, load_estimator(folder, meta["artifact"])
+    return meta, None, load_estimator(folder, meta["artifact"], task)

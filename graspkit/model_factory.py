@@ -16,7 +16,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspkit.errors import GraspkitError
 from graspkit.resume import ProtocolState, RngState, global_rank
-from models.lightning_estimator import LightningEstimator
+from graspkit.lightning_estimator import LightningEstimator
 
 
 def quiet_lightning() -> None:
@@ -47,9 +47,10 @@ class ModelSpec:
 
 
 def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
-    def make(quiet: bool = True, checkpoint_dir: Path | None = None) -> L.Trainer:
-        """quiet: a CV split (no bars, loggers or configured checkpoints); `checkpoint_dir`
-        then gets the split's own last.ckpt every epoch (resume)."""
+    def make(quiet: bool = True, checkpoint_dir: Path | None = None, curve_dir: Path | None = None) -> L.Trainer:
+        """quiet: a CV split (no bars, configured loggers or checkpoints); `checkpoint_dir`
+        then gets the split's own last.ckpt every epoch (resume), `curve_dir` its training
+        curve (metrics.csv: loss and training metrics per epoch)."""
         callbacks = []
         for name, cb in (cfg.get("callbacks") or {}).items():
             if cb is None or "_target_" not in cb:
@@ -64,6 +65,10 @@ def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
                                              every_n_epochs=int(cfg.get("split_checkpoint_every", 5)),
                                              enable_version_counter=False, save_last=False))
         loggers = []
+        if quiet and curve_dir is not None:
+            from lightning.pytorch.loggers import CSVLogger
+
+            loggers = [CSVLogger(save_dir=str(curve_dir), name="", version="")]
         if not quiet:
             loggers = [instantiate(lg) for lg in (cfg.get("logger") or {}).values() if lg and "_target_" in lg]
         overrides = dict(callbacks=callbacks, logger=loggers or False)

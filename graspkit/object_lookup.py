@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from graspkit.errors import GraspkitError
-from graspkit.wordnet import load_wordnet
+from datamodules.wordnet import load_wordnet
 
 # Lexicographer files in order of preference for a thing a hand can hold.
 GRASPABLE = ["noun.artifact", "noun.food", "noun.plant", "noun.object", "noun.substance"]

@@ -1,5 +1,11 @@
-"""Runs any estimator (scikit-learn API, or a LightningModule behind LightningEstimator)
-through a protocol's splits and collects out-of-fold predictions."""
+"""The one protocol runner: any estimator (scikit-learn API, or a LightningModule behind
+LightningEstimator) through a protocol's splits, with resume. Every task calls it.
+
+Per split: a fresh estimator, `fit` on the training samples, the task's `predict_split` on the
+test samples (a dict of arrays: class predictions, probabilities, maps). With a ProtocolState,
+finished splits are saved as they finish and read back on resume instead of refitted; a
+Lightning estimator checkpoints the split it trains (`checkpoint_dir`).
+"""
 
 from __future__ import annotations
 
@@ -9,7 +15,14 @@ from typing import Callable
 import numpy as np
 from tqdm.auto import tqdm
 
+from evaluation.protocols import Split
 from graspkit.resume import ProtocolState
+
+
+@dataclass
+class SplitOutputs:
+    split: Split
+    outputs: dict  # name -> array over the split's test samples
 
 
 @dataclass
@@ -18,41 +31,53 @@ class ProtocolPredictions:
     probabilities: np.ndarray  # (repeats, N, C)
 
 
-def run_protocol(make_estimator: Callable[[int], object], X, y, protocol, n_classes: int,
-                 transductive_inputs: bool = False, desc: str = "cv",
-                 state: ProtocolState | None = None) -> ProtocolPredictions:
-    """`make_estimator(split_index)` gives a fresh, unfitted estimator for each split.
+def classify(est, X) -> dict:
+    """`predict_split` of the classification tasks."""
+    return {"pred": est.predict(X), "proba": est.predict_proba(X), "classes": np.asarray(est.classes_)}
 
-    With `transductive_inputs`, `fit` also receives the test inputs (never their labels):
-    neural text models use them only to look words up in the pretrained embedding.
-    With `state`, finished splits are saved as they finish and, on resume, read back instead
-    of refitted; a Lightning estimator checkpoints the split it trains (`checkpoint_dir`)."""
+
+def run_protocol(make_estimator: Callable[[int], object], X, y, protocol, *, groups=None,
+                 predict_split: Callable[[object, np.ndarray], dict] = classify,
+                 transductive_inputs: bool = False,
+                 desc: str = "cv", state: ProtocolState | None = None) -> list[SplitOutputs]:
+    """`make_estimator(split_index)` gives a fresh, unfitted estimator for each split;
+    `protocol.splits(y, groups)` the splits. With `transductive_inputs`, `fit` also receives the
+    test inputs (never their labels): neural text models use them only to look words up in the
+    pretrained embedding."""
     X = np.asarray(X, dtype=object)
     y = np.asarray(y)
     # disable=None: bars on terminals only; `with`: an error closes (clears) the bar first, so
     # the CLI's one-line error is the only line left on stderr.
-    with tqdm(list(protocol.splits(y)), desc=desc, unit="fold", leave=False, disable=None) as bar:
-        return _run_splits(bar, make_estimator, X, y, protocol, n_classes, transductive_inputs, state)
+    with tqdm(list(protocol.splits(y, groups)), desc=desc, unit="split", leave=False, disable=None) as bar:
+        return [_run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, state)
+                for k, split in enumerate(bar)]
 
 
-def _run_splits(splits, make_estimator, X, y, protocol, n_classes, transductive_inputs, state) -> ProtocolPredictions:
-    preds = np.full((protocol.n_repeats, len(y)), -1, dtype=int)
-    probs = np.zeros((protocol.n_repeats, len(y), n_classes))
-    for k, split in enumerate(splits):
-        saved = state.load(k, split.test) if state is not None else None
-        if saved is not None:
-            pred, proba, classes = saved["pred"], saved["proba"], saved["classes"]
-        else:
-            est = make_estimator(k)
-            if state is not None and hasattr(est, "checkpoint_dir"):
-                est.checkpoint_dir = state.checkpoint_dir(k)
-            if transductive_inputs:
-                est.fit(X[split.train], y[split.train], extra_X=X[split.test])
-            else:
-                est.fit(X[split.train], y[split.train])
-            pred, proba, classes = est.predict(X[split.test]), est.predict_proba(X[split.test]), np.asarray(est.classes_)
-            if state is not None:
-                state.save(k, test=split.test, pred=pred, proba=proba, classes=classes)
-        preds[split.repeat, split.test] = pred
-        probs[split.repeat, split.test[:, None], np.asarray(classes)[None, :]] = proba
+def _run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, state) -> SplitOutputs:
+    saved = state.load(k, split.test) if state is not None else None
+    if saved is not None:  # resume: this split finished before the run was stopped
+        saved.pop("test", None)
+        return SplitOutputs(split, saved)
+    est = make_estimator(k)
+    if state is not None and hasattr(est, "checkpoint_dir"):
+        est.checkpoint_dir = state.checkpoint_dir(k)
+        est.curve_dir = state.curve_dir(k)
+    if transductive_inputs:
+        est.fit(X[split.train], y[split.train], extra_X=X[split.test])
+    else:
+        est.fit(X[split.train], y[split.train])
+    outputs = predict_split(est, X[split.test])
+    if state is not None:
+        state.save(k, test=split.test, **outputs)
+    return SplitOutputs(split, outputs)
+
+
+def class_predictions(results: list[SplitOutputs], n_repeats: int, n: int, n_classes: int) -> ProtocolPredictions:
+    """Out-of-fold class predictions and probabilities, (repeats, N) and (repeats, N, C)."""
+    preds = np.full((n_repeats, n), -1, dtype=int)
+    probs = np.zeros((n_repeats, n, n_classes))
+    for r in results:
+        s, out = r.split, r.outputs
+        preds[s.repeat, s.test] = out["pred"]
+        probs[s.repeat, s.test[:, None], np.asarray(out["classes"])[None, :]] = out["proba"]
     return ProtocolPredictions(preds, probs)

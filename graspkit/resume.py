@@ -58,6 +58,11 @@ class ProtocolState:
     def checkpoint_dir(self, k: int) -> Path:
         return self.folder / f"split_{k:03d}"
 
+    def curve_dir(self, k: int) -> Path:
+        """Where split k's training curve goes: <run>/curves/<protocol>/split_NNN/metrics.csv
+        (kept after the run, unlike the split's checkpoint)."""
+        return self.folder.parent.parent / "curves" / self.folder.name / f"split_{k:03d}"
+
     def save(self, k: int, **arrays) -> None:
         if not self.writer:
             return

@@ -12,6 +12,7 @@ import lightning as L
 from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
+import graspkit.config  # noqa: F401  (config resolvers, for composed configs)
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import build_model
 from graspkit.resume import global_rank
@@ -37,7 +38,8 @@ def check_pairing(cfg: DictConfig) -> None:
 
 def instantiate_datamodule(cfg: DictConfig):
     data = OmegaConf.to_container(cfg.data, resolve=True)
-    data.pop("task", None)  # which task the config belongs to, not a constructor argument
+    for key in ("task", "description"):  # which task it belongs to and its help line: not constructor arguments
+        data.pop(key, None)
     return instantiate(data)
 
 

@@ -21,8 +21,8 @@ from sklearn.neural_network import MLPClassifier
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from graspkit.errors import GraspkitError
-from models.scores import softmax
+from perception.errors import GraspkitError
+from scipy.special import softmax  # row-wise: a ranking of classes, not a calibrated probability
 from perception.projection import ProjectionConfig, project
 
 
@@ -69,11 +69,11 @@ class EigenshapeClassifier(ClassifierMixin, BaseEstimator):
         if self.classifier == "euclid":
             d = (((Z[:, None, :] - self.train_z_[None]) ** 2) * self.w_).sum(-1)  # (n, train)
             per_class = np.stack([d[:, self.train_y_ == c].min(axis=1) for c in self.classes_], axis=1)
-            return softmax(-np.sqrt(per_class))
+            return softmax(-np.sqrt(per_class), axis=1)
         if self.classifier == "mlp":
             return self.model_.predict_proba(Z)
         s = self.model_.decision_function(self.scaler_.transform(Z))
-        return softmax(s if s.ndim == 2 else np.column_stack([-s, s]))
+        return softmax(s if s.ndim == 2 else np.column_stack([-s, s]), axis=1)
 
     def predict(self, clouds) -> np.ndarray:
         return self.classes_[np.argmax(self.predict_proba(clouds), axis=1)]

@@ -13,7 +13,7 @@ has learns from every object's own grasp region (weight 1). The map is normalise
 and `threshold` gives grasp cells.
 
 Inputs are lists of RGB uint8 images (extra channels, such as depth, are ignored); targets
-are per-image dicts from datamodules.affordance.
+are per-image dicts from datamodules.purpose.
 """
 
 from __future__ import annotations
@@ -21,11 +21,12 @@ from __future__ import annotations
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.linear_model import LogisticRegression
+from sklearn.multiclass import OneVsRestClassifier
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
 from datamodules.umd import PURPOSES
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 from perception.shape_context import ShapeContext
 from perception.texture_features import CellFeatures, cell_labels
 
@@ -56,23 +57,26 @@ class PurposeSVM(BaseEstimator):
         self.scaler_ = StandardScaler().fit(X) if self.standardize else None
         X = self.scaler_.transform(X) if self.scaler_ is not None else X
         Y = np.stack([t["purposes"] for t in targets]).astype(bool)
-        self.svms_, self.constant_ = [], []
-        for p in range(Y.shape[1]):
-            if Y[:, p].all() or not Y[:, p].any():  # one class only in this training set
-                self.svms_.append(None)
-                self.constant_.append(bool(Y[0, p]))
-                continue
-            svm = SVC(C=self.C, kernel=self.kernel, gamma=self.gamma, class_weight=self.class_weight)
-            self.svms_.append(svm.fit(X, Y[:, p]))
-            self.constant_.append(False)
+        # A purpose every (or no) training image has gets a constant decision of +1 (-1): an SVM
+        # needs both classes. The others: one-vs-all SVMs, one per purpose (the paper's).
+        self.varies_ = Y.any(axis=0) & ~Y.all(axis=0)
+        self.constant_ = np.where(Y[0], 1.0, -1.0)
+        svm = SVC(C=self.C, kernel=self.kernel, gamma=self.gamma, class_weight=self.class_weight)
+        if self.varies_.sum() >= 2:
+            self.ovr_ = OneVsRestClassifier(svm).fit(X, Y[:, self.varies_].astype(int))
+        elif self.varies_.any():  # one varying purpose: a plain binary SVM
+            self.ovr_ = svm.fit(X, Y[:, self.varies_].ravel())
+        else:
+            self.ovr_ = None
         return self
 
     def decision_function(self, images) -> np.ndarray:
         X = self._describe(images)
         X = self.scaler_.transform(X) if self.scaler_ is not None else X
-        cols = [svm.decision_function(X) if svm is not None else np.full(len(X), 1.0 if c else -1.0)
-                for svm, c in zip(self.svms_, self.constant_)]
-        return np.column_stack(cols)
+        out = np.tile(self.constant_, (len(X), 1))
+        if self.ovr_ is not None:
+            out[:, self.varies_] = np.asarray(self.ovr_.decision_function(X)).reshape(len(X), -1)
+        return out
 
     def predict_outputs(self, images) -> dict:
         return {"purposes": 1.0 / (1.0 + np.exp(-self.decision_function(images)))}

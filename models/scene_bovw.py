@@ -16,8 +16,8 @@ from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.cluster import MiniBatchKMeans
 from sklearn.svm import LinearSVC
 
-from graspkit.errors import GraspkitError
-from models.scores import softmax
+from perception.errors import GraspkitError
+from scipy.special import softmax  # row-wise: a ranking of classes, not a calibrated probability
 from perception.image_io import shrink_to
 
 
@@ -98,7 +98,7 @@ class BoVWClassifier(ClassifierMixin, BaseEstimator):
         return scores if scores.ndim == 2 else np.column_stack([-scores, scores])
 
     def predict_proba(self, images) -> np.ndarray:
-        return softmax(self.decision_function(images))
+        return softmax(self.decision_function(images), axis=1)
 
     def predict(self, images) -> np.ndarray:
         return self.classes_[np.argmax(self.decision_function(images), axis=1)]

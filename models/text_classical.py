@@ -16,7 +16,7 @@ from sklearn.preprocessing import normalize
 from sklearn.svm import SVC
 
 from datamodules.text_preprocessing import TextPreprocessor
-from models.scores import softmax
+from scipy.special import softmax  # row-wise: a ranking of classes, not a calibrated probability
 
 # Tokens are already split and normalised by TextPreprocessor.
 _TOKENS = dict(token_pattern=r"\S+", lowercase=False)
@@ -41,7 +41,7 @@ class TextClassifier(ClassifierMixin, BaseEstimator):
         return self.pipeline_.decision_function(list(X))
 
     def predict_proba(self, X) -> np.ndarray:
-        return softmax(np.asarray(self.decision_scores(X), dtype=float))
+        return softmax(np.asarray(self.decision_scores(X), dtype=float), axis=1)
 
     def predict(self, X) -> np.ndarray:
         return self.classes_[np.argmax(self.decision_scores(X), axis=1)]
@@ -139,7 +139,7 @@ class MeanEmbedding(TransformerMixin, BaseEstimator):
         return self
 
     def transform(self, X):
-        from models.embeddings import load_keyed_vectors
+        from datamodules.embeddings import load_keyed_vectors
 
         kv = load_keyed_vectors(self.source, self.dim)
         words = TextPreprocessor(stopwords=self.stopwords, lemmatize=False, stem=False)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 def backproject(depth: np.ndarray, K: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 from perception.geometry import check_transform, make_transform, pixel_ray
 from perception.regionprops import RegionProps, _wrap_half_turn
 

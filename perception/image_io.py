@@ -7,7 +7,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 MAX_PIXELS = 40_000_000  # ~ 7000 x 5700; beyond that a scene image is almost surely a mistake
 MIN_SIDE = 8

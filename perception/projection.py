@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 @dataclass

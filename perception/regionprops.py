@@ -1,5 +1,6 @@
 """Region properties of a binary object mask, with MATLAB regionprops / scikit-image definitions
-(paper Sec. II-D), computed from image moments with NumPy.
+(paper Sec. II-D): scikit-image's `regionprops` does the moments; only MATLAB's orientation
+convention and the extents along and across the major axis are converted here.
 
 Conventions:
 - Pixel coordinates: x = column (right), y = row (down); centroid is (x, y).
@@ -19,8 +20,9 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from skimage.measure import regionprops
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 @dataclass
@@ -49,33 +51,21 @@ def region_props(mask: np.ndarray, label: int = 1) -> RegionProps:
     mask = np.asarray(mask, dtype=bool)
     if mask.ndim != 2:
         raise GraspkitError(f"a region mask must be 2-D, got shape {mask.shape}")
-    rows, cols = np.nonzero(mask)
-    area = int(rows.size)
-    if area == 0:
+    if not mask.any():
         raise GraspkitError("region mask is empty")
-    r0, c0 = rows.mean(), cols.mean()
-    dr, dc = rows - r0, cols - c0
-    # Normalised central second moments of the pixel centres (scikit-image's definition;
-    # MATLAB adds 1/12, the second moment of a unit pixel, to mu_rr and mu_cc, so its axis
-    # lengths are larger by a fraction of a pixel).
-    mu_rr = (dr * dr).mean()
-    mu_cc = (dc * dc).mean()
-    mu_rc = (dr * dc).mean()
-    common = np.sqrt((mu_rr - mu_cc) ** 2 + 4.0 * mu_rc ** 2)
-    lam1, lam2 = (mu_rr + mu_cc + common) / 2.0, (mu_rr + mu_cc - common) / 2.0
-    major, minor = 4.0 * np.sqrt(lam1), 4.0 * np.sqrt(max(lam2, 0.0))
-    # Angle of the major axis from the x-axis, counter-clockwise on screen (y up = -row).
-    # (-mu_rc) because screen y = -row.
-    theta = 0.5 * np.degrees(np.arctan2(-2.0 * mu_rc, mu_cc - mu_rr))
-    theta = _wrap_half_turn(float(theta))
+    props = regionprops(mask.astype(np.uint8))[0]
+    r0, c0 = props.centroid
+    # MATLAB's Orientation: from the x-axis, counter-clockwise on screen, in (-90, 90];
+    # scikit-image's is from the row axis, in radians.
+    theta = _wrap_half_turn(float(np.degrees(props.orientation)) - 90.0)
     t = np.radians(theta)
-    axis = np.array([np.cos(t), -np.sin(t)])  # (dx, drow): major axis direction in image coords
-    along = dc * axis[0] + dr * axis[1]
-    across = -dc * axis[1] + dr * axis[0]
-    x, y = int(cols.min()), int(rows.min())
+    rows, cols = props.coords[:, 0] - r0, props.coords[:, 1] - c0
+    along = cols * np.cos(t) - rows * np.sin(t)  # screen y is -row
+    across = cols * np.sin(t) + rows * np.cos(t)
+    min_row, min_col, max_row, max_col = props.bbox
     return RegionProps(
-        label=label, area=area, centroid=(float(c0), float(r0)), orientation_deg=theta,
-        major_axis=float(major), minor_axis=float(minor),
+        label=label, area=int(props.area), centroid=(float(c0), float(r0)), orientation_deg=theta,
+        major_axis=float(props.axis_major_length), minor_axis=float(props.axis_minor_length),
         max_length=float(along.max() - along.min() + 1.0), min_length=float(across.max() - across.min() + 1.0),
-        bbox=(x, y, int(cols.max()) - x + 1, int(rows.max()) - y + 1),
+        bbox=(int(min_col), int(min_row), int(max_col - min_col), int(max_row - min_row)),
     )

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 from perception.geometry import backproject, rotation_error_deg
 
 

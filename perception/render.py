@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 @dataclass

@@ -18,8 +18,9 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 from scipy import ndimage
+from skimage.segmentation import clear_border
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 @dataclass
@@ -92,18 +93,12 @@ class EdgeSegmenter:
                              _line(self.line_length, False))
         filled = ndimage.binary_fill_holes(dilated).astype(np.uint8)
         if self.clear_border:
-            filled = _clear_border(filled)
+            filled = clear_border(filled > 0).astype(np.uint8)
         opened = cv2.morphologyEx(filled, cv2.MORPH_OPEN, _disk(self.disk_radius))
         if self.keep_stages:
             stages = {"edges": edges, "dilated": dilated > 0, "filled": filled > 0, "opened": opened > 0}
         min_area = max(self.min_area, self.min_area_fraction * gray.size)
         return Segmentation(_components(opened > 0, min_area, self.max_objects), stages)
-
-
-def _clear_border(binary: np.ndarray) -> np.ndarray:
-    count, labels = cv2.connectedComponents(binary.astype(np.uint8), connectivity=8)
-    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
-    return (binary > 0) & ~np.isin(labels, border[border > 0])
 
 
 @dataclass

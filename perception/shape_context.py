@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from graspkit.errors import GraspkitError
+from perception.errors import GraspkitError
 
 
 @dataclass

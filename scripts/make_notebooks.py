@@ -14,7 +14,7 @@ from IPython.display import Image, Markdown, display
 from graspkit.notebook import job_dirs, paper_sweep, predict"""
 
 NOTEBOOKS = {
-    "text_grasps": [
+    "text": [
         new_markdown_cell("# Text → grasp type\n\nThe paper's table (ours beside the paper's), the confusion matrices, "
                           "the per-object ✓/○/× table (the paper's Tables VII/VIII) and a prediction by object name.\n\n"
                           "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v5`."),
@@ -30,7 +30,7 @@ display(Markdown((SWEEP / 'summary.md').read_text()))"""),
 result = json.loads(predict(export, '--object', 'sponge', '--json').stdout)
 print(json.dumps(result, indent=1))"""),
     ],
-    "purpose_maps": [
+    "purpose": [
         new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
                           "vs. true (green) grasp maps.\n\nFull experiment: "
                           "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v1`."),
@@ -68,7 +68,7 @@ print(json.dumps(result, indent=1)[:1500])
 for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
     display(Image(filename=str(png), width=480))"""),
     ],
-    "scene_parsing": [
+    "scene": [
         new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
                           "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
                           "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
@@ -89,7 +89,7 @@ objects = json.loads(predict(export, '--image', ROOT / 'data/rgbd_tabletop/red_m
 print(json.dumps(objects, indent=1)[:1500])
 display(Image(filename=str(next(tmp.glob('*.png'))), width=480))"""),
     ],
-    "grasp_types_3d": [
+    "shape3d": [
         new_markdown_cell("# 3D grasp typing\n\nEigenshape classifiers (weighted Euclidean, MLP, SVM) and PointNet on "
                           "rendered multi-view captures of real YCB meshes, seen and unseen objects, and a real RGB-D "
                           "capture's segmented point cloud.\n\nFull experiment: "

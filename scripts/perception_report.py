@@ -21,8 +21,8 @@ from hydra import compose, initialize_config_dir  # noqa: E402
 from omegaconf import OmegaConf  # noqa: E402
 from skimage import data as skdata  # noqa: E402
 
-import graspkit  # noqa: E402,F401
-from graspkit.tasks.scene_predict import make_segmenter  # noqa: E402
+import graspkit.config  # noqa: E402,F401  (registers the config resolvers)
+from graspkit.tasks.scene.predictor import make_segmenter  # noqa: E402
 from perception.render import calibrate_noise  # noqa: E402
 
 
@@ -36,7 +36,7 @@ def report(shape3d_export: str | None) -> str:
     paths = sorted((ROOT / "data" / "rgbd_tabletop").glob("*.npz"))
     predictor = None
     if shape3d_export:
-        from graspkit.tasks.shape3d_predict import Shape3DPredictor
+        from graspkit.tasks.shape3d.predictor import Shape3DPredictor
 
         predictor = Shape3DPredictor(shape3d_export)
     header = ["capture", "edge components (paper)", "depth components", "depth object area (px)"]

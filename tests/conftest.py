@@ -1,16 +1,10 @@
-import os
-import subprocess
-import sys
-from pathlib import Path
+"""Shared fixtures. Plain helpers (paths, the CLI runner, config composition) are in
+tests/helpers.py; the project root is on sys.path through pytest's `pythonpath` setting."""
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-DATA = ROOT / "data" / "text_grasps"
-DESCRIPTIONS = DATA / "objectDescriptionsDataset"
-VOTES = DATA / "objectLabelingDataset.csv"
+from tests.helpers import DESCRIPTIONS, VOTES
 
 
 @pytest.fixture(scope="session")
@@ -24,31 +18,3 @@ def text_dataset():
 def texts_labels(text_dataset):
     texts = np.array([text_dataset.text(i) for i in range(len(text_dataset.objects))], dtype=object)
     return texts, text_dataset.labels
-
-
-def run_cli(*args, cwd=ROOT, timeout=900):
-    """Run a CLI of the project the way a user does; returns the CompletedProcess."""
-    env = {k: v for k, v in os.environ.items() if k != "GRASPKIT_DEBUG"}
-    return subprocess.run([sys.executable, *map(str, args)], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env=env)
-
-
-def assert_one_line_error(proc):
-    assert proc.returncode == 2, (proc.returncode, proc.stdout[-2000:], proc.stderr[-2000:])
-    lines = [l for l in proc.stderr.splitlines() if l.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
-    assert "Traceback" not in proc.stderr
-
-
-def compose_train(tmp_path, *overrides):
-    """The real conf/train.yaml composed with overrides, writing into tmp_path (as a run would)."""
-    from hydra import compose, initialize_config_dir
-    from omegaconf import open_dict
-
-    import graspkit  # noqa: F401  (resolvers)
-
-    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-        cfg = compose("train", overrides=list(overrides))
-    with open_dict(cfg):
-        cfg.paths.output_dir = str(tmp_path)
-    return cfg

@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
-from conftest import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
 
 REAL_IMAGE = sorted((ROOT / "data" / "caltech101_subset" / "cup").iterdir())[0]
 MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
@@ -140,12 +140,12 @@ TRAIN_CASES = [
     ["no_such_key=1"],
     ["+model.module.no_such_argument=3", "model=text_cnn"],
     ["task=shape3d", "model=text_svm"],
-    ["task=affordance", "data=caltech_objects", "model=grasp_glm"],
+    ["task=purpose", "data=caltech_objects", "model=grasp_glm"],
     ["seed=not_a_number"],
     ["optimized_metric=cv/no_such_metric", "task.protocol.n_repeats=1", "export=false"],
     ["task=scene", "data.root=/nonexistent/images"],
     ["task=shape3d", "data.mesh_dir=/nonexistent/meshes"],
-    ["task=affordance", "data.root=/nonexistent/UMD_i.zip"],
+    ["task=purpose", "data.root=/nonexistent/UMD_i.zip"],
     ["model=text_cnn", "data.embeddings=/nonexistent/glove.txt"],
     ["data.embedding_dim=500", "model=text_svm_glove"],
     ["task=scene", "data.segment=watershed"],

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from conftest import DESCRIPTIONS, VOTES
+from tests.helpers import DESCRIPTIONS, VOTES
 from graspkit.errors import GraspkitError
 
 # derandomize: CI must fail or pass the same way on every run (a random seed once failed one run in
@@ -103,7 +103,7 @@ def test_read_rgbd_random_arrays(arrays):
 @FUZZ
 @given(st.text(max_size=600))
 def test_point_cloud_file_random_text(text):
-    from graspkit.tasks.shape3d_predict import Shape3DPredictor
+    from graspkit.tasks.shape3d.predictor import Shape3DPredictor
 
     path = _write(".xyz", text.encode("utf-8", "surrogatepass"))
     try:
@@ -137,7 +137,7 @@ def test_text_dataset_readers_random_bytes(data, votes_broken):
 
 @pytest.fixture(scope="module")
 def text_export(tmp_path_factory):
-    from conftest import compose_train
+    from tests.helpers import compose_train
     from graspkit.training import train
 
     out = tmp_path_factory.mktemp("nb_export")
@@ -150,7 +150,7 @@ def text_export(tmp_path_factory):
 @given(st.text(max_size=400))
 @example("UK")  # once summed to 1 + 1.0000000001e-6 after rounding
 def test_text_predictor_any_unicode(text_export, text):
-    from graspkit.tasks.text_predict import TextPredictor
+    from graspkit.tasks.text.predictor import TextPredictor
 
     predictor = TextPredictor(text_export)
     try:

@@ -7,13 +7,15 @@ from pathlib import Path
 import nbformat
 import pytest
 
-from conftest import ROOT
+from tests.helpers import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 
 def test_one_notebook_per_task():
-    assert [p.stem for p in NOTEBOOKS] == ["grasp_types_3d", "purpose_maps", "scene_parsing", "text_grasps"]
+    from graspkit.registry import tasks
+
+    assert sorted(p.stem for p in NOTEBOOKS) == sorted(tasks())
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)

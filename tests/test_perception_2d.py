@@ -10,12 +10,12 @@ from hydra import compose, initialize_config_dir
 from skimage import data as skdata
 from skimage.measure import regionprops
 
-from graspkit.tasks.scene_predict import make_segmenter
+from graspkit.tasks.scene.predictor import make_segmenter
 from perception.geometry import make_transform
 from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, robot_grasp
 from perception.regionprops import region_props
 from perception.segmentation import DepthSegmenter, EdgeSegmenter
-from tests.conftest import ROOT
+from tests.helpers import ROOT
 
 TABLETOP = sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))
 

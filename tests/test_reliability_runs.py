@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import ROOT, run_cli
+from tests.helpers import ROOT, run_cli
 
 # A real Lightning model under the real protocol, small enough for CI: 2 folds, 1 repeat.
 CNN_RUN = ["train.py", "model=text_cnn", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
@@ -75,7 +75,7 @@ def test_ddp_two_cpu_processes_leave_one_set_of_outputs(tmp_path):
 
 
 def test_ddp_inside_a_local_multirun_is_a_one_line_error(tmp_path):
-    from conftest import assert_one_line_error
+    from tests.helpers import assert_one_line_error
 
     proc = run_cli("train.py", "-m", "model=text_cnn", "trainer=ddp", "trainer.accelerator=cpu",
                    f"hydra.sweep.dir={tmp_path}")

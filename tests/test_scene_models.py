@@ -9,7 +9,7 @@ from datamodules.image_folders import load_image_folders
 from datamodules.scene import images_to_tensor
 from models.crop_cnn import CropCNNModule
 from models.scene_bovw import BoVWClassifier, describe, to_gray
-from tests.conftest import ROOT
+from tests.helpers import ROOT
 
 
 @pytest.fixture(scope="module")

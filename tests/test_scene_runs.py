@@ -9,7 +9,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
 
 TINY = ["task=scene", "task.protocol.n_repeats=1"]
 TRASH = ROOT / "data" / "trashnet_subset"
@@ -73,7 +73,7 @@ def test_exported_cnn_sees_crops_as_training_did(cnn_run):
     import torch
 
     from datamodules.scene import images_to_tensor
-    from graspkit.tasks.scene_predict import ScenePredictor
+    from graspkit.tasks.scene.predictor import ScenePredictor
     from models.crop_cnn import CropCNNModule
     from perception.image_io import read_rgb
 

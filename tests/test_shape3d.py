@@ -10,7 +10,7 @@ from perception.geometry import backproject
 from perception.projection import ProjectionConfig, project
 from perception.registration import RegistrationConfig, kabsch, merge_views, ransac_rigid, registration_errors
 from perception.render import CaptureConfig, load_mesh, render_capture
-from tests.conftest import ROOT
+from tests.helpers import ROOT
 
 NOISELESS = dict(depth_noise_a=0.0, depth_noise_b=0.0, hole_fraction=0.0, edge_holes=0.0, max_yaw_deg=0.0, max_offset=0.0)
 

@@ -9,7 +9,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
 
 OBJECTS = "[003_cracker_box,025_mug,056_tennis_ball,030_fork,006_mustard_bottle,013_apple]"
 TINY = ["task=shape3d", f"data.objects={OBJECTS}", "data.capture.n_views=2", "data.capture.sweep_deg=30",

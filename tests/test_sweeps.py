@@ -10,7 +10,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import OmegaConf
 
-from conftest import ROOT, run_cli
+from tests.helpers import ROOT, run_cli
 
 ABLATIONS = sorted(p.stem for p in (ROOT / "conf" / "experiment").glob("ablate_*.yaml"))
 SEARCHES = sorted(p.stem for p in (ROOT / "conf" / "hparams_search").glob("*_optuna.yaml"))
@@ -18,7 +18,7 @@ _MISSING = object()
 
 
 def _compose(*overrides):
-    import graspkit  # noqa: F401  (resolvers)
+    import graspkit.config  # noqa: F401  (resolvers)
 
     GlobalHydra.instance().clear()
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):

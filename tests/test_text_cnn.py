@@ -122,7 +122,7 @@ def test_ensemble_member_is_a_text_cnn(pool):
 def test_vote_targets_are_the_crowds_fractions(tmp_path):
     """data.vote_targets: a training object's target is its votes / 20, not one-hot."""
     from datamodules.text import TextGraspDataModule
-    from conftest import DESCRIPTIONS, VOTES
+    from tests.helpers import DESCRIPTIONS, VOTES
 
     dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), vote_targets=True, embeddings="none")
     dm.setup()
@@ -142,7 +142,7 @@ def test_train_documents_split_objects_into_descriptions(train_documents):
     object's label; object_and_sources: first the object's whole document (the input seen at test
     time), then its sources. Evaluation inputs stay whole documents."""
     from datamodules.text import TextGraspDataModule
-    from conftest import DESCRIPTIONS, VOTES
+    from tests.helpers import DESCRIPTIONS, VOTES
     from graspkit.errors import GraspkitError
 
     dm = TextGraspDataModule(str(DESCRIPTIONS), str(VOTES), embeddings="none", train_documents=train_documents)

@@ -3,7 +3,7 @@ import pytest
 
 from datamodules.text_grasps import GRASP_NAMES, accepted_labels, load_text_grasps
 from graspkit.errors import GraspkitError
-from tests.conftest import DESCRIPTIONS, VOTES
+from tests.helpers import DESCRIPTIONS, VOTES
 
 LATERAL, WRAP, TRIPOD, WRITING = range(4)
 

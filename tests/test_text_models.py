@@ -38,7 +38,7 @@ def test_skops_round_trip(cls, fold, tmp_path):
     Xtr, ytr, Xte, _ = fold
     model = cls().fit(Xtr, ytr)
     ex.save_estimator(model, tmp_path)
-    loaded = ex.load_estimator(tmp_path, ex.SKOPS_FILE)
+    loaded = ex.load_estimator(tmp_path, ex.SKOPS_FILE, "text")
     np.testing.assert_allclose(loaded.predict_proba(Xte), model.predict_proba(Xte), atol=1e-12)
 
 
@@ -52,15 +52,15 @@ def test_skops_refuses_untrusted_types(tmp_path):
     # A type graspkit never writes (here a pathlib path) is refused, not loaded.
     sio.dump({"x": PurePosixPath("/etc")}, tmp_path / ex.SKOPS_FILE)
     with pytest.raises(GraspkitError, match="does not trust"):
-        ex.load_estimator(tmp_path, ex.SKOPS_FILE)
+        ex.load_estimator(tmp_path, ex.SKOPS_FILE, "text")
     (tmp_path / ex.SKOPS_FILE).write_bytes(b"not a zip")
     with pytest.raises(GraspkitError, match="not a readable skops file"):
-        ex.load_estimator(tmp_path, ex.SKOPS_FILE)
+        ex.load_estimator(tmp_path, ex.SKOPS_FILE, "text")
 
 
 def test_glove_from_text_file(tmp_path):
     """Any GloVe text file works (the paper's glove.6B.100d.txt); here: real vectors, subset."""
-    from models.embeddings import load_keyed_vectors
+    from datamodules.embeddings import load_keyed_vectors
 
     kv = load_keyed_vectors()
     words = ["apple", "pen", "knife", "cup"]

@@ -7,9 +7,9 @@ import pytest
 import torch
 from hydra import compose, initialize_config_dir
 
-import graspkit  # noqa: F401  (resolver)
+import graspkit.config  # noqa: F401  (registers the config resolvers)
 from graspkit.training import train
-from tests.conftest import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
 
 TINY = ["task.protocol.n_repeats=1", "task.protocol.n_splits=3"]
 

@@ -2,6 +2,7 @@
 # root works, e.g. root=/data/101_ObjectCategories classes=[cup,laptop,...].
 _target_: datamodules.scene.SceneImageDataModule
 task: scene
+description: "Caltech-101: cup, laptop, cellphone, scissors, stapler, wrench (default)"  # one line for train.py --help
 name: caltech_objects
 root: ${paths.data_dir}/caltech101_subset
 classes: null  # null = every class folder

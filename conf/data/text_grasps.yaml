@@ -1,5 +1,6 @@
 _target_: datamodules.text.TextGraspDataModule
 task: text
+description: "100 objects x 9 dictionary descriptions, 20 crowd votes each (TextBasedGrasps)"  # one line for train.py --help
 name: text_grasps
 # Any files in the TextBasedGrasps format work here (see data/text_grasps/PROVENANCE.md).
 descriptions_path: ${paths.data_dir}/text_grasps/objectDescriptionsDataset

@@ -2,6 +2,7 @@
 # the full TrashNet dataset-resized folders work the same way (root=..., classes=[glass,metal,plastic]).
 _target_: datamodules.scene.SceneImageDataModule
 task: scene
+description: "TrashNet: glass, metal, plastic on white posterboard"  # one line for train.py --help
 name: trashnet
 root: ${paths.data_dir}/trashnet_subset
 classes: null  # null = every class folder

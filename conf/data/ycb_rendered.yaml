@@ -2,6 +2,7 @@
 # circling it (perception/render.py); reconstructions are cached in cache_dir by their settings.
 _target_: datamodules.shape3d.Shape3DDataModule
 task: shape3d
+description: "60 labelled YCB meshes captured by a rendered RGB-D camera with calibrated noise"  # one line for train.py --help
 name: ycb_rendered
 mesh_dir: ${paths.data_dir}/ycb_meshes
 labels: ${paths.data_dir}/ycb_meshes/grasp_types.csv

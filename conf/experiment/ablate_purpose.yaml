@@ -4,7 +4,7 @@
 # purpose's GLM (category weighting); 4 rounds of category halves, 2 jobs at a time.
 #   python train.py -m experiment=ablate_purpose
 defaults:
-  - override /task: affordance
+  - override /task: purpose
   - override /data: umd_i
   - override /model: grasp_glm
   - override /hydra/launcher: local_parallel

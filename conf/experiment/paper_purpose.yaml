@@ -2,7 +2,7 @@
 # The purpose paper's experiments (Tables II and III) for the baselines and the CNN:
 #   python train.py -m experiment=paper_purpose
 defaults:
-  - override /task: affordance
+  - override /task: purpose
 
 hydra:
   sweeper:

@@ -2,7 +2,7 @@
 # Optuna (TPE) search for the purpose task's GLM grasp maps (lower mean of FP and FN is better):
 #   python train.py hparams_search=purpose_optuna
 defaults:
-  - override /task: affordance
+  - override /task: purpose
   - override /data: umd_i
   - override /model: grasp_glm
   - override /hydra/sweeper: optuna

@@ -8,3 +8,12 @@ job:
 callbacks:
   summary:
     _target_: graspkit.hydra_callbacks.MultirunSummary
+# python train.py --help: the tasks, their models and data, and the experiments (graspkit.registry)
+help:
+  app_name: graspkit
+  header: ""
+  footer: ""
+  template: |-
+    ${graspkit_help:}
+
+    Hydra's own options: python train.py --hydra-help

@@ -1,5 +1,6 @@
 name: bovw_svm
 task: scene
+description: "the paper's bag of visual words (dense SIFT, k-means, linear SVM) (default)"  # one line for train.py --help
 paper: {eval/acc_mean: 0.87}
 # Bag of visual words: dense SIFT, k-means vocabulary, L2-normalised histograms, linear SVM.
 estimator:

@@ -1,5 +1,6 @@
 name: crop_cnn
 task: scene
+description: "beyond the paper: a small residual CNN on the crops, from scratch"  # one line for train.py --help
 paper: {}
 # A small residual CNN trained from scratch on the same splits (beyond the paper).
 module:

@@ -1,5 +1,6 @@
 name: eigenshape_euclid
 task: shape3d
+description: "the paper's eigenshapes + weighted Euclidean nearest class (default)"  # one line for train.py --help
 paper: {eval/acc_seen_mean: 0.891}
 # PCA on projected depth images (eigenshapes), classified by euclid.
 estimator:

@@ -1,5 +1,6 @@
 name: eigenshape_mlp
 task: shape3d
+description: "the paper's eigenshapes + MLP"  # one line for train.py --help
 paper: {eval/acc_seen_mean: 0.9167}
 # PCA on projected depth images (eigenshapes), classified by mlp.
 estimator:

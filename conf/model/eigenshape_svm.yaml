@@ -1,5 +1,6 @@
 name: eigenshape_svm
 task: shape3d
+description: "the paper's eigenshapes + SVM"  # one line for train.py --help
 paper: {eval/acc_seen_mean: 0.875}
 # PCA on projected depth images (eigenshapes), classified by svm.
 estimator:

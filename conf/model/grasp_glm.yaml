@@ -1,5 +1,6 @@
 name: grasp_glm
-task: affordance
+task: purpose
+description: "the paper's 51-d Saxena cell features + one logistic regression per purpose (default)"  # one line for train.py --help
 optimized_metric: eval/grasp_fpfn_mean
 paper: {eval/grasp_fp_mean: 11.00, eval/grasp_fn_mean: 10.47}
 # 51-d Saxena cell features -> one logistic regression per purpose on the 64 x 48 grid.

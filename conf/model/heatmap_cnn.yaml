@@ -1,5 +1,6 @@
 name: heatmap_cnn
-task: affordance
+task: purpose
+description: "beyond the paper: U-Net heatmaps (purposes, grasp map per purpose, regions)"  # one line for train.py --help
 optimized_metric: eval/grasp_fpfn_mean
 paper: {}
 max_epochs: 100

@@ -1,5 +1,6 @@
 name: pointnet
 task: shape3d
+description: "beyond the paper: PointNet on the segmented merged cloud"  # one line for train.py --help
 paper: {}
 max_epochs: 200
 # PointNet (Linear layout) on the segmented partial merged cloud, from scratch.

@@ -1,5 +1,6 @@
 name: purpose_svm
-task: affordance
+task: purpose
+description: "the paper's shape context (60-d) + one-vs-all RBF SVMs for purpose detection"  # one line for train.py --help
 optimized_metric: eval/purpose_error_mean
 paper: {eval/purpose_error_mean: 13.83}
 # Shape context (5 log-r x 12 theta = 60-d) -> one-vs-all SVMs, one per purpose.

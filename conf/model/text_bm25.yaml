@@ -1,5 +1,6 @@
 name: text_bm25
 task: text
+description: "the paper's BM25+ scoring, one document per grasp from the training folds"  # one line for train.py --help
 paper: {cv/acc_lenient_mean: 0.70}
 estimator:
   _target_: models.text_classical.BM25PlusText

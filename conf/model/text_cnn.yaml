@@ -1,5 +1,6 @@
 name: text_cnn
 task: text
+description: "the paper's GloVe text CNN (an ensemble of 3 nets, 50-d GloVe)"  # one line for train.py --help
 paper: {cv/acc_lenient_mean: 0.75}
 # Trained on single source descriptions (data.train_documents, below: ~9 short samples per
 # object; the paper does not say what its CNN's training documents were) for 10 epochs; whole-

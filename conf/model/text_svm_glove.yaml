@@ -1,5 +1,6 @@
 # Beyond the paper: tf-idf + mean GloVe embedding, linear SVM.
 task: text
+description: "beyond the paper: tf-idf joined with the mean GloVe vector, linear SVM"  # one line for train.py --help
 name: text_svm_glove
 paper: {}
 estimator:

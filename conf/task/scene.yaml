@@ -2,7 +2,7 @@
 # under the paper's protocol; segmentation settings are exported for predict.py scenes.
 name: scene
 runner:
-  _target_: graspkit.tasks.scene.SceneTask
+  _target_: graspkit.tasks.scene.runner.SceneTask
   segmentation:
     # auto: the depth variant when a depth image is given (RGB-D .npz), else the paper's edges
     variant: auto

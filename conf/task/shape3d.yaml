@@ -1,7 +1,7 @@
 # 3D grasp typing (Cognitive grasp planning, eigenshapes) on rendered captures of real YCB meshes.
 name: shape3d
 runner:
-  _target_: graspkit.tasks.shape3d.Shape3DTask
+  _target_: graspkit.tasks.shape3d.runner.Shape3DTask
   seen:  # one random capture of every object held out per repeat
     n_repeats: 2
     seed: ${seed}

@@ -1,7 +1,7 @@
 # Text -> grasp type (Leveraging Publicly Available Textual Object Descriptions..., IROS 2022).
 name: text
 runner:
-  _target_: graspkit.tasks.text.TextTask
+  _target_: graspkit.tasks.text.runner.TextTask
 protocol:
   _target_: evaluation.protocols.RepeatedStratifiedKFold
   n_splits: 10

@@ -1,4 +1,0 @@
-# The affordance task's default data (train.yaml picks data=${task}).
-defaults:
-  - umd_i
-  - _self_

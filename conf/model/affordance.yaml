@@ -1,4 +1,0 @@
-# The affordance task's default model (train.yaml picks model=${task}).
-defaults:
-  - grasp_glm
-  - _self_

@@ -1,0 +1,53 @@
+"""Scikit-learn estimator API over a LightningModule, so neural and classical models run
+through one evaluation protocol (the same splits, the same metric code).
+
+`fit(X, y)` hands the fold to the datamodule (vocabulary, tensors, loaders), completes the
+partially-instantiated module with what the fold provides (e.g. the embedding matrix), and
+trains it with a fresh Trainer. `predict_proba` runs the trained module on encoded inputs.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import lightning as L
+import numpy as np
+
+from graspkit.resume import last_checkpoint
+
+
+class LightningEstimator:
+    def __init__(self, module_factory: Callable[..., L.LightningModule], datamodule,
+                 trainer_factory: Callable[..., L.Trainer], seed: int = 0, resume: bool = False,
+                 final_checkpoint_dir: Path | None = None):
+        self.module_factory = module_factory
+        self.datamodule = datamodule
+        self.trainer_factory = trainer_factory
+        self.seed = seed
+        self.resume = resume
+        self.final_checkpoint_dir = final_checkpoint_dir
+        # Set by the protocol runner: a split's fit writes last.ckpt here every epoch, and its
+        # training curve (metrics.csv) into curve_dir.
+        self.checkpoint_dir: Path | None = None
+        self.curve_dir: Path | None = None
+
+    def fit(self, X, y, extra_X=(), quiet: bool = True):
+        L.seed_everything(self.seed, workers=True, verbose=False)
+        self.datamodule.set_fold(X, y, extra_inputs=extra_X)
+        self.classes_ = np.arange(len(self.datamodule.label_names))
+        self.module_ = self.module_factory(**self.datamodule.model_kwargs())
+        folder = self.checkpoint_dir if quiet else self.final_checkpoint_dir
+        self.trainer_ = self.trainer_factory(quiet=quiet, checkpoint_dir=folder if quiet else None,
+                                             curve_dir=self.curve_dir if quiet else None)
+        ckpt = last_checkpoint(folder) if self.resume else None
+        self.trainer_.fit(self.module_, datamodule=self.datamodule, ckpt_path=ckpt, weights_only=True)
+        return self
+
+    def predict_proba(self, X) -> np.ndarray:
+        ids = self.datamodule.encode(X)
+        scores = self.module_.predict_scores(ids).cpu().numpy().astype(np.float64)
+        return scores / np.clip(scores.sum(axis=1, keepdims=True), 1e-12, None)
+
+    def predict(self, X) -> np.ndarray:
+        return self.classes_[np.argmax(self.predict_proba(X), axis=1)]

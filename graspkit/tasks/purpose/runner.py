@@ -1,0 +1,158 @@
+"""Purpose-based grasp maps on UMD-i: the paper's 4-round category-halves protocol, Table II
+(purpose-detection error) and Table III (grasp-cell FP / FN rates) analogues, per-purpose F1
+and the weighted F-measure of region maps, overlays, and export."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+from omegaconf import DictConfig
+
+from datamodules.umd import AFFORDANCES, PURPOSES
+from evaluation.purpose import (cell_rates, f1_binary, normalise, purpose_errors, table_ii, table_iii, to_grid,
+                                weighted_f_measure)
+from graspkit import export as ex
+from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.protocol_runner import SplitOutputs, run_protocol
+from graspkit.report import results_table, show
+from perception.draw import overlay_png
+from perception.texture_features import cell_labels
+
+TASK = "purpose"
+PAPER_TABLES = {"eval/purpose_error_mean": 13.83, "eval/grasp_fp_mean": 11.00, "eval/grasp_fn_mean": 10.47}
+
+
+def model_outputs(est, kind: str) -> tuple[str, ...]:
+    return tuple(est.module_.outputs if kind == "lightning" else est.outputs)
+
+
+def predict_outputs(est, kind: str, images) -> dict:
+    if kind == "lightning":
+        return est.module_.predict_outputs(est.datamodule.encode(images))
+    return est.predict_outputs(images)
+
+
+class PurposeTask:
+    name = TASK
+
+    def __init__(self, grid_cols: int = 64, grid_rows: int = 48, threshold: float = 0.5, min_fraction: float = 0.5,
+                 overlays: bool = True):
+        self.cols, self.rows = int(grid_cols), int(grid_rows)
+        self.threshold, self.min_fraction, self.overlays = float(threshold), float(min_fraction), overlays
+
+    # ------------------------------------------------------------------ protocol
+    def cross_validate(self, model: ModelSpec, dm, protocol) -> list[SplitOutputs]:
+        def predict_split(est, images) -> dict:
+            out = predict_outputs(est, model.kind, images)
+            if "grasp_maps" in out:
+                out["grasp_grid"] = to_grid(out["grasp_maps"], self.cols, self.rows)
+            return out
+
+        return run_protocol(model.make, dm.inputs, dm.targets, protocol, groups=dm.categories_,
+                            predict_split=predict_split, desc=f"{model.name} rounds", state=model.protocol_state())
+
+    # ------------------------------------------------------------------ metrics
+    def evaluate(self, rounds: list[SplitOutputs], dm, out: Path, model_name: str) -> dict:
+        metrics = {"eval/rounds": len(rounds), "eval/test_images_per_round": int(len(rounds[0].split.test))}
+        cats = sorted(set(dm.categories_.tolist()))
+        tables = []
+        if "purposes" in rounds[0].outputs:
+            err = np.full((len(cats), len(rounds)), np.nan)
+            pooled_true, pooled_pred = [], []
+            for r, ro in enumerate(rounds):
+                true, pred = dm.labels[ro.split.test], ro.outputs["purposes"] >= 0.5
+                pooled_true.append(true), pooled_pred.append(pred)
+                e = purpose_errors(true, pred)
+                for c, cat in enumerate(cats):
+                    sel = dm.categories_[ro.split.test] == cat
+                    if sel.any():
+                        err[c, r] = 100.0 * e[sel].mean()
+            per_round = np.nanmean(err, axis=0)
+            metrics["eval/purpose_error_mean"], metrics["eval/purpose_error_std"] = float(per_round.mean()), float(per_round.std())
+            t, p = np.concatenate(pooled_true), np.concatenate(pooled_pred)
+            f1 = [f1_binary(t[:, j], p[:, j]) for j in range(len(PURPOSES))]
+            for name, v in zip(PURPOSES, f1):
+                metrics[f"eval/f1_{name}"] = v
+            metrics["eval/purpose_f1_macro"] = float(np.mean(f1))
+            tables.append(table_ii(cats, err, model_name))
+        if "grasp_grid" in rounds[0].outputs:
+            fp = np.full((len(cats), len(rounds)), np.nan)
+            fn = np.full((len(cats), len(rounds)), np.nan)
+            skipped = 0
+            for r, ro in enumerate(rounds):
+                per_cat = {c: ([], []) for c in cats}
+                for i, idx in enumerate(ro.split.test):
+                    for p, mask in dm.targets[idx]["grasp_maps"].items():
+                        if mask is None:
+                            skipped += 1
+                            continue
+                        truth = cell_labels(mask, self.cols, self.rows, self.min_fraction)
+                        pred = normalise(ro.outputs["grasp_grid"][i, PURPOSES.index(p)]) >= self.threshold
+                        a, b = cell_rates(truth, pred)
+                        per_cat[dm.categories_[idx]][0].append(a), per_cat[dm.categories_[idx]][1].append(b)
+                for c, cat in enumerate(cats):
+                    if per_cat[cat][0]:
+                        fp[c, r], fn[c, r] = 100 * np.nanmean(per_cat[cat][0]), 100 * np.nanmean(per_cat[cat][1])
+            fp_round, fn_round = np.nanmean(fp, axis=0), np.nanmean(fn, axis=0)
+            metrics["eval/grasp_fp_mean"], metrics["eval/grasp_fp_std"] = float(fp_round.mean()), float(fp_round.std())
+            metrics["eval/grasp_fn_mean"], metrics["eval/grasp_fn_std"] = float(fn_round.mean()), float(fn_round.std())
+            both = (fp_round + fn_round) / 2
+            metrics["eval/grasp_fpfn_mean"], metrics["eval/grasp_fpfn_std"] = float(both.mean()), float(both.std())
+            metrics["eval/grasp_maps_skipped"] = int(skipped)
+            tables.append(table_iii(cats, fp, fn, model_name))
+            if self.overlays:
+                self._overlays(rounds[-1], dm, out / "overlays")
+        if "regions" in rounds[0].outputs:
+            scores = {a: [] for a in AFFORDANCES}
+            for ro in rounds:
+                for i, idx in enumerate(ro.split.test):
+                    gt = dm.targets[idx]["regions"]
+                    for j, a in enumerate(AFFORDANCES):
+                        if gt[j].any():
+                            pred = cv2.resize(ro.outputs["regions"][i, j], gt.shape[1:][::-1], interpolation=cv2.INTER_LINEAR)
+                            scores[a].append(weighted_f_measure(pred, gt[j]))
+            for a, v in scores.items():
+                if v:
+                    metrics[f"eval/fwb_{a}"] = float(np.mean(v))
+            metrics["eval/fwb_macro"] = float(np.mean([np.mean(v) for v in scores.values() if v]))
+        (out / "tables.md").write_text("\n".join(tables))
+        return metrics
+
+    def _overlays(self, ro: SplitOutputs, dm, folder: Path) -> None:
+        """Per test image and purpose: predicted grasp cells (red) vs. true grasp map (green)."""
+        folder.mkdir(parents=True, exist_ok=True)
+        for i, idx in enumerate(ro.split.test):
+            rgb = dm.inputs[idx][..., :3].astype(np.uint8)
+            for p, mask in dm.targets[idx]["grasp_maps"].items():
+                if mask is None:
+                    continue
+                grid = normalise(ro.outputs["grasp_grid"][i, PURPOSES.index(p)])
+                overlay_png(rgb, grid, mask, self.threshold, folder / f"{dm.names[idx]}_{p}.png")
+
+    # ------------------------------------------------------------------ export
+    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
+        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
+        meta = {"task": TASK, "model": model.name, "label_names": list(PURPOSES), "affordances": list(AFFORDANCES),
+                "grid": [self.cols, self.rows], "threshold": self.threshold, "settings": model_settings(cfg),
+                "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
+        with ex.staged_dir(folder) as tmp:
+            est.fit(dm.inputs, dm.targets) if model.kind == "estimator" else est.fit(dm.inputs, dm.targets, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images",
+                                         ["purposes", "grasp_maps", "regions"]))
+            meta["outputs"] = list(model_outputs(est, model.kind))
+            if model.kind != "estimator":
+                meta["image_size"], meta["in_channels"] = dm.image_size, dm.in_channels
+            ex.write_meta(tmp, meta)
+        return folder
+
+    def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
+        table = results_table(f"purpose-based grasping on UMD-i: {model_name} ({metrics['eval/rounds']} rounds of category halves)", "metric (%)")
+        for key in ("eval/purpose_error", "eval/grasp_fp", "eval/grasp_fn"):
+            if f"{key}_mean" in metrics:
+                table.add_row(key.split("/")[1], f"{metrics[f'{key}_mean']:.2f} ± {metrics[f'{key}_std']:.2f}",
+                              f"{PAPER_TABLES[f'{key}_mean']:.2f}")
+        if "eval/fwb_macro" in metrics:
+            table.add_row("region F^w_beta (0-1)", f"{metrics['eval/fwb_macro']:.3f}", "")
+        show(table, out, "tables.md has the per-category tables")

@@ -1,0 +1,92 @@
+"""Scene parsing for grasping: the object classifier's protocol (balanced 70/30 random
+splits, repeated), metrics, artifacts and export. Segmentation, region properties and grasp
+poses are the classical core in perception/; they run at prediction time on whole scenes
+(predict.py) with the segmentation settings stored in the export."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
+from graspkit import export as ex
+from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.protocol_runner import ProtocolPredictions, class_predictions, run_protocol
+from graspkit.report import results_table, show
+
+TASK = "scene"
+
+
+class SceneTask:
+    name = TASK
+
+    def __init__(self, segmentation: dict | None = None):
+        self.segmentation = OmegaConf.to_container(segmentation, resolve=True) if isinstance(segmentation, DictConfig) \
+            else dict(segmentation or {})
+
+    def cross_validate(self, model: ModelSpec, dm, protocol) -> ProtocolPredictions:
+        results = run_protocol(model.make, dm.inputs, dm.labels, protocol, desc=f"{model.name} on {dm.name}",
+                               state=model.protocol_state())
+        return class_predictions(results, protocol.n_repeats, len(dm.labels), len(dm.label_names))
+
+    def evaluate(self, result: ProtocolPredictions, dm, out: Path, model_name: str) -> dict:
+        preds = result.predictions
+        tested = preds >= 0
+        correct = (preds == dm.labels[None, :]) & tested
+        per_repeat = correct.sum(axis=1) / np.clip(tested.sum(axis=1), 1, None)
+        metrics = {"eval/repeats": int(preds.shape[0]), "eval/test_images_per_repeat": int(tested[0].sum())}
+        metrics["eval/acc_mean"], metrics["eval/acc_std"] = mean_std(per_repeat)
+        for r, acc in enumerate(per_repeat):
+            metrics[f"eval/acc_repeat{r}"] = float(acc)
+        matrix = confusion(dm.labels, preds, len(dm.label_names))
+        precision, recall = per_class_precision_recall(matrix)
+        for name, p, r in zip(dm.label_names, precision, recall):
+            metrics[f"eval/precision_{name}"], metrics[f"eval/recall_{name}"] = float(p), float(r)
+        # Balanced accuracy over classes = the mean of the diagonal of the paper's Figure 4.
+        metrics["eval/mean_class_recall"] = float(recall.mean())
+        with open(out / "per_image.csv", "w", newline="") as fh:
+            writer = csv.writer(fh)
+            writer.writerow(["image", "label", "times_tested", "times_right"])
+            for i, path in enumerate(dm.dataset.paths):
+                writer.writerow([str(Path(path).relative_to(dm.dataset.root)), dm.label_names[dm.labels[i]],
+                                 int(tested[:, i].sum()), int(correct[:, i].sum())])
+        np.save(out / "test_predictions.npy", preds)
+        plot_confusion(matrix, dm.label_names, out / "confusion_matrix.png",
+                       f"{model_name} on {dm.name}: {preds.shape[0]} random 70/30 splits")
+        return metrics
+
+    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
+        """Final classifier on one balanced training set of all images (the paper's rule),
+        exported with the segmentation settings for predict.py."""
+        rng = np.random.default_rng(int(cfg.seed))
+        per_class = np.bincount(dm.labels).min()
+        index = np.sort(np.concatenate([rng.permutation(np.flatnonzero(dm.labels == c))[:per_class]
+                                        for c in range(len(dm.label_names))]))
+        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
+        meta = {
+            "task": TASK,
+            "model": model.name,
+            "label_names": dm.label_names,
+            "settings": model_settings(cfg),
+            "segmentation": self.segmentation,
+            "data": {"name": dm.name, "root": str(Path(dm.root).name), "images": int(len(index))},
+        }
+        with ex.staged_dir(folder) as tmp:
+            X, y = dm.inputs[index], dm.labels[index]
+            est.fit(X, y) if model.kind == "estimator" else est.fit(X, y, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities"))
+            if model.kind != "estimator":
+                meta["image_size"], meta["keep_aspect"] = dm.image_size, dm.keep_aspect
+            ex.write_meta(tmp, meta)
+        return folder
+
+    def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
+        table = results_table(f"scene objects: {model_name} ({metrics['eval/repeats']} balanced 70/30 splits)")
+        ref = paper.get("eval/acc_mean")
+        table.add_row("accuracy", f"{metrics['eval/acc_mean']:.3f} ± {metrics['eval/acc_std']:.3f}",
+                      "" if ref is None else f"{ref:.2f}")
+        table.add_row("mean class recall", f"{metrics['eval/mean_class_recall']:.3f}", "")
+        show(table, out)

@@ -1,0 +1,76 @@
+"""Pictures of results: grasp-map overlays, annotated scenes, object clouds. Predictors and
+task runners both draw with these (OpenCV; matplotlib only for the cloud views)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from perception.errors import GraspkitError
+
+
+def overlay_png(rgb: np.ndarray, grid: np.ndarray, truth: np.ndarray | None, threshold: float, path: Path) -> Path:
+    """The image with the predicted map as a heat overlay, predicted grasp cells outlined in
+    red and (when given) the true grasp region outlined in green."""
+    h, w = rgb.shape[:2]
+    heat = cv2.resize(grid.astype(np.float32), (w, h), interpolation=cv2.INTER_NEAREST)
+    colour = cv2.applyColorMap((heat * 255).astype(np.uint8), cv2.COLORMAP_JET)
+    canvas = cv2.addWeighted(cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), 0.6, colour, 0.4, 0)
+    pred, _ = cv2.findContours((heat >= threshold).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    cv2.drawContours(canvas, pred, -1, (0, 0, 255), 1)
+    if truth is not None:
+        true, _ = cv2.findContours(truth.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        cv2.drawContours(canvas, true, -1, (0, 255, 0), 1)
+    cv2.imwrite(str(path), canvas)
+    return path
+
+
+def annotate(rgb: np.ndarray, objects: list[dict], path: Path) -> Path:
+    """Contours, labels, centroid dots and major-axis lines (the paper's Figure 8)."""
+    canvas = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
+    thickness = max(1, round(max(rgb.shape[:2]) / 400))
+    for obj in objects:
+        contours, _ = cv2.findContours(obj["_mask"].astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        cv2.drawContours(canvas, contours, -1, (0, 255, 0), thickness)
+        cx, cy = obj["centroid"]
+        t = np.radians(obj["orientation_deg"])
+        half = obj["major_axis"] / 2
+        dx, dy = half * np.cos(t), -half * np.sin(t)  # screen y is up for the angle
+        cv2.line(canvas, (round(cx - dx), round(cy - dy)), (round(cx + dx), round(cy + dy)), (255, 0, 0), thickness)
+        cv2.circle(canvas, (round(cx), round(cy)), 2 + thickness, (0, 0, 255), -1)
+        x, y = obj["bbox"][:2]
+        cv2.putText(canvas, f"{obj['id']}: {obj['label']} {obj['score']:.2f}", (x, max(12, y - 4)),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.4 * thickness, (0, 255, 255), thickness, cv2.LINE_AA)
+    tmp = path.with_name(path.stem + ".partial.png")
+    if not cv2.imwrite(str(tmp), canvas):
+        raise GraspkitError(f"could not write {path}")
+    tmp.replace(path)
+    return path
+
+
+def save_cloud_outputs(cloud: np.ndarray, projected: np.ndarray, out: Path, stem: str) -> list[Path]:
+    """The object cloud as PLY, and a picture: three orthographic views and its projected depth image."""
+    import open3d as o3d
+
+    out.mkdir(parents=True, exist_ok=True)
+    ply = out / f"{stem}_object.ply"
+    o3d.io.write_point_cloud(str(ply), o3d.geometry.PointCloud(o3d.utility.Vector3dVector(cloud.astype(np.float64))))
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 4, figsize=(12, 3))
+    for ax, (i, j, name) in zip(axes, ((0, 1, "top (x-y)"), (0, 2, "front (x-z)"), (1, 2, "side (y-z)"))):
+        ax.scatter(cloud[:, i], cloud[:, j], s=0.5, c=cloud[:, 2], cmap="viridis")
+        ax.set_aspect("equal")
+        ax.set_title(name)
+    axes[3].imshow(projected, cmap="gray")
+    axes[3].set_title("projected depth")
+    fig.tight_layout()
+    png = out / f"{stem}_object.png"
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+    return [ply, png]

@@ -1,0 +1,100 @@
+"""The project's import graph between its layers, from the source (static imports, `ast`).
+
+    python scripts/import_graph.py [ROOT]        # edges, cycles, and arrows that point outward
+
+Layers, inner to outer: perception, evaluation | datamodules | models, graspkit (plumbing),
+graspkit.tasks, CLIs (train.py, predict.py, export.py, scripts/, benchmarks/). An arrow may point
+only inward (to a lower layer or within the same package). Exit code 1 when a cycle or an
+outward arrow exists. tests/test_layers.py runs it.
+"""
+
+from __future__ import annotations
+
+import ast
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+
+PACKAGES = ("perception", "evaluation", "datamodules", "models", "graspkit")
+LAYER = {"perception": 0, "evaluation": 1, "datamodules": 1, "models": 2, "graspkit": 3, "graspkit.tasks": 4, "cli": 5}
+
+
+def node_of(path: Path, root: Path) -> str | None:
+    rel = path.relative_to(root)
+    top = rel.parts[0]
+    if top in PACKAGES:
+        return "graspkit.tasks" if rel.parts[:2] == ("graspkit", "tasks") else top
+    if top in ("scripts", "benchmarks") or (len(rel.parts) == 1 and rel.suffix == ".py"):
+        return "cli"
+    return None
+
+
+def target_of(module: str) -> str | None:
+    parts = module.split(".")
+    if parts[0] not in PACKAGES:
+        return None
+    return "graspkit.tasks" if parts[:2] == ["graspkit", "tasks"] else parts[0]
+
+
+def edges(root: Path) -> Counter:
+    found = Counter()
+    for path in sorted(root.rglob("*.py")):
+        if any(part in (".venv", "tests", "logs", ".git", "notebooks") for part in path.relative_to(root).parts):
+            continue
+        src = node_of(path, root)
+        if src is None:
+            continue
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module]
+            for name in names:
+                dst = target_of(name)
+                if dst is not None and dst != src:
+                    found[(src, dst)] += 1
+    return found
+
+
+def cycles(found: Counter) -> list[list[str]]:
+    graph = defaultdict(set)
+    for a, b in found:
+        graph[a].add(b)
+    out, seen = [], set()
+
+    def visit(node, stack):
+        for nxt in sorted(graph[node]):
+            if nxt in stack:
+                cycle = stack[stack.index(nxt):] + [nxt]
+                key = frozenset(cycle)
+                if key not in seen:
+                    seen.add(key)
+                    out.append(cycle)
+            else:
+                visit(nxt, stack + [nxt])
+
+    for start in sorted(graph):
+        visit(start, [start])
+    return out
+
+
+def outward(found: Counter) -> list[tuple[str, str]]:
+    """Arrows to the same or an outer layer (between packages)."""
+    return sorted((a, b) for a, b in found if LAYER[b] >= LAYER[a])
+
+
+def main(root: str = ".") -> int:
+    root = Path(root).resolve()
+    found = edges(root)
+    print("imports between layers (count of import statements):")
+    for (a, b), n in sorted(found.items(), key=lambda kv: (LAYER[kv[0][0]], kv[0])):
+        print(f"  {a:15s} -> {b:15s} {n}")
+    cyc, bad = cycles(found), outward(found)
+    print("cycles:", "none" if not cyc else "; ".join(" -> ".join(c) for c in cyc))
+    print("outward arrows:", "none" if not bad else ", ".join(f"{a} -> {b}" for a, b in bad))
+    return 1 if cyc or bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:]))

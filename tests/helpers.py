@@ -1,0 +1,38 @@
+"""Plain helpers the tests import (`from tests.helpers import ...`); fixtures live in conftest.py."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "data" / "text_grasps"
+DESCRIPTIONS = DATA / "objectDescriptionsDataset"
+VOTES = DATA / "objectLabelingDataset.csv"
+
+def run_cli(*args, cwd=ROOT, timeout=900):
+    """Run a CLI of the project the way a user does; returns the CompletedProcess."""
+    env = {k: v for k, v in os.environ.items() if k != "GRASPKIT_DEBUG"}
+    return subprocess.run([sys.executable, *map(str, args)], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+def assert_one_line_error(proc):
+    assert proc.returncode == 2, (proc.returncode, proc.stdout[-2000:], proc.stderr[-2000:])
+    lines = [l for l in proc.stderr.splitlines() if l.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def compose_train(tmp_path, *overrides):
+    """The real conf/train.yaml composed with overrides, writing into tmp_path (as a run would)."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import open_dict
+
+    import graspkit.config  # noqa: F401  (resolvers)
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=list(overrides))
+    with open_dict(cfg):
+        cfg.paths.output_dir = str(tmp_path)
+    return cfg

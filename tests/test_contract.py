@@ -1,0 +1,125 @@
+"""The task contract, over every model config in conf/model (timm style: a new model config is
+tested here without editing this file).
+
+For each model: compose it with its task and the task's smoke overrides (graspkit.registry),
+run one tiny protocol through the task runner, export, load the export with
+`graspkit.load_export` and predict through the public predict path, and check that the export
+(ONNX or skops) gives the in-memory model's outputs on real inputs."""
+
+import math
+import zipfile
+
+import numpy as np
+import pytest
+import yaml
+from hydra.utils import instantiate
+
+import graspkit
+from graspkit import registry
+from graspkit.contracts import Predictor, TaskData, TaskRunner
+from graspkit.model_factory import build_model
+from graspkit.results import public
+from graspkit.training import check_pairing, instantiate_datamodule
+from tests.helpers import ROOT, compose_train
+
+
+def model_configs():
+    out = []
+    for path in sorted((ROOT / "conf" / "model").glob("*.yaml")):
+        task = (yaml.safe_load(path.read_text()) or {}).get("task")
+        if task is not None:  # the per-task default aliases hold only `defaults:`
+            out.append(pytest.param(path.stem, task, id=path.stem))
+    return out
+
+
+def example_input(task: str, tmp_path):
+    """A real input of each task's first predict kind."""
+    if task == "text":
+        return "text", "a writing instrument with an ink cartridge and a nib"
+    if task == "scene":
+        return "image", str(ROOT / "data" / "trashnet_subset" / "metal" / "metal1.jpg")
+    if task == "shape3d":
+        return "mesh", str(ROOT / "data" / "ycb_meshes" / "025_mug.ply")
+    if task == "purpose":
+        with zipfile.ZipFile(ROOT / "data" / "umd_i" / "UMD_i.zip") as z:
+            name = next(n for n in sorted(z.namelist()) if "/hammer_01/" in n and n.endswith("_rgb.jpg"))
+            (tmp_path / "hammer.jpg").write_bytes(z.read(name))
+        return "image", str(tmp_path / "hammer.jpg")
+    raise AssertionError(f"no example input for task {task}: add one here")
+
+
+def parity(task: str, runner, predictor, dm):
+    """(in-memory outputs, export outputs) on real training inputs."""
+    est = runner.fitted_
+    if task == "text":
+        texts = list(dm.texts[:4])
+        return est.predict_proba(texts), predictor._predict(texts)
+    if task == "scene":
+        crops = list(dm.inputs[:4])
+        return est.predict_proba(crops), predictor.classify(crops)
+    if task == "shape3d":
+        p = predictor.predict(dm.inputs[0])["probabilities"]
+        return est.predict_proba(dm.inputs[:1])[0], np.array([p[n] for n in dm.label_names])
+    if task == "purpose":
+        from graspkit.tasks.purpose.runner import predict_outputs
+
+        kind = "lightning" if hasattr(est, "module_") else "estimator"
+        ours = predict_outputs(est, kind, dm.inputs[:1])
+        theirs = predictor._run(dm.inputs[0])
+        keys = sorted(set(ours) & set(theirs))
+        assert keys, (ours.keys(), theirs.keys())
+        return np.concatenate([np.ravel(ours[k]) for k in keys]), np.concatenate([np.ravel(theirs[k]) for k in keys])
+    raise AssertionError(f"no parity check for task {task}: add one here")
+
+
+def test_every_task_fulfils_the_registry():
+    names = list(registry.tasks())
+    assert names[:4] == ["text", "purpose", "scene", "shape3d"]
+    for spec in registry.tasks().values():
+        assert (ROOT / "conf" / "task" / f"{spec.name}.yaml").is_file()
+        assert (ROOT / "conf" / "experiment" / f"{spec.experiment}.yaml").is_file()
+        assert spec.benchmark.is_file() and spec.notebook.is_file()
+        assert spec.models() and spec.data(), spec.name
+        assert set(spec.inputs) <= set(registry.INPUT_KINDS)
+        task_cfg = yaml.safe_load((ROOT / "conf" / "task" / f"{spec.name}.yaml").read_text())
+        assert task_cfg["name"] == spec.name and task_cfg["runner"]["_target_"].startswith(spec.runner + ".")
+
+
+@pytest.mark.parametrize("model,task", model_configs())
+def test_model_config_contract(model, task, tmp_path):
+    spec = registry.get(task)
+    cfg = compose_train(tmp_path / "run", f"task={task}", f"model={model}", *spec.smoke, "trainer.max_epochs=1",
+                        "logger=none")
+    check_pairing(cfg)
+    dm = instantiate_datamodule(cfg)
+    dm.setup()
+    assert isinstance(dm, TaskData)
+    runner = instantiate(cfg.task.runner)
+    assert isinstance(runner, TaskRunner) and runner.name == task
+    spec_model = build_model(cfg, dm)
+    protocol = instantiate(cfg.task.protocol) if cfg.task.get("protocol") else None
+
+    # one tiny protocol: metrics that are numbers, the headline metric among them
+    out = tmp_path / "run"
+    out.mkdir(parents=True, exist_ok=True)
+    metrics = runner.evaluate(runner.cross_validate(spec_model, dm, protocol), dm, out, model)
+    assert cfg.optimized_metric in metrics
+    assert all(isinstance(v, (int, float)) and not (isinstance(v, float) and math.isnan(v))
+               for k, v in metrics.items() if k == cfg.optimized_metric)
+
+    # export, load it through the public API, predict a real input
+    folder = runner.fit_and_export(spec_model, dm, tmp_path / "export", cfg)
+    predictor = graspkit.load_export(folder)
+    assert isinstance(predictor, Predictor) and predictor.meta["model"] == model
+    kind, value = example_input(task, tmp_path)
+    assert kind in spec.inputs
+    result = predictor.predict_input(kind, value, {})
+    assert public(result) is not None and predictor.describe(result)
+    [batch] = predictor.predict_batch(kind, [value], {})
+    assert public(batch) == public(result)
+    saved = predictor.save(result, tmp_path / "pictures", "example")
+    assert all(p.is_file() and p.stat().st_size > 0 for p in saved)
+
+    # the export is the in-memory model
+    ours, theirs = parity(task, runner, predictor, dm)
+    np.testing.assert_allclose(np.asarray(theirs, float), np.asarray(ours, float), atol=1e-4, rtol=1e-4)

@@ -1,0 +1,26 @@
+"""Arrows point inward (perception <- datamodules/models <- graspkit <- tasks <- CLIs, no
+cycles), and the predict path loads no training stack."""
+
+import subprocess
+import sys
+
+from tests.helpers import ROOT
+
+
+def test_import_graph_has_no_cycles_or_outward_arrows():
+    proc = subprocess.run([sys.executable, "scripts/import_graph.py", "."], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "cycles: none" in proc.stdout and "outward arrows: none" in proc.stdout
+
+
+def test_predict_path_imports_no_training_stack():
+    code = ("import sys, importlib, predict, graspkit\n"
+            "from graspkit import registry\n"
+            "for spec in registry.tasks().values():\n"
+            "    importlib.import_module(spec.predictor)\n"
+            "heavy = [m for m in ('lightning', 'pytorch_lightning', 'hydra', 'omegaconf', 'torch', 'graspkit.training',\n"
+            "                     'graspkit.model_factory', 'tensorboard') if m in sys.modules]\n"
+            "print(','.join(heavy))\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "", f"the predict path imported: {proc.stdout.strip()}"
