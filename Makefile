@@ -7,7 +7,7 @@ STAMP := $(VENV)/.graspkit-installed
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs train test paper-text paper-scene paper-purpose paper-shape3d benchmark clean
+.PHONY: setup debs train test test-fast test-slow benchmark clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -32,26 +32,26 @@ $(WORDNET): | $(STAMP)
 train: setup
 	$(PY) train.py
 
+# The suite on both cores (pytest-xdist); `make test-fast` skips the slow tests (subprocess CLIs,
+# multiruns, DDP, notebooks) for the inner loop.
+PYTEST := $(PY) -m pytest -q -n 2 --durations=15
+
 test: setup
-	$(PY) -m pytest -q
+	$(PYTEST)
 
-paper-text: setup
-	$(PY) train.py -m experiment=paper_text
+test-fast: setup
+	$(PYTEST) -m "not slow"
 
-paper-scene: setup
-	$(PY) train.py -m experiment=paper_scene
+test-slow: setup
+	$(PYTEST) -m slow
 
-paper-purpose: setup
-	$(PY) train.py -m experiment=paper_purpose
+# A paper's table: make paper-text | paper-purpose | paper-scene | paper-shape3d
+paper-%: setup
+	$(PY) train.py -m experiment=paper_$*
 
-paper-shape3d: setup
-	$(PY) train.py -m experiment=paper_shape3d
-
+# Every task's speed figures (benchmarks/<task>_benchmark.py, from the task registry)
 benchmark: setup
-	$(PY) benchmarks/text_benchmark.py
-	$(PY) benchmarks/scene_benchmark.py
-	$(PY) benchmarks/purpose_benchmark.py
-	$(PY) benchmarks/shape3d_benchmark.py
+	$(PY) benchmarks/run_all.py
 
 clean:
 	rm -rf logs .pytest_cache

@@ -67,6 +67,7 @@ PREDICT_CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how,args", PREDICT_CASES, ids=[f"{h}-{a[0][2:]}" for h, a in PREDICT_CASES])
 def test_predict_bad_input_table(cnn_export, tmp_path, how, args):
     export = _damaged(cnn_export, tmp_path, how)
@@ -79,6 +80,7 @@ def test_predict_bad_input_table(cnn_export, tmp_path, how, args):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_predict_huge_text_is_fine(cnn_export):
     proc = run_cli(ROOT / "predict.py", cnn_export, "--text", "a cup with a handle " * 3000, "--json")
     assert proc.returncode == 0, proc.stderr
@@ -116,6 +118,7 @@ def shape3d_export(tmp_path_factory):
     return out / "export"
 
 
+@pytest.mark.slow
 def test_rgbd_capture_bad_arrays(shape3d_export, tmp_path):
     for name, path in _bad_arrays(tmp_path).items():
         proc = run_cli(ROOT / "predict.py", shape3d_export, "--rgbd", path, "--out", tmp_path / f"out_{name}")
@@ -123,6 +126,7 @@ def test_rgbd_capture_bad_arrays(shape3d_export, tmp_path):
         assert not (tmp_path / f"out_{name}").exists(), name
 
 
+@pytest.mark.slow
 def test_point_files_nan_inf_and_wrong_columns(shape3d_export, tmp_path):
     files = {
         "nan.xyz": "\n".join(["nan nan nan"] * 50),
@@ -159,6 +163,7 @@ TRAIN_CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("overrides", TRAIN_CASES, ids=[" ".join(o) for o in TRAIN_CASES])
 def test_train_bad_input_table(tmp_path, overrides):
     run = tmp_path / "run"
@@ -166,6 +171,7 @@ def test_train_bad_input_table(tmp_path, overrides):
     assert not (run / "metrics.json").exists() and not (run / "export").exists()
 
 
+@pytest.mark.slow
 def test_constructor_check_is_not_wrapped_by_hydra(tmp_path):
     """A datamodule's own GraspkitError reads as itself, not as Hydra's InstantiationException."""
     proc = run_cli(ROOT / "train.py", "model=text_cnn", "data.train_documents=paragraphs", f"hydra.run.dir={tmp_path}")
@@ -173,6 +179,7 @@ def test_constructor_check_is_not_wrapped_by_hydra(tmp_path):
     assert proc.stderr.startswith("error: data.train_documents must be one of"), proc.stderr
 
 
+@pytest.mark.slow
 def test_corrupt_image_in_a_dataset_folder(tmp_path):
     root = tmp_path / "images"
     for cls in ("cup", "wrench"):

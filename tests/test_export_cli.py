@@ -36,6 +36,7 @@ def _predict(export):
     return json.loads(proc.stdout)["probabilities"]
 
 
+@pytest.mark.slow
 def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
     proc = run_cli("export.py", cnn_run, "--out", tmp_path / "deploy")
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -46,6 +47,7 @@ def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
     assert all(abs(again[k] - original[k]) < 1e-6 for k in again)
 
 
+@pytest.mark.slow
 def test_export_of_an_estimator_run(tmp_path):
     run = tmp_path / "run"
     assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", f"hydra.run.dir={run}").returncode == 0
@@ -60,6 +62,7 @@ def _copy_run(run, tmp_path):
     return copy
 
 
+@pytest.mark.slow
 def test_bad_runs_and_checkpoints(cnn_run, crop_run, tmp_path):
     out = tmp_path / "deploy"
     assert_one_line_error(run_cli("export.py", tmp_path / "missing", "--out", out))

@@ -87,6 +87,7 @@ def test_cnn_run_outputs(cnn_run):
     assert meta["format"] == "onnx" and meta["outputs"] == ["purposes", "grasp_maps", "regions"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("run", ["svm_run", "glm_run", "cnn_run"])
 def test_predict_on_a_real_image(request, tmp_path, hammer_jpg, run):
     out, _ = request.getfixturevalue(run)
@@ -100,6 +101,7 @@ def test_predict_on_a_real_image(request, tmp_path, hammer_jpg, run):
         assert len(list(tmp_path.glob("hammer_*_grasp.png"))) == len(result["purposes"])
 
 
+@pytest.mark.slow
 def test_predict_any_image_size(cnn_run, tmp_path, hammer_jpg):
     out, _ = cnn_run
     big = tmp_path / "wide.png"
@@ -119,6 +121,7 @@ def _huge_png(path):
     return path
 
 
+@pytest.mark.slow
 def test_bad_images_give_one_line_errors(cnn_run, tmp_path):
     out, _ = cnn_run
     bad = {}

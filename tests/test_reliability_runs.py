@@ -14,9 +14,11 @@ import torch
 
 from tests.helpers import ROOT, run_cli
 
-# A real Lightning model under the real protocol, small enough for CI: 2 folds, 1 repeat.
-CNN_RUN = ["train.py", "model=text_cnn", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
-           "trainer.max_epochs=40", "export=false", "logger=none", "split_checkpoint_every=2"]
+# A real Lightning model under the real protocol, small enough for CI: 2 folds, 1 repeat, one
+# 16-channel net (the default is an ensemble of three 32-channel nets).
+CNN_RUN = ["train.py", "model=text_cnn", "model.module.members=1", "model.module.channels=16",
+           "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=16", "export=false",
+           "logger=none", "split_checkpoint_every=2"]
 
 
 def _metrics(run: Path) -> dict:
@@ -31,6 +33,7 @@ def uninterrupted(tmp_path_factory):
     return run
 
 
+@pytest.mark.slow
 def test_two_runs_with_one_seed_give_identical_metrics(uninterrupted, tmp_path):
     proc = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -39,6 +42,7 @@ def test_two_runs_with_one_seed_give_identical_metrics(uninterrupted, tmp_path):
     assert "time/cv_seconds" in json.loads((tmp_path / "timing.json").read_text())
 
 
+@pytest.mark.slow
 def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_path):
     ckpt = tmp_path / "protocol_state" / "cv" / "split_001" / "last.ckpt"
     proc = subprocess.Popen([sys.executable, *CNN_RUN, f"hydra.run.dir={tmp_path}"], cwd=ROOT,
@@ -51,7 +55,7 @@ def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_
     assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed mid-split"
     assert not (tmp_path / "metrics.json").exists()
     killed_at = torch.load(ckpt, weights_only=True)["epoch"]
-    assert 0 < killed_at < 40  # stopped inside the second split's training
+    assert 0 < killed_at < 16  # stopped inside the second split's training
     assert (tmp_path / "protocol_state" / "cv" / "split_000.npz").is_file()
 
     resumed = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}", "resume=true")
@@ -60,6 +64,7 @@ def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_
     np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
 
 
+@pytest.mark.slow
 def test_ddp_two_cpu_processes_leave_one_set_of_outputs(tmp_path):
     before = set(Path(tempfile.gettempdir()).glob("graspkit-rank*"))
     proc = run_cli("train.py", "model=text_cnn", "trainer=ddp", "trainer.accelerator=cpu", "trainer.devices=2",
@@ -74,6 +79,7 @@ def test_ddp_two_cpu_processes_leave_one_set_of_outputs(tmp_path):
     assert _metrics(tmp_path)["cv/repeats"] == 1
 
 
+@pytest.mark.slow
 def test_ddp_inside_a_local_multirun_is_a_one_line_error(tmp_path):
     from tests.helpers import assert_one_line_error
 

@@ -89,6 +89,7 @@ def test_exported_cnn_sees_crops_as_training_did(cnn_run):
     assert served.shape == (1, 3) and np.abs(served - eager).max() < 1e-5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("run", ["bovw_run", "cnn_run"])
 def test_predict_on_a_real_trashnet_image(request, tmp_path, run):
     out, _ = request.getfixturevalue(run)
@@ -102,6 +103,7 @@ def test_predict_on_a_real_trashnet_image(request, tmp_path, run):
     assert (tmp_path / "glass1_objects.png").stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_predict_on_an_rgbd_capture_gives_a_robot_pose(bovw_run, tmp_path):
     out, _ = bovw_run
     camera = tmp_path / "camera.json"
@@ -117,6 +119,7 @@ def test_predict_on_an_rgbd_capture_gives_a_robot_pose(bovw_run, tmp_path):
     assert 0.05 < pose["width_m"] < 0.2
 
 
+@pytest.mark.slow
 def test_an_image_without_objects_gives_an_empty_list(bovw_run, tmp_path):
     out, _ = bovw_run
     blank = tmp_path / "blank.png"
@@ -147,6 +150,7 @@ def _bad_images(tmp_path):
             "alpha": alpha, "grayscale": gray, "npz wrong keys": wrong_keys, "all-NaN depth": nan_depth}
 
 
+@pytest.mark.slow
 def test_bad_images_give_one_line_errors(bovw_run, tmp_path):
     out, _ = bovw_run
     for name, path in _bad_images(tmp_path).items():
@@ -155,6 +159,7 @@ def test_bad_images_give_one_line_errors(bovw_run, tmp_path):
         assert not (tmp_path / "pics").exists() or not any((tmp_path / "pics").iterdir()), name
 
 
+@pytest.mark.slow
 def test_wrong_task_inputs_are_refused(bovw_run):
     out, _ = bovw_run
     proc = run_cli("predict.py", out / "export", "--text", "a cup")
@@ -162,6 +167,7 @@ def test_wrong_task_inputs_are_refused(bovw_run):
     assert "scene" in proc.stderr
 
 
+@pytest.mark.slow
 def test_wrong_task_model_pair_is_a_config_error(tmp_path):
     proc = run_cli("train.py", "task=scene", "model=text_svm", f"hydra.run.dir={tmp_path}")
     assert_one_line_error(proc)

@@ -56,6 +56,7 @@ def test_pointnet_run_exports_onnx(pointnet_run):
     assert meta["format"] == "onnx" and meta["n_points"] == 128
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("run", ["euclid_run", "pointnet_run"])
 def test_predict_real_rgbd_capture(request, tmp_path, run):
     out, _ = request.getfixturevalue(run)
@@ -68,6 +69,7 @@ def test_predict_real_rgbd_capture(request, tmp_path, run):
     assert (tmp_path / "red_mug_object.ply").is_file() and (tmp_path / "red_mug_object.png").is_file()
 
 
+@pytest.mark.slow
 def test_predict_mesh_and_points(euclid_run, tmp_path):
     out, _ = euclid_run
     proc = run_cli("predict.py", out / "export", "--mesh", ROOT / "data" / "ycb_meshes" / "025_mug.ply", "--out", tmp_path, "--json")
@@ -77,6 +79,7 @@ def test_predict_mesh_and_points(euclid_run, tmp_path):
     assert json.loads(proc.stdout)["points"] > 100
 
 
+@pytest.mark.slow
 def test_bad_3d_inputs(euclid_run, tmp_path):
     out, _ = euclid_run
     empty = tmp_path / "empty.ply"

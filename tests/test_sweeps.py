@@ -66,6 +66,7 @@ def test_slurm_launcher_composes():
     assert cfg.hydra.launcher.timeout_min > 0 and cfg.hydra.launcher.tasks_per_node >= 1
 
 
+@pytest.mark.slow
 def test_local_parallel_grid_runs_and_plots(tmp_path):
     proc = run_cli("train.py", "-m", "hydra/launcher=local_parallel", "model=text_nb", "task.protocol.n_repeats=1",
                    "data.preprocessing.stem=true,false", "export=false", f"hydra.sweep.dir={tmp_path}")
@@ -76,6 +77,7 @@ def test_local_parallel_grid_runs_and_plots(tmp_path):
     assert (tmp_path / "sweep_plot.png").stat().st_size > 5000
 
 
+@pytest.mark.slow
 def test_optuna_search_runs(tmp_path):
     proc = run_cli("train.py", "hparams_search=text_optuna", "hydra.sweeper.n_trials=2", "task.protocol.n_repeats=1",
                    f"hydra.sweep.dir={tmp_path}")

@@ -66,6 +66,7 @@ def test_cnn_run_checkpoint_and_onnx(cnn_run):
     assert (out / "csv").is_dir() and (out / "tensorboard").is_dir()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("which", ["svm_run", "cnn_run"])
 def test_predict_end_to_end(which, request):
     out, _ = request.getfixturevalue(which)
@@ -81,6 +82,7 @@ def test_predict_end_to_end(which, request):
     assert result["synset"] == "sponge.n.01" and "grasp" in result
 
 
+@pytest.mark.slow
 def test_predict_bad_inputs(svm_run, tmp_path):
     out, _ = svm_run
     export = out / "export"
@@ -97,6 +99,7 @@ def test_predict_bad_inputs(svm_run, tmp_path):
     assert_one_line_error(run_cli(ROOT / "predict.py", broken, "--text", "a pen"))
 
 
+@pytest.mark.slow
 def test_train_cli_bad_config(tmp_path):
     proc = run_cli(ROOT / "train.py", "no_such_key=1", f"hydra.run.dir={tmp_path}/a")
     assert_one_line_error(proc)
@@ -107,6 +110,7 @@ def test_train_cli_bad_config(tmp_path):
     assert "dataset file not found" in proc.stderr
 
 
+@pytest.mark.slow
 def test_multirun_writes_summary(tmp_path):
     sweep = tmp_path / "sweep"
     proc = run_cli(ROOT / "train.py", "-m", "model=text_nb,text_bm25", *TINY, "export=false", f"hydra.sweep.dir={sweep}")

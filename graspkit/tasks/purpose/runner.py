@@ -16,7 +16,7 @@ from evaluation.purpose import (cell_rates, f1_binary, normalise, purpose_errors
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
-from graspkit.report import results_table, show
+from graspkit.report import job_metric, results_table, show
 from perception.draw import overlay_png
 from perception.texture_features import cell_labels
 
@@ -156,3 +156,13 @@ class PurposeTask:
         if "eval/fwb_macro" in metrics:
             table.add_row("region F^w_beta (0-1)", f"{metrics['eval/fwb_macro']:.3f}", "")
         show(table, out, "tables.md has the per-category tables")
+
+
+def readme_comparisons(jobs: list[dict]) -> list[str]:
+    """The README's line under the paper table (scripts/readme_results.py)."""
+    glm, cnn = job_metric(jobs, "grasp_glm", "eval/grasp_fpfn_mean"), job_metric(jobs, "heatmap_cnn", "eval/grasp_fpfn_mean")
+    if glm is None or cnn is None:
+        return []
+    verdict = "lower" if cnn < glm else "higher"
+    return [f"- Grasp maps, mean of FP and FN rates: heatmap_cnn {cnn:.2f}% vs grasp_glm {glm:.2f}% "
+            f"on the same splits: the CNN is {abs(glm - cnn):.2f} points {verdict}."]

@@ -15,7 +15,7 @@ from evaluation.classification import confusion, mean_std, per_class_precision_r
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, class_predictions, run_protocol
-from graspkit.report import results_table, show
+from graspkit.report import job_metric, results_table, show
 
 TASK = "scene"
 
@@ -90,3 +90,34 @@ class SceneTask:
                       "" if ref is None else f"{ref:.2f}")
         table.add_row("mean class recall", f"{metrics['eval/mean_class_recall']:.3f}", "")
         show(table, out)
+
+
+def readme_comparisons(jobs: list[dict]) -> list[str]:
+    """The README's lines under the paper table: the CNN against BoVW per dataset."""
+    lines = []
+    for data in sorted({j.get("data") for j in jobs if j.get("data")}):
+        b, c = job_metric(jobs, "bovw_svm", "eval/acc_mean", data), job_metric(jobs, "crop_cnn", "eval/acc_mean", data)
+        if b is not None and c is not None:
+            verdict = "beats" if c > b else "does not beat"
+            line = f"- {data}: crop_cnn {c:.3f} vs bovw_svm {b:.3f}: the CNN {verdict} BoVW ({c - b:+.3f})"
+            lines.append(line + paired_splits(jobs, data) + ".")
+    return lines
+
+
+def paired_splits(jobs: list[dict], data: str) -> str:
+    """Both classifiers ran on the same splits: their per-split accuracies side by side and the
+    standard error of the mean paired difference, which says whether the gap is larger than the
+    split-to-split noise."""
+    pairs = []
+    while True:
+        b, c = (job_metric(jobs, m, f"eval/acc_repeat{len(pairs)}", data) for m in ("bovw_svm", "crop_cnn"))
+        if b is None or c is None:
+            break
+        pairs.append((c, b))
+    if len(pairs) < 2:
+        return ""
+    diffs = np.array([c - b for c, b in pairs])
+    mean, se = diffs.mean(), diffs.std(ddof=1) / np.sqrt(len(diffs))
+    per_split = ", ".join(f"{c:.3f}/{b:.3f}" for c, b in pairs)
+    return (f"; per split CNN/BoVW {per_split}; paired difference {mean:+.3f} ± {se:.3f} (standard error over "
+            f"{len(diffs)} splits; CNN ahead on {sum(d > 0 for d in diffs)}, behind on {sum(d < 0 for d in diffs)})")
