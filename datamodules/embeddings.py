@@ -36,10 +36,12 @@ def load_keyed_vectors(source: str = PACKAGED_GLOVE, dim: int | None = None):
     dim = int(dim)
     if not 0 < dim < kv.vector_size:
         raise GraspkitError(f"embedding_dim {dim} must be between 1 and the source's {kv.vector_size} dimensions")
-    vectors = kv.vectors - kv.vectors.mean(axis=0)
-    _, _, vt = np.linalg.svd(vectors[:: max(1, len(vectors) // 50000)], full_matrices=False)
+    from sklearn.decomposition import PCA
+
+    # fitted on every len/50000-th word (the whole vocabulary is 400,000 words)
+    pca = PCA(dim, svd_solver="full").fit(kv.vectors[:: max(1, len(kv.vectors) // 50000)])
     reduced = KeyedVectors(vector_size=dim)
-    reduced.add_vectors(kv.index_to_key, (vectors @ vt[:dim].T).astype(np.float32))
+    reduced.add_vectors(kv.index_to_key, pca.transform(kv.vectors).astype(np.float32))
     return reduced
 
 

@@ -116,6 +116,11 @@ class TextGraspDataModule(L.LightningDataModule):
         extra = [POWER_PRECISION[int(l)] for l in self.labels[index]]
         return np.array([f"{t} {w}" for t, w in zip(texts, extra)], dtype=object)
 
+    @property
+    def inputs(self) -> np.ndarray:
+        """One input per object: its whole description (the protocol's samples)."""
+        return self.texts
+
     # ---------------------------------------------------------------- one fold (neural models)
     def encode(self, texts) -> torch.Tensor:
         if self.vocabulary is None:

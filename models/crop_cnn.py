@@ -8,6 +8,7 @@ import lightning as L
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torchmetrics.functional.classification import multiclass_accuracy
 
 from models.augment import colour_jitter, random_affine
 from models.schedules import one_cycle
@@ -159,14 +160,14 @@ class CropCNNModule(L.LightningModule):
     def training_step(self, batch, batch_idx):
         images, y = batch
         loss, logits = self.training_loss(images, y)
-        self.log_dict({"train/loss": loss, "train/acc": (logits.argmax(1) == y).float().mean()},
+        self.log_dict({"train/loss": loss, "train/acc": multiclass_accuracy(logits, y, logits.shape[1], average="micro")},
                       on_epoch=True, on_step=False, batch_size=len(y))
         return loss
 
     def validation_step(self, batch, batch_idx):
         images, y = batch
         logits = self(images)
-        self.log_dict({"val/loss": F.cross_entropy(logits, y), "val/acc": (logits.argmax(1) == y).float().mean()},
+        self.log_dict({"val/loss": F.cross_entropy(logits, y), "val/acc": multiclass_accuracy(logits, y, logits.shape[1], average="micro")},
                       on_epoch=True, batch_size=len(y))
 
     def inference_module(self) -> nn.Module:

@@ -12,6 +12,7 @@ import lightning as L
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torchmetrics.functional.classification import multiclass_accuracy
 
 from models.schedules import one_cycle
 
@@ -107,7 +108,7 @@ class PointNetModule(L.LightningModule):
         pts = pool[:, torch.randperm(pool.shape[1], device=pool.device)[:n]]
         logits = self(self.augment(pts))
         loss = F.cross_entropy(logits, y, label_smoothing=self.hparams.label_smoothing)
-        self.log_dict({"train/loss": loss, "train/acc": (logits.argmax(1) == y).float().mean()},
+        self.log_dict({"train/loss": loss, "train/acc": multiclass_accuracy(logits, y, logits.shape[1], average="micro")},
                       on_epoch=True, on_step=False, batch_size=len(y))
         return loss
 

@@ -42,7 +42,7 @@ def table_frame(points: np.ndarray, plane: np.ndarray) -> np.ndarray:
     xy = np.column_stack([(foot - c) @ a, (foot - c) @ b])
     if len(xy) < 3:
         raise GraspkitError("too few points to align")
-    _, vecs = np.linalg.eigh(np.cov(xy.T))
+    _, vecs = np.linalg.eigh(np.cov(xy.T))  # the 2 x 2 covariance's eigenvectors: PCA of (x, y)
     major = vecs[:, -1]
     x2 = xy @ major
     if np.mean(x2 ** 3) < 0:

@@ -15,21 +15,26 @@ from perception.geometry import backproject, rotation_error_deg
 
 
 def kabsch(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """4x4 rigid T minimising |T src - dst| (least squares, SVD; no reflection)."""
-    cs, cd = src.mean(0), dst.mean(0)
-    H = (src - cs).T @ (dst - cd)
-    U, _, Vt = np.linalg.svd(H)
-    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(Vt.T @ U.T))])
-    R = Vt.T @ D @ U.T
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, cd - R @ cs
-    return T
+    """4x4 rigid T minimising |T src - dst| over paired points (least squares, no reflection):
+    open3d's point-to-point estimation (Umeyama/SVD)."""
+    import open3d as o3d
+
+    src, dst = np.asarray(src, np.float64), np.asarray(dst, np.float64)
+    pairs = o3d.utility.Vector2iVector(np.repeat(np.arange(len(src), dtype=np.int32)[:, None], 2, axis=1))
+    estimate = o3d.pipelines.registration.TransformationEstimationPointToPoint(with_scaling=False)
+    return np.asarray(estimate.compute_transformation(
+        o3d.geometry.PointCloud(o3d.utility.Vector3dVector(src)),
+        o3d.geometry.PointCloud(o3d.utility.Vector3dVector(dst)), pairs))
 
 
 def ransac_rigid(src: np.ndarray, dst: np.ndarray, threshold: float = 0.01, iterations: int = 1000,
                  seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """Rigid transform from putative 3D correspondences: RANSAC over minimal 3-point samples
-    (hypotheses scored all at once), then SVD on all inliers. Returns (T, inlier mask)."""
+    (hypotheses scored all at once), then the least-squares fit on all inliers. Returns (T,
+    inlier mask). The loop is written here rather than open3d's
+    registration_ransac_based_on_correspondence so that a capture's registration depends only
+    on `seed` (open3d draws its samples in parallel threads from a process-wide generator), which
+    keeps runs with one seed identical and the capture cache valid."""
     n = len(src)
     if n < 3:
         raise GraspkitError(f"registration needs at least 3 correspondences, got {n}")

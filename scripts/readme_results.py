@@ -1,9 +1,10 @@
-"""Copy a paper experiment's summary.md into the README (never typed by hand).
+"""Write a paper experiment's table into the README (never typed by hand).
 
     python scripts/readme_results.py text logs/paper_text
 replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
-sweep's summary.md, a line naming the command, and (where the task has one) a comparison
-computed from its summary.json.
+sweep's summary table (ours beside the paper's, from its summary.json), a line naming the
+command, and the task's comparison lines (its runner's `readme_comparisons`). Per-category
+tables stay in the sweep's summary.md.
 """
 
 import importlib
@@ -26,18 +27,18 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
 
 def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
-    if not (sweep / "summary.md").is_file():
-        sys.exit(f"error: {sweep}/summary.md not found (run the multirun first)")
-    summary = (sweep / "summary.md").read_text()
-    # the sweep plot's link is relative to the sweep folder, not to the README
-    summary = "\n".join(l for l in summary.splitlines() if not l.startswith("![")).rstrip() + "\n"
-    jobs = json.loads((sweep / "summary.json").read_text()) if (sweep / "summary.json").is_file() else []
+    if not (sweep / "summary.json").is_file():
+        sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
+    from graspkit.hydra_callbacks import summary_markdown
+
+    jobs = json.loads((sweep / "summary.json").read_text())
+    summary = summary_markdown(jobs)
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
     extra = comparisons(task, jobs)
     block = (
         f"<!-- results:{task}:start -->\n"
         f"Produced by `python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}` "
-        f"(copied from its summary.md by `python scripts/readme_results.py {task} logs/{sweep.name}`; "
+        f"(written here by `python scripts/readme_results.py {task} logs/{sweep.name}`; "
         f"{registry.get(task).protocol}; protocol time {seconds / 60:.1f} min on this machine).\n\n"
         + ("\n".join(extra) + "\n\n" if extra else "")
         + f"{summary}"

@@ -1,10 +1,23 @@
 """Shared fixtures. Plain helpers (paths, the CLI runner, config composition) are in
 tests/helpers.py; the project root is on sys.path through pytest's `pythonpath` setting."""
 
+import os
+
 import numpy as np
 import pytest
 
 from tests.helpers import DESCRIPTIONS, VOTES
+
+
+def pytest_configure(config):
+    """Under pytest-xdist every worker (and the CLIs it starts) computes on one thread: two
+    workers on two cores, not two workers each spawning a thread per core."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        os.environ["OMP_NUM_THREADS"] = "1"
+        os.environ["MKL_NUM_THREADS"] = "1"
+        import torch
+
+        torch.set_num_threads(1)
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,8 @@
 """The task contract, over every model config in conf/model (timm style: a new model config is
 tested here without editing this file).
 
-For each model: compose it with its task and the task's smoke overrides (graspkit.registry),
+For each model: compose it with its task, the task's smoke overrides (graspkit.registry) and the
+model config's own `smoke` list if it has one,
 run one tiny protocol through the task runner, export, load the export with
 `graspkit.load_export` and predict through the public predict path, and check that the export
 (ONNX or skops) gives the in-memory model's outputs on real inputs."""
@@ -21,6 +22,18 @@ from graspkit.model_factory import build_model
 from graspkit.results import public
 from graspkit.training import check_pairing, instantiate_datamodule
 from tests.helpers import ROOT, compose_train
+
+
+class FirstSplit:
+    """A protocol cut to its first split (one tiny fold)."""
+
+    n_repeats = 1
+
+    def __init__(self, protocol):
+        self.protocol = protocol
+
+    def splits(self, y, groups=None):
+        yield next(iter(self.protocol.splits(y, groups)))
 
 
 def model_configs():
@@ -88,7 +101,8 @@ def test_every_task_fulfils_the_registry():
 @pytest.mark.parametrize("model,task", model_configs())
 def test_model_config_contract(model, task, tmp_path):
     spec = registry.get(task)
-    cfg = compose_train(tmp_path / "run", f"task={task}", f"model={model}", *spec.smoke, "trainer.max_epochs=1",
+    own = (yaml.safe_load((ROOT / "conf" / "model" / f"{model}.yaml").read_text()) or {}).get("smoke", [])
+    cfg = compose_train(tmp_path / "run", f"task={task}", f"model={model}", *spec.smoke, *own, "trainer.max_epochs=1",
                         "logger=none")
     check_pairing(cfg)
     dm = instantiate_datamodule(cfg)
@@ -98,8 +112,13 @@ def test_model_config_contract(model, task, tmp_path):
     assert isinstance(runner, TaskRunner) and runner.name == task
     spec_model = build_model(cfg, dm)
     protocol = instantiate(cfg.task.protocol) if cfg.task.get("protocol") else None
+    if protocol is not None:
+        protocol = FirstSplit(protocol)
+    else:  # a runner that holds its own protocols (shape3d: seen and unseen objects)
+        for key in ("seen", "unseen"):
+            setattr(runner, key, FirstSplit(getattr(runner, key)))
 
-    # one tiny protocol: metrics that are numbers, the headline metric among them
+    # one tiny fold through the runner: metrics that are numbers, the headline metric among them
     out = tmp_path / "run"
     out.mkdir(parents=True, exist_ok=True)
     metrics = runner.evaluate(runner.cross_validate(spec_model, dm, protocol), dm, out, model)
@@ -123,3 +142,43 @@ def test_model_config_contract(model, task, tmp_path):
     # the export is the in-memory model
     ours, theirs = parity(task, runner, predictor, dm)
     np.testing.assert_allclose(np.asarray(theirs, float), np.asarray(ours, float), atol=1e-4, rtol=1e-4)
+
+
+def test_help_lists_every_task_model_data_and_experiment():
+    text = registry.help_text()
+    for spec in registry.tasks().values():
+        assert f"task={spec.name}:" in text
+        for name in [*spec.models(), *spec.data()]:
+            assert f"={name} " in text
+    for path in (ROOT / "conf" / "experiment").glob("*.yaml"):
+        assert path.stem in text
+
+
+@pytest.mark.slow
+def test_train_help_is_the_registry_help():
+    from tests.helpers import run_cli
+
+    proc = run_cli("train.py", "--help")
+    assert proc.returncode == 0, proc.stderr
+    assert "task=purpose:" in proc.stdout and "model=heatmap_cnn" in proc.stdout and "paper_scene" in proc.stdout
+
+
+def test_protocols_are_scikit_learn_splitters():
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.model_selection import cross_val_score
+
+    from evaluation.protocols import BalancedHoldout, CategoryHalves, RepeatedStratifiedKFold, UnseenObjectFolds
+
+    rng = np.random.default_rng(0)
+    y = np.repeat([0, 1, 2], 12)
+    X = rng.normal(size=(len(y), 4)) + y[:, None]
+    groups = np.repeat(np.arange(12), 3)
+    for cv, n in ((RepeatedStratifiedKFold(3, 2, seed=0), 6), (BalancedHoldout(0.7, 2, seed=0), 2),
+                  (UnseenObjectFolds(3, seed=0), 3)):
+        assert cv.get_n_splits() == n
+        scores = cross_val_score(LogisticRegression(), X, y, cv=cv, groups=groups)
+        assert len(scores) == n and scores.mean() > 0.5
+        for (train, test), split in zip(cv.split(X, y, groups), cv.splits(y, groups)):
+            assert np.array_equal(train, split.train) and np.array_equal(test, split.test)
+    halves = list(CategoryHalves(2, seed=0).split(X, y, groups=y))
+    assert len(halves) == 2 and all(len(set(tr) & set(te)) == 0 for tr, te in halves)

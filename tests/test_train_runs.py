@@ -64,6 +64,11 @@ def test_cnn_run_checkpoint_and_onnx(cnn_run):
     ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
     assert "state_dict" in ckpt and "net.embedding.weight" in ckpt["state_dict"]
     assert (out / "csv").is_dir() and (out / "tensorboard").is_dir()
+    # every CV split's training curve: loss and accuracy per epoch
+    curves = sorted((out / "curves" / "cv").glob("split_*/metrics.csv"))
+    assert len(curves) == 3  # TINY: 3 folds, 1 repeat
+    rows = curves[0].read_text().splitlines()
+    assert "train/loss" in rows[0] and "epoch" in rows[0] and len(rows) == 1 + 2  # header + 2 epochs
 
 
 @pytest.mark.slow

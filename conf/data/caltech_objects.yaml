@@ -9,7 +9,7 @@ classes: null  # null = every class folder
 image_size: 64  # CNN input side (pixels)
 max_side: 256  # images are kept at most this large (BoVW works at this size)
 keep_aspect: true  # CNN input: letterboxed to image_size (false: stretched to the square)
-batch_size: 16  # crop CNN: ~10 steps per epoch on Caltech's 162 training images (32 gave 0.806 on split 0, 16 gave 0.847)
+batch_size: 16  # crop CNN: ~10 steps per epoch on Caltech's 162 training images
 # none: whole images (the paper's classifier training); edge: crop each image to what the
 # paper's edge segmentation finds first, as predict.py does with objects in a scene.
 segment: none

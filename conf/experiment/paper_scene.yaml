@@ -10,8 +10,8 @@ hydra:
       data: caltech_objects,trashnet
       model: bovw_svm,crop_cnn
 
-# 5 random splits (the task's default): with 72 test images per Caltech split one split's
-# accuracy has a standard error of ~0.04, so 3 splits could not tell two classifiers 0.03 apart.
+# 5 random splits (the task's default): one Caltech split's accuracy (72 test images) has a
+# standard error of about 0.04.
 task:
   protocol:
     n_repeats: 5

@@ -20,5 +20,5 @@ module:
   tta_flip: true
   front_end: oriented_gradients  # a fixed Sobel orientation-bin layer beside RGB; or learned (RGB only)
   members: 1  # > 1: an ensemble of independently initialised nets, mean softmax
-  mixup: 0.0  # > 0: mixup, Beta(mixup, mixup) weights (Caltech split 0, oriented_gradients, batch 32, stretched inputs: 0.2 gave 0.792, 0 gave 0.833)
+  mixup: 0.0  # > 0: mixup with Beta(mixup, mixup) weights
 max_epochs: 150  # the trainer's default; trainer.max_epochs=N overrides

@@ -81,9 +81,3 @@ class Shape3DTask:
         table.add_row("registration error (mean)", f"{metrics['registration/rot_err_deg_mean']:.2f} deg, "
                       f"{metrics['registration/trans_err_mm_mean']:.2f} mm", "")
         show(table, out)
-
-
-def readme_comparisons(jobs: list[dict]) -> list[str]:
-    """The README's lines under the paper table: seen and unseen accuracy per job."""
-    return [f"- {j['model']} ({' '.join(j['overrides'])}): seen {j['metrics']['eval/acc_seen_mean']:.3f}, "
-            f"unseen {j['metrics']['eval/acc_unseen_mean']:.3f}" for j in jobs if "eval/acc_seen_mean" in j["metrics"]]
