@@ -17,9 +17,9 @@ NOTEBOOKS = {
     "text": [
         new_markdown_cell("# Text → grasp type\n\nThe paper's table (ours beside the paper's), the confusion matrices, "
                           "the per-object ✓/○/× table (the paper's Tables VII/VIII) and a prediction by object name.\n\n"
-                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v5`."),
+                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v7`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('text', 'logs/paper_text_v5', ['experiment=paper_text', 'task.protocol.n_repeats=1', 'task.protocol.n_splits=3', 'trainer.max_epochs=2'])
+SWEEP = paper_sweep('text', 'logs/paper_text_v7', ['experiment=paper_text', 'task.protocol.n_repeats=1', 'task.protocol.n_splits=3', 'trainer.max_epochs=2'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)
@@ -33,10 +33,10 @@ print(json.dumps(result, indent=1))"""),
     "purpose": [
         new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
                           "vs. true (green) grasp maps.\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v1`."),
+                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v2`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v1',
-                    ['experiment=paper_purpose', 'task.protocol.n_rounds=1', 'trainer.max_epochs=10'])
+SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v2',
+                    ['experiment=paper_purpose', 'task.protocol.n_rounds=1', 'trainer.max_epochs=5'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""import matplotlib.pyplot as plt
 import matplotlib.image as mpimg
@@ -72,10 +72,11 @@ for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
         new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
                           "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
                           "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v4`."),
+                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v5`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('scene', 'logs/paper_scene_v4',
-                    ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=10'])
+SWEEP = paper_sweep('scene', 'logs/paper_scene_v5',
+                    ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=4',
+                     'data.max_side=128'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)
@@ -93,10 +94,10 @@ display(Image(filename=str(next(tmp.glob('*.png'))), width=480))"""),
         new_markdown_cell("# 3D grasp typing\n\nEigenshape classifiers (weighted Euclidean, MLP, SVM) and PointNet on "
                           "rendered multi-view captures of real YCB meshes, seen and unseen objects, and a real RGB-D "
                           "capture's segmented point cloud.\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_shape3d hydra.sweep.dir=logs/paper_shape3d_v1`."),
+                          "`python train.py -m experiment=paper_shape3d hydra.sweep.dir=logs/paper_shape3d_v2`."),
         new_code_cell(SETUP + """
 OBJECTS = '[025_mug,002_master_chef_can,006_mustard_bottle,005_tomato_soup_can,013_apple,056_tennis_ball,030_fork,031_spoon]'
-SWEEP = paper_sweep('shape3d', 'logs/paper_shape3d_v1',
+SWEEP = paper_sweep('shape3d', 'logs/paper_shape3d_v2',
                     ['experiment=paper_shape3d', 'data.capture.sweep_deg=90', f'data.objects={OBJECTS}',
                      'task.runner.unseen.n_splits=2', 'task.runner.seen.n_repeats=1', 'trainer.max_epochs=10',
                      'data.n_points=256'])

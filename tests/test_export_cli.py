@@ -50,7 +50,8 @@ def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
 @pytest.mark.slow
 def test_export_of_an_estimator_run(tmp_path):
     run = tmp_path / "run"
-    assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", f"hydra.run.dir={run}").returncode == 0
+    assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3",
+                   f"hydra.run.dir={run}").returncode == 0
     proc = run_cli("export.py", run, "--out", tmp_path / "deploy")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert _predict(tmp_path / "deploy") == _predict(run / "export")

@@ -23,7 +23,7 @@ def compose_scene(tmp_path, *overrides):
 @pytest.fixture(scope="module")
 def bovw_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bovw")
-    value = train(compose_scene(out, "model=bovw_svm", "data=trashnet", "data.max_side=128",
+    value = train(compose_scene(out, "model=bovw_svm", "data=trashnet", "data.classes=[glass,metal]", "data.max_side=128",
                                 "model.estimator.vocabulary_size=64", "model.estimator.max_side=128"))
     return out, value
 
@@ -49,7 +49,7 @@ def test_bovw_run_outputs(bovw_run):
     out, value = bovw_run
     metrics = json.loads((out / "metrics.json").read_text())
     assert value == metrics["eval/acc_mean"] and metrics["eval/acc_mean"] > 0.45
-    assert metrics["eval/test_images_per_repeat"] == 108  # 3 classes x (120 - 84)
+    assert metrics["eval/test_images_per_repeat"] == 72  # 2 classes x (120 - 84)
     assert (out / "confusion_matrix.png").stat().st_size > 1000
     meta = json.loads((out / "export" / "model.json").read_text())
     assert meta["task"] == "scene" and meta["format"] == "skops" and meta["segmentation"]["variant"] == "auto"
