@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import os
 from dataclasses import asdict
 from pathlib import Path
 
@@ -92,7 +93,9 @@ class Shape3DDataModule(L.LightningDataModule):
                     # a capture whose views cannot be registered is a real outcome of the
                     # pipeline: recorded (and cached) as failed, reported, not trained on
                     result = {"failed": np.array(str(exc))}
-                tmp = path.with_suffix(".partial.npz")
+                # this process's own temporary file: parallel runs (sweeps, test workers) may fill
+                # the same cache entry at once, and the rename makes either one's result the entry
+                tmp = path.with_suffix(f".{os.getpid()}.partial.npz")
                 np.savez_compressed(tmp, **{k2: v for k2, v in result.items()})
                 tmp.replace(path)
             with np.load(path, allow_pickle=False) as data:
