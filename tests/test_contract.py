@@ -96,6 +96,9 @@ def test_every_task_fulfils_the_registry():
         assert set(spec.inputs) <= set(registry.INPUT_KINDS)
         task_cfg = yaml.safe_load((ROOT / "conf" / "task" / f"{spec.name}.yaml").read_text())
         assert task_cfg["name"] == spec.name and task_cfg["runner"]["_target_"].startswith(spec.runner + ".")
+    assert registry.get("affordance") is registry.get("purpose")  # exports written under the old name load
+    with pytest.raises(Exception, match="unknown task 'nope'"):
+        registry.get("nope")
 
 
 @pytest.mark.parametrize("model,task", model_configs())
