@@ -12,7 +12,7 @@ import cv2
 import lightning as L
 import numpy as np
 import torch
-from torch.utils.data import DataLoader, TensorDataset
+from torch.utils.data import TensorDataset
 
 from datamodules.preprocessing import depth_channel, encode_rgbd
 from datamodules.sampling import shuffled_loader

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import ROOT, assert_one_line_error, run_cli
+from tests.helpers import assert_one_line_error, run_cli
 
 TEXT = "a round fruit with a thick peel"
 

@@ -1,8 +1,6 @@
 """Every task notebook runs top to bottom on the vendored data (a small version of its paper
 experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs."""
 
-import os
-from pathlib import Path
 
 import nbformat
 import pytest
