@@ -14,7 +14,7 @@ from common import ROOT, onnx_session_for, report
 
 import torch  # noqa: E402
 
-from datamodules.shape3d import reconstruct  # noqa: E402
+from perception.reconstruction import reconstruct  # noqa: E402
 from models.pointnet import PointNetModule  # noqa: E402
 from perception.cloud_segmentation import SegmentationConfig  # noqa: E402
 from perception.registration import RegistrationConfig  # noqa: E402

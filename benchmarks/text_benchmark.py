@@ -67,12 +67,12 @@ def main() -> None:
         module.train()
         n, t = 0, time.perf_counter()
         for _ in range(5):
-            for ids, y in loader:
+            for batch in loader:  # (token ids, labels, per-class target scores)
                 opt.zero_grad()
-                loss, _ = module._loss((ids, y))
+                loss, _ = module._loss(batch)
                 loss.backward()
                 opt.step()
-                n += len(y)
+                n += len(batch[1])
         print(f"text_cnn training: {n / (time.perf_counter() - t):.0f} samples/s (batch {dm.batch_size}, max_len {dm.max_len})")
         ids = dm.encode([QUERY])
         eager = latency(lambda: module.predict_scores(ids))
