@@ -5,6 +5,10 @@ weighted F-measure.
   (test image, purpose) pair of a category; the paper's 22.22 % = 14 of 63 decisions is this.
 - Grasp-cell FP and FN rates (Table III): on the grid, FP rate = FP / (FP + TN) and FN rate =
   FN / (FN + TP), per (test image, true purpose with a grasp map), averaged per category.
+- The grasp-map threshold: the paper "thresholds the values on each grid" without saying how.
+  Beside the fixed rule (0.5 of each map's maximum), `balanced_threshold` picks, on a round's
+  training images only, the threshold at which the mean FP and FN rates are equal; cell-level
+  average precision per map (`map_average_precision`) is the threshold-free figure.
 - Weighted F-measure F^w_beta (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a continuous map
   against a binary ground truth, beta = 1 as the UMD benchmark reports it.
 """
@@ -14,7 +18,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 from scipy import ndimage
-from sklearn.metrics import f1_score
+from sklearn.metrics import average_precision_score, f1_score
+
+THRESHOLDS = np.round(np.linspace(0.01, 0.99, 99), 2)  # the candidates balanced_threshold tries
 
 
 def purpose_errors(true: np.ndarray, pred: np.ndarray) -> np.ndarray:
@@ -29,6 +35,36 @@ def cell_rates(true: np.ndarray, pred: np.ndarray) -> tuple[float, float]:
     fp = float((p & ~t).sum() / negatives) if negatives else float("nan")
     fn = float((~p & t).sum() / positives) if positives else float("nan")
     return fp, fn
+
+
+def mean_rates(truths: list[np.ndarray], scores: list[np.ndarray], thresholds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean FP and FN rates over maps (truth grid, normalised score grid) at each threshold:
+    two (len(thresholds),) arrays."""
+    fp = np.full((len(truths), len(thresholds)), np.nan)
+    fn = np.full_like(fp, np.nan)
+    for i, (t, s) in enumerate(zip(truths, scores)):
+        t = np.asarray(t, bool).ravel()
+        decided = np.asarray(s).ravel()[None, :] >= np.asarray(thresholds)[:, None]  # (T, cells)
+        if (~t).any():
+            fp[i] = (decided & ~t).sum(axis=1) / (~t).sum()
+        if t.any():
+            fn[i] = (~decided & t).sum(axis=1) / t.sum()
+    return np.nanmean(fp, axis=0), np.nanmean(fn, axis=0)
+
+
+def balanced_threshold(truths: list[np.ndarray], scores: list[np.ndarray], thresholds: np.ndarray = THRESHOLDS) -> float:
+    """The threshold (of THRESHOLDS) where the mean FP and FN rates over these maps are closest
+    to equal (the equal-error rule); the lower one on a tie."""
+    fp, fn = mean_rates(truths, scores, thresholds)
+    return float(thresholds[int(np.argmin(np.abs(fp - fn)))])
+
+
+def map_average_precision(truth: np.ndarray, score: np.ndarray) -> float:
+    """Cell-level average precision of one map (NaN when the map has no grasp cell)."""
+    t = np.asarray(truth, bool).ravel()
+    if not t.any():
+        return float("nan")
+    return float(average_precision_score(t, np.asarray(score, np.float64).ravel()))
 
 
 def f1_binary(true: np.ndarray, pred: np.ndarray) -> float:
@@ -63,9 +99,10 @@ def table_ii(cats, err, model_name) -> str:
     return "\n".join(lines) + "\n"
 
 
-def table_iii(cats, fp, fn, model_name) -> str:
+def table_iii(cats, fp, fn, model_name, rule: str = "0.5 of each map's maximum") -> str:
     """Markdown: grasp-cell FP and FN rates (%) per category, averaged over rounds."""
-    lines = [f"**Table III analogue ({model_name}): grasp-cell FP and FN rates (%)** — paper averages FP 11.00, FN 10.47", "",
+    lines = [f"**Table III analogue ({model_name}, threshold: {rule}): grasp-cell FP and FN rates (%)** — "
+             "paper averages FP 11.00, FN 10.47", "",
              "| category | FP rate | FN rate |", "|---|---|---|"]
     for c, cat in enumerate(cats):
         if np.isfinite(fp[c]).any():

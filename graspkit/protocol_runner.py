@@ -39,21 +39,24 @@ def classify(est, X) -> dict:
 def run_protocol(make_estimator: Callable[[int], object], X, y, protocol, *, groups=None,
                  predict_split: Callable[[object, np.ndarray], dict] = classify,
                  transductive_inputs: bool = False,
+                 predict_train: Callable[[object, np.ndarray], dict] | None = None,
                  desc: str = "cv", state: ProtocolState | None = None) -> list[SplitOutputs]:
     """`make_estimator(split_index)` gives a fresh, unfitted estimator for each split;
     `protocol.splits(y, groups)` the splits. With `transductive_inputs`, `fit` also receives the
     test inputs (never their labels): neural text models use them only to look words up in the
-    pretrained embedding."""
+    pretrained embedding. `predict_train(est, X_train)`, when given, gives outputs on the
+    training samples, stored under `train_<name>` (for settings chosen on training data only,
+    such as a decision threshold)."""
     X = np.asarray(X, dtype=object)
     y = np.asarray(y)
     # disable=None: bars on terminals only; `with`: an error closes (clears) the bar first, so
     # the CLI's one-line error is the only line left on stderr.
     with tqdm(list(protocol.splits(y, groups)), desc=desc, unit="split", leave=False, disable=None) as bar:
-        return [_run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, state)
+        return [_run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, predict_train, state)
                 for k, split in enumerate(bar)]
 
 
-def _run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, state) -> SplitOutputs:
+def _run_split(k, split, make_estimator, X, y, predict_split, transductive_inputs, predict_train, state) -> SplitOutputs:
     saved = state.load(k, split.test) if state is not None else None
     if saved is not None:  # resume: this split finished before the run was stopped
         saved.pop("test", None)
@@ -67,6 +70,8 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
     else:
         est.fit(X[split.train], y[split.train])
     outputs = predict_split(est, X[split.test])
+    if predict_train is not None:
+        outputs.update({f"train_{name}": v for name, v in predict_train(est, X[split.train]).items()})
     if state is not None:
         state.save(k, test=split.test, **outputs)
     return SplitOutputs(split, outputs)

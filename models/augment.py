@@ -47,3 +47,18 @@ def colour_jitter(images: torch.Tensor, brightness: float = 0.25, contrast: floa
     gray = out.mean(dim=1, keepdim=True)
     out = (out - gray) * factor(saturation) + gray
     return out.clamp(0.0, 1.0)
+
+
+def random_blur(images: torch.Tensor, max_sigma: float) -> torch.Tensor:
+    """Gaussian blur with a per-sample sigma in [0, max_sigma] pixels (defocus, other cameras'
+    resolution); separable, one grouped convolution per axis."""
+    n, c = images.shape[:2]
+    radius = max(1, math.ceil(2 * max_sigma))
+    sigma = torch.rand(n, device=images.device).mul_(max_sigma).clamp_min_(1e-3)
+    x = torch.arange(-radius, radius + 1, device=images.device, dtype=images.dtype)
+    k = torch.exp(-0.5 * (x[None] / sigma[:, None]) ** 2)
+    k = (k / k.sum(dim=1, keepdim=True)).repeat_interleave(c, dim=0)  # (n*c, 2r+1)
+    flat = images.reshape(1, n * c, *images.shape[2:])
+    flat = F.conv2d(F.pad(flat, (radius, radius, 0, 0), mode="replicate"), k[:, None, None, :], groups=n * c)
+    flat = F.conv2d(F.pad(flat, (0, 0, radius, radius), mode="replicate"), k[:, None, :, None], groups=n * c)
+    return flat.reshape(images.shape)

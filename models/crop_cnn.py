@@ -1,5 +1,6 @@
-"""A small residual CNN that classifies object crops, trained from scratch (nothing pretrained
-can be downloaded here). Inputs are RGB in [0, 1], (N, 3, S, S); normalisation is inside the
+"""Crop classifiers: EfficientNet-Lite0 fine-tuned from its ImageNet weights (`backbone:
+efficientnet_lite0`, models/backbones.py), or a small residual CNN trained from scratch
+(`backbone: scratch`). Inputs are RGB in [0, 1], (N, 3, S, S); normalisation is inside the
 network so the exported ONNX model takes plain pixels."""
 
 from __future__ import annotations
@@ -10,7 +11,8 @@ import torch.nn.functional as F
 from torch import nn
 from torchmetrics.functional.classification import multiclass_accuracy
 
-from models.augment import colour_jitter, random_affine
+from models import backbones
+from models.augment import colour_jitter, random_affine, random_blur
 from models.schedules import one_cycle
 
 MEAN, STD = (0.5, 0.5, 0.5), (0.25, 0.25, 0.25)
@@ -82,6 +84,19 @@ class CropCNN(nn.Module):
         return self.head(x.mean(dim=(2, 3)))
 
 
+class PretrainedCropNet(nn.Module):
+    """A pretrained backbone's pooled features -> dropout -> a new linear head."""
+
+    def __init__(self, num_classes: int, backbone: str, dropout: float = 0.3, pretrained: bool = True):
+        super().__init__()
+        self.norm = backbones.normalizer(backbone)
+        self.body = backbones.classifier(backbone, num_classes=0, pretrained=pretrained)
+        self.head = nn.Sequential(nn.Dropout(dropout), nn.Linear(self.body.num_features, num_classes))
+
+    def forward(self, x):
+        return self.head(self.body(self.norm(x)))
+
+
 class CropCNNEnsemble(nn.Module):
     """`members` CropCNNs from different initialisations, trained side by side on the same
     batches (each on its own loss). forward gives the log of the members' mean softmax, so a
@@ -112,18 +127,67 @@ class SoftmaxWithFlip(nn.Module):
         return p
 
 
-class CropCNNModule(L.LightningModule):
+class CropCNNModule(backbones.BackboneFineTuning, L.LightningModule):
     def __init__(self, num_classes: int, widths: tuple = (32, 64, 128, 256), dropout: float = 0.3,
                  lr: float = 3e-3, weight_decay: float = 5e-4, label_smoothing: float = 0.1,
                  rotation_deg: float = 20.0, scale: tuple = (0.75, 1.25), translate: float = 0.1,
                  vflip: float = 0.0, jitter: float = 0.3, fill: float = 1.0, tta_flip: bool = True,
-                 front_end: str = "oriented_gradients", mixup: float = 0.0, members: int = 1):
+                 front_end: str = "oriented_gradients", mixup: float = 0.0, members: int = 1,
+                 backbone: str = "scratch", pretrained: bool = True, freeze: bool = False,
+                 backbone_lr_scale: float = 0.1, bn_eval: bool = True, blur: float = 0.0,
+                 head_init: str = "random", probe_weight_decay: float = 1e-3):
         super().__init__()
         self.save_hyperparameters()
         if not isinstance(members, int) or members < 1:
             raise ValueError(f"members must be an integer >= 1, not {members!r}")
-        shape = (num_classes, tuple(widths), dropout, front_end)
-        self.net = CropCNN(*shape) if members == 1 else CropCNNEnsemble(members, *shape)
+        if head_init not in ("random", "probe"):
+            raise ValueError(f"head_init must be random or probe, not {head_init!r}")
+        if backbone == "scratch":
+            shape = (num_classes, tuple(widths), dropout, front_end)
+            self.net = CropCNN(*shape) if members == 1 else CropCNNEnsemble(members, *shape)
+        else:
+            if members != 1:
+                raise ValueError("members > 1 is for backbone=scratch")
+            self.net = PretrainedCropNet(num_classes, backbone, dropout, pretrained)
+            if freeze:
+                self.net.body.requires_grad_(False)
+
+    def _backbone(self) -> nn.Module | None:
+        return self.net.body if isinstance(self.net, PretrainedCropNet) else None
+
+    def on_fit_start(self) -> None:
+        if self.hparams.head_init == "probe" and self._backbone() is not None and not self.trainer.ckpt_path:
+            self._fit_probe()
+
+    @torch.no_grad()
+    def _features(self, images: torch.Tensor) -> torch.Tensor:
+        net = self.net
+        was = net.training
+        net.eval()
+        feats = torch.cat([net.body(net.norm(chunk.to(self.device))) for chunk in images.split(32)])
+        self.train(was)  # back to the module's mode, backbone BatchNorm held as configured
+        return feats
+
+    def _fit_probe(self, steps: int = 300) -> None:
+        """Linear probe, then fine-tune (LP-FT; Kumar et al., ICLR 2022): the new head starts as
+        a logistic regression on the frozen backbone's pooled features of the training crops and
+        their mirror images, so fine-tuning starts from features and head that agree instead of
+        pushing random-head gradients into the pretrained layers."""
+        images, y = self.trainer.datamodule.train_set.tensors
+        feats = torch.cat([self._features(images), self._features(torch.flip(images, dims=[3]))])
+        y = torch.cat([y, y]).to(self.device)
+        linear = self.net.head[-1]
+        with torch.enable_grad():
+            opt = torch.optim.LBFGS(linear.parameters(), lr=1.0, max_iter=steps, line_search_fn="strong_wolfe")
+
+            def closure():
+                opt.zero_grad()
+                loss = F.cross_entropy(linear(feats), y) + self.hparams.probe_weight_decay * linear.weight.pow(2).sum()
+                loss.backward()
+                return loss
+
+            opt.step(closure)
+
 
     def forward(self, images):
         return self.net(images)
@@ -132,7 +196,8 @@ class CropCNNModule(L.LightningModule):
         h = self.hparams
         images, = random_affine(images, rotation_deg=h.rotation_deg, scale=tuple(h.scale), translate=h.translate,
                                 vflip=h.vflip, fill=h.fill)
-        return colour_jitter(images, h.jitter, h.jitter, h.jitter) if h.jitter else images
+        images = colour_jitter(images, h.jitter, h.jitter, h.jitter) if h.jitter else images
+        return random_blur(images, h.blur) if h.blur else images
 
     def training_loss(self, images, y):
         """Augmented (and with `mixup`, mixed) training batch -> (loss, logits)."""
@@ -179,5 +244,5 @@ class CropCNNModule(L.LightningModule):
             return torch.cat([module(chunk) for chunk in images.split(64)])
 
     def configure_optimizers(self):
-        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        return one_cycle(opt, self.hparams.lr, self.trainer)
+        opt, peaks = self.backbone_optimizer()
+        return one_cycle(opt, peaks, self.trainer)

@@ -1,7 +1,9 @@
-"""Heatmap CNN for purpose-based grasp maps (beyond the paper): a small U-Net trained from
-scratch. RGB (optionally + depth) -> one grasp-logit channel per purpose and one region-logit
-channel per affordance at the input resolution, plus a multi-label purpose head on the
-bottleneck (shared encoder). Augmentation moves images and label maps with one affine grid."""
+"""Heatmap CNN for purpose-based grasp maps (beyond the paper): a U-Net, on the pretrained
+EfficientNet-Lite0 encoder (`backbone: efficientnet_lite0`, models/backbones.py) or trained
+from scratch (`backbone: scratch`). RGB (optionally + depth) -> one grasp-logit channel per
+purpose and one region-logit channel per affordance at the input resolution, plus a
+multi-label purpose head on the encoder's pooled deepest features. Augmentation moves images
+and label maps with one affine grid."""
 
 from __future__ import annotations
 
@@ -10,7 +12,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from models.augment import colour_jitter, random_affine
+from models import backbones
+from models.augment import colour_jitter, random_affine, random_blur
 from models.schedules import one_cycle
 
 
@@ -47,6 +50,45 @@ class UNet(nn.Module):
         return purposes, maps[:, : self.num_purposes], maps[:, self.num_purposes:]
 
 
+def _conv_bn(cin: int, cout: int) -> nn.Sequential:
+    return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
+
+
+class EncoderUNet(nn.Module):
+    """U-Net decoder on a pretrained feature pyramid (strides 2-32): at each level, upsample x2,
+    concatenate the encoder's skip, one 3x3 conv; the maps come out at stride 2 and are
+    upsampled bilinearly to the input size. The purpose head reads the pooled stride-32 features."""
+
+    def __init__(self, in_channels: int = 3, num_purposes: int = 6, num_regions: int = 7,
+                 backbone: str = "efficientnet_lite0", decoder: tuple = (96, 64, 32, 24), dropout: float = 0.2,
+                 pretrained: bool = True):
+        super().__init__()
+        self.num_purposes = num_purposes
+        self.norm = backbones.normalizer(backbone)
+        self.encoder = backbones.FeaturePyramid(backbone, in_channels, pretrained)
+        chans = self.encoder.channels  # strides 2, 4, 8, 16, 32
+        if len(decoder) != len(chans) - 1:
+            raise ValueError(f"decoder needs {len(chans) - 1} widths (strides 16 to 2), not {len(decoder)}")
+        ups, cin = [], chans[-1]
+        for skip, width in zip(reversed(chans[:-1]), decoder):
+            ups.append(_conv_bn(cin + skip, width))
+            cin = width
+        self.dec = nn.ModuleList(ups)
+        self.maps = nn.Conv2d(cin, num_purposes + num_regions, 1)
+        self.purpose = nn.Sequential(nn.Dropout(dropout), nn.Linear(chans[-1], num_purposes))
+
+    def forward(self, x):
+        size = x.shape[-2:]
+        feats = self.encoder(self.norm(x))
+        y = feats[-1]
+        purposes = self.purpose(y.mean(dim=(2, 3)))
+        for block, skip in zip(self.dec, reversed(feats[:-1])):
+            y = F.interpolate(y, size=skip.shape[-2:], mode="bilinear", align_corners=False)
+            y = block(torch.cat([y, skip], dim=1))
+        maps = F.interpolate(self.maps(y), size=size, mode="bilinear", align_corners=False)
+        return purposes, maps[:, : self.num_purposes], maps[:, self.num_purposes:]
+
+
 class HeatmapProbabilities(nn.Module):
     """Inference: (purpose probabilities, grasp maps, region maps), all sigmoid."""
 
@@ -68,16 +110,26 @@ def soft_dice(logits: torch.Tensor, target: torch.Tensor, weight: torch.Tensor |
     return (dice * weight).sum() / weight.sum().clamp(min=1)
 
 
-class HeatmapCNNModule(L.LightningModule):
+class HeatmapCNNModule(backbones.BackboneFineTuning, L.LightningModule):
     outputs = ("purposes", "grasp_maps", "regions")
 
     def __init__(self, in_channels: int = 3, num_purposes: int = 6, num_regions: int = 7, base: int = 16,
                  depth: int = 3, dropout: float = 0.2, lr: float = 3e-3, weight_decay: float = 1e-4,
                  purpose_weight: float = 0.5, region_weight: float = 0.5, rotation_deg: float = 30.0,
-                 scale: tuple = (0.8, 1.2), translate: float = 0.1, jitter: float = 0.25):
+                 scale: tuple = (0.8, 1.2), translate: float = 0.1, jitter: float = 0.25, blur: float = 0.0,
+                 backbone: str = "scratch", pretrained: bool = True, freeze: bool = False,
+                 backbone_lr_scale: float = 0.1, bn_eval: bool = True, decoder: tuple = (96, 64, 32, 24)):
         super().__init__()
         self.save_hyperparameters()
-        self.net = UNet(in_channels, num_purposes, num_regions, base, depth, dropout)
+        if backbone == "scratch":
+            self.net = UNet(in_channels, num_purposes, num_regions, base, depth, dropout)
+        else:
+            self.net = EncoderUNet(in_channels, num_purposes, num_regions, backbone, tuple(decoder), dropout, pretrained)
+            if freeze:
+                self.net.encoder.requires_grad_(False)
+
+    def _backbone(self) -> nn.Module | None:
+        return self.net.encoder if isinstance(self.net, EncoderUNet) else None
 
     def forward(self, images):
         return self.net(images)
@@ -90,6 +142,8 @@ class HeatmapCNNModule(L.LightningModule):
         if h.jitter:
             rgb = colour_jitter(images[:, :3], h.jitter, h.jitter, h.jitter)
             images = torch.cat([rgb, images[:, 3:]], dim=1)
+        if h.blur:
+            images = torch.cat([random_blur(images[:, :3], h.blur), images[:, 3:]], dim=1)
         p_logits, g_logits, r_logits = self(images)
         # grasp channels are supervised only for the image's purposes that have a grasp map
         g_bce = F.binary_cross_entropy_with_logits(g_logits, grasp, reduction="none").mean(dim=(2, 3))
@@ -115,5 +169,5 @@ class HeatmapCNNModule(L.LightningModule):
         return {"purposes": purposes, "grasp_maps": grasp, "regions": regions}
 
     def configure_optimizers(self):
-        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        return one_cycle(opt, self.hparams.lr, self.trainer)
+        opt, peaks = self.backbone_optimizer()
+        return one_cycle(opt, peaks, self.trainer)

@@ -6,7 +6,7 @@ description: "Caltech-101: cup, laptop, cellphone, scissors, stapler, wrench (de
 name: caltech_objects
 root: ${paths.data_dir}/caltech101_subset
 classes: null  # null = every class folder
-image_size: 64  # CNN input side (pixels)
+image_size: ${oc.select:model.input_size,64}  # CNN input side (pixels): the model config's input_size
 max_side: 256  # images are kept at most this large (BoVW works at this size)
 keep_aspect: true  # CNN input: letterboxed to image_size (false: stretched to the square)
 batch_size: 16  # crop CNN: ~10 steps per epoch on Caltech's 162 training images

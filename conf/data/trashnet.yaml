@@ -6,7 +6,7 @@ description: "TrashNet: glass, metal, plastic on white posterboard"  # one line 
 name: trashnet
 root: ${paths.data_dir}/trashnet_subset
 classes: null  # null = every class folder
-image_size: 64  # CNN input side (pixels)
+image_size: ${oc.select:model.input_size,64}  # CNN input side (pixels): the model config's input_size
 max_side: 256  # images are kept at most this large (BoVW works at this size)
 keep_aspect: true  # CNN input: letterboxed to image_size (false: stretched to the square)
 batch_size: 16  # crop CNN: as chosen on Caltech (conf/data/caltech_objects.yaml)

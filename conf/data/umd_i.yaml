@@ -8,6 +8,6 @@ root: ${paths.data_dir}/umd_i/UMD_i.zip
 categories: null  # null = all; or a list, e.g. [hammer, knife, mug]
 max_side: 400
 use_depth: false  # the CNN's optional fourth input channel
-image_size: 64  # CNN input side (the map is predicted at this size, then pooled to the grid)
+image_size: ${oc.select:model.input_size,64}  # CNN input side: the model config's input_size (the map is predicted at this size, then pooled to the grid)
 batch_size: 8
 seed: ${seed}

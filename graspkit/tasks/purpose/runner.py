@@ -11,8 +11,8 @@ import numpy as np
 from omegaconf import DictConfig
 
 from datamodules.umd import AFFORDANCES, PURPOSES
-from evaluation.purpose import (cell_rates, f1_binary, normalise, purpose_errors, table_ii, table_iii, to_grid,
-                                weighted_f_measure)
+from evaluation.purpose import (balanced_threshold, f1_binary, map_average_precision, mean_rates, normalise,
+                                purpose_errors, table_ii, table_iii, to_grid, weighted_f_measure)
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
@@ -50,8 +50,13 @@ class PurposeTask:
                 out["grasp_grid"] = to_grid(out["grasp_maps"], self.cols, self.rows)
             return out
 
+        def predict_train(est, images) -> dict:  # for the threshold chosen on training images
+            out = predict_outputs(est, model.kind, images)
+            return {"grasp_grid": to_grid(out["grasp_maps"], self.cols, self.rows)} if "grasp_maps" in out else {}
+
         return run_protocol(model.make, dm.inputs, dm.targets, protocol, groups=dm.categories_,
-                            predict_split=predict_split, desc=f"{model.name} rounds", state=model.protocol_state())
+                            predict_split=predict_split, predict_train=predict_train,
+                            desc=f"{model.name} rounds", state=model.protocol_state())
 
     # ------------------------------------------------------------------ metrics
     def evaluate(self, rounds: list[SplitOutputs], dm, out: Path, model_name: str) -> dict:
@@ -78,30 +83,7 @@ class PurposeTask:
             metrics["eval/purpose_f1_macro"] = float(np.mean(f1))
             tables.append(table_ii(cats, err, model_name))
         if "grasp_grid" in rounds[0].outputs:
-            fp = np.full((len(cats), len(rounds)), np.nan)
-            fn = np.full((len(cats), len(rounds)), np.nan)
-            skipped = 0
-            for r, ro in enumerate(rounds):
-                per_cat = {c: ([], []) for c in cats}
-                for i, idx in enumerate(ro.split.test):
-                    for p, mask in dm.targets[idx]["grasp_maps"].items():
-                        if mask is None:
-                            skipped += 1
-                            continue
-                        truth = cell_labels(mask, self.cols, self.rows, self.min_fraction)
-                        pred = normalise(ro.outputs["grasp_grid"][i, PURPOSES.index(p)]) >= self.threshold
-                        a, b = cell_rates(truth, pred)
-                        per_cat[dm.categories_[idx]][0].append(a), per_cat[dm.categories_[idx]][1].append(b)
-                for c, cat in enumerate(cats):
-                    if per_cat[cat][0]:
-                        fp[c, r], fn[c, r] = 100 * np.nanmean(per_cat[cat][0]), 100 * np.nanmean(per_cat[cat][1])
-            fp_round, fn_round = np.nanmean(fp, axis=0), np.nanmean(fn, axis=0)
-            metrics["eval/grasp_fp_mean"], metrics["eval/grasp_fp_std"] = float(fp_round.mean()), float(fp_round.std())
-            metrics["eval/grasp_fn_mean"], metrics["eval/grasp_fn_std"] = float(fn_round.mean()), float(fn_round.std())
-            both = (fp_round + fn_round) / 2
-            metrics["eval/grasp_fpfn_mean"], metrics["eval/grasp_fpfn_std"] = float(both.mean()), float(both.std())
-            metrics["eval/grasp_maps_skipped"] = int(skipped)
-            tables.append(table_iii(cats, fp, fn, model_name))
+            metrics.update(self._grasp_metrics(rounds, dm, cats, model_name, tables))
             if self.overlays:
                 self._overlays(rounds[-1], dm, out / "overlays")
         if "regions" in rounds[0].outputs:
@@ -118,6 +100,57 @@ class PurposeTask:
                     metrics[f"eval/fwb_{a}"] = float(np.mean(v))
             metrics["eval/fwb_macro"] = float(np.mean([np.mean(v) for v in scores.values() if v]))
         (out / "tables.md").write_text("\n".join(tables))
+        return metrics
+
+    def _maps(self, dm, indices, grids) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """(category, truth grid, normalised score grid) per (image, purpose with a grasp map)."""
+        maps = []
+        for i, idx in enumerate(indices):
+            for p, mask in dm.targets[idx]["grasp_maps"].items():
+                if mask is not None:
+                    maps.append((dm.categories_[idx], cell_labels(mask, self.cols, self.rows, self.min_fraction),
+                                 normalise(grids[i, PURPOSES.index(p)])))
+        return maps
+
+    def _grasp_metrics(self, rounds: list[SplitOutputs], dm, cats, model_name: str, tables: list) -> dict:
+        """FP / FN rates at the fixed rule and at each round's balanced threshold (chosen on that
+        round's training images), and cell-level average precision; per category, then round."""
+        shape = (len(cats), len(rounds))
+        rates = {rule: (np.full(shape, np.nan), np.full(shape, np.nan)) for rule in ("fixed", "tuned")}
+        ap, thresholds = np.full(shape, np.nan), []
+        tuned = all("train_grasp_grid" in ro.outputs for ro in rounds)
+        for r, ro in enumerate(rounds):
+            test = self._maps(dm, ro.split.test, ro.outputs["grasp_grid"])
+            rule_t = {"fixed": self.threshold}
+            if tuned:
+                train = self._maps(dm, ro.split.train, ro.outputs["train_grasp_grid"])
+                rule_t["tuned"] = balanced_threshold([t for _, t, _ in train], [g for _, _, g in train])
+                thresholds.append(rule_t["tuned"])
+            for c, cat in enumerate(cats):
+                mine = [(t, g) for k, t, g in test if k == cat]
+                if not mine:
+                    continue
+                truths, grids = [t for t, _ in mine], [g for _, g in mine]
+                for rule, th in rule_t.items():
+                    fp, fn = mean_rates(truths, grids, np.array([th]))
+                    rates[rule][0][c, r], rates[rule][1][c, r] = 100 * fp[0], 100 * fn[0]
+                ap[c, r] = 100 * np.nanmean([map_average_precision(t, g) for t, g in mine])
+        metrics = {"eval/grasp_maps_skipped": int(sum(m is None for ro in rounds for idx in ro.split.test
+                                                      for m in dm.targets[idx]["grasp_maps"].values()))}
+        for rule, suffix in (("fixed", ""), ("tuned", "_tuned")):
+            if rule == "tuned" and not tuned:
+                continue
+            fp_round, fn_round = (np.nanmean(a, axis=0) for a in rates[rule])
+            both = (fp_round + fn_round) / 2
+            for key, v in (("fp", fp_round), ("fn", fn_round), ("fpfn", both)):
+                metrics[f"eval/grasp_{key}{suffix}_mean"], metrics[f"eval/grasp_{key}{suffix}_std"] = float(v.mean()), float(v.std())
+            label = (f"0.5 of each map's maximum" if rule == "fixed" else
+                     "equal FP and FN rates on each round's training images")
+            tables.append(table_iii(cats, *rates[rule], model_name, label))
+        ap_round = np.nanmean(ap, axis=0)
+        metrics["eval/grasp_ap_mean"], metrics["eval/grasp_ap_std"] = float(ap_round.mean()), float(ap_round.std())
+        if thresholds:
+            metrics["eval/grasp_threshold_mean"] = float(np.mean(thresholds))
         return metrics
 
     def _overlays(self, ro: SplitOutputs, dm, folder: Path) -> None:
