@@ -1,5 +1,6 @@
 """Scene task speed: segmentation ms per 640x480 image (the paper's edges; the depth variant),
-BoVW and crop-CNN ms per crop (eager and ONNX Runtime).
+BoVW ms per crop, and crops/s of the crop CNNs (the pretrained EfficientNet-Lite0 at 224 px
+and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches of 16).
 
     python benchmarks/scene_benchmark.py
 """
@@ -32,19 +33,27 @@ def main() -> None:
     bovw = BoVWClassifier(vocabulary_size=200).fit(data.images[idx], data.labels[idx])
     crop = data.images[1]
     bovw_ms = per_call_ms(lambda: bovw.predict_proba([crop]), n=20)
-    cnn = CropCNNModule(3).eval()
-    inf = cnn.inference_module()
-    x = images_to_tensor([crop], 64)
-    eager_ms = per_call_ms(lambda: inf(images_to_tensor([crop], 64)), n=50)
-    with tempfile.TemporaryDirectory() as tmp:
-        sess = onnx_session_for(inf, x, "images", "probabilities", Path(tmp))
-        ort_ms = per_call_ms(lambda: sess.run(None, {"images": images_to_tensor([crop], 64).numpy()}), n=50)
+    cnn_rows = []
+    for name, kwargs, size in (("EfficientNet-Lite0", dict(backbone="efficientnet_lite0"), 224),
+                               ("from scratch", dict(backbone="scratch"), 64)):
+        inf = CropCNNModule(3, **kwargs).eval().inference_module()
+        one, batch = images_to_tensor([crop], size), images_to_tensor([crop] * 16, size)
+        with torch.no_grad():
+            eager_ms = per_call_ms(lambda: inf(images_to_tensor([crop], size)), n=20)
+            eager_b = per_call_ms(lambda: inf(batch), n=5) / 16
+        with tempfile.TemporaryDirectory() as tmp:
+            sess = onnx_session_for(inf, one, "images", "probabilities", Path(tmp))
+            ort_ms = per_call_ms(lambda: sess.run(None, {"images": images_to_tensor([crop], size).numpy()}), n=30)
+            ort_b = per_call_ms(lambda: sess.run(None, {"images": batch.numpy()}), n=10) / 16
+        cnn_rows += [(f"crop CNN, {name} {size}px, eager (flip TTA)", f"{1000 / eager_ms:.0f} crops/s one at a time, "
+                      f"{1000 / eager_b:.0f} crops/s in batches of 16"),
+                     (f"crop CNN, {name} {size}px, ONNX Runtime (flip TTA)", f"{1000 / ort_ms:.0f} crops/s one at a time, "
+                      f"{1000 / ort_b:.0f} crops/s in batches of 16")]
     report(f"scene parsing, torch threads {torch.get_num_threads()}", [
         ("segmentation, paper's edges, 640x480", f"{edge_ms:.1f} ms/image"),
         ("segmentation, depth variant, 640x480", f"{depth_ms:.1f} ms/image"),
         ("BoVW (dense SIFT, 200 words) per crop", f"{bovw_ms:.1f} ms"),
-        ("crop CNN eager per crop (with flip TTA)", f"{eager_ms:.2f} ms"),
-        ("crop CNN ONNX Runtime per crop", f"{ort_ms:.2f} ms"),
+        *cnn_rows,
     ])
 
 

@@ -7,4 +7,4 @@ defaults:
 hydra:
   sweeper:
     params:
-      model: purpose_svm,grasp_glm,heatmap_cnn
+      model: purpose_svm,grasp_glm,heatmap_cnn,heatmap_cnn_scratch

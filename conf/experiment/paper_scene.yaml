@@ -8,7 +8,7 @@ hydra:
   sweeper:
     params:
       data: caltech_objects,trashnet
-      model: bovw_svm,crop_cnn
+      model: bovw_svm,crop_cnn,crop_cnn_scratch
 
 # 5 random splits (the task's default): one Caltech split's accuracy (72 test images) has a
 # standard error of about 0.04.

@@ -4,6 +4,7 @@ description: "beyond the paper: U-Net on EfficientNet-Lite0 (ImageNet weights): 
 optimized_metric: eval/grasp_fpfn_mean
 paper: {}
 input_size: 160  # the CNN's input side: the data config's image_size follows it
+smoke: [model.input_size=64]  # the contract test's tiny run (tests/test_contract.py)
 max_epochs: 40
 # U-Net decoder on the pretrained encoder: purposes (multi-label head on the pooled deepest
 # features), grasp map per purpose, region map per affordance.
