@@ -18,6 +18,8 @@ are per-image dicts from datamodules.purpose.
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.linear_model import LogisticRegression
@@ -85,6 +87,10 @@ class PurposeSVM(BaseEstimator):
         return self.decision_function(images) > 0
 
 
+def _digest(image: np.ndarray) -> str:
+    return hashlib.sha1(np.ascontiguousarray(image).tobytes() + str(image.shape).encode()).hexdigest()
+
+
 class GraspGLM(BaseEstimator):
     outputs = ("grasp_maps",)
 
@@ -107,11 +113,24 @@ class GraspGLM(BaseEstimator):
         return CellFeatures(**f)
 
     def cell_features(self, images) -> np.ndarray:
-        return self.bank.batch([rgb_of(im) for im in images])
+        cache = getattr(self, "_fit_cache", {})
+        keys = [_digest(im) for im in images]
+        todo = [i for i, k in enumerate(keys) if k not in cache]
+        fresh = dict(zip(todo, self.bank.batch([rgb_of(images[i]) for i in todo]))) if todo else {}
+        return np.stack([fresh[i] if i in fresh else cache[k] for i, k in enumerate(keys)])
+
+    def __getstate__(self):
+        state = super().__getstate__()
+        state.pop("_fit_cache", None)  # the training images' features: not part of the model
+        return state
 
     def fit(self, images, targets):
         bank = self.bank
+        self._fit_cache = {}
         F = self.cell_features(images)  # (N, R, C, D)
+        # Kept for this object's life (not exported): predicting the training images again, as
+        # the threshold chosen on training images does, reuses their features.
+        self._fit_cache = {_digest(im): f for im, f in zip(images, F)}
         n, rows, cols, dim = F.shape
         flat = F.reshape(n, rows * cols, dim)
         self.scaler_ = StandardScaler().fit(flat.reshape(-1, dim))

@@ -33,9 +33,9 @@ print(json.dumps(result, indent=1))"""),
     "purpose": [
         new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
                           "vs. true (green) grasp maps.\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v2`."),
+                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v3`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v2',
+SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v3',
                     ['experiment=paper_purpose', 'task.protocol.n_rounds=1', 'trainer.max_epochs=5'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""import matplotlib.pyplot as plt
@@ -67,16 +67,24 @@ result = json.loads(predict(export, '--image', tmp / 'hammer.jpg', '--out', tmp 
 print(json.dumps(result, indent=1)[:1500])
 for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
     display(Image(filename=str(png), width=480))"""),
+        new_markdown_cell("## Tools from other photos\nThe pretrained heatmap CNN on tool photos that are not UMD's turntable "
+                          "shots: Caltech-101's wrench and scissors (other backgrounds, scales and cameras)."),
+        new_code_cell("""for photo in ['wrench/image_0001.jpg', 'scissors/image_0002.jpg']:
+    out = tmp / Path(photo).parent.name
+    result = json.loads(predict(export, '--image', ROOT / 'data/caltech101_subset' / photo, '--out', out, '--json').stdout)
+    print(photo, result['purposes'], {k: round(v, 2) for k, v in (result['purpose_scores'] or {}).items()})
+    for png in sorted(out.glob('*.png'))[:1]:
+        display(Image(filename=str(png), width=480))"""),
     ],
     "scene": [
         new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
                           "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
                           "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v5`."),
+                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v6`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('scene', 'logs/paper_scene_v5',
+SWEEP = paper_sweep('scene', 'logs/paper_scene_v6',
                     ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=4',
-                     'data.max_side=128'])
+                     'data.max_side=128', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)
@@ -89,6 +97,12 @@ export = next(SWEEP.glob('*_bovw_svm/export'))
 objects = json.loads(predict(export, '--image', ROOT / 'data/rgbd_tabletop/red_mug.npz', '--out', tmp, '--json').stdout)
 print(json.dumps(objects, indent=1)[:1500])
 display(Image(filename=str(next(tmp.glob('*.png'))), width=480))"""),
+        new_markdown_cell("## Crops from other photos\nThe pretrained crop CNN (trained on Caltech-101) on the objects of real "
+                          "RGB-D table captures it has never seen: mugs and bowls on a textured table."),
+        new_code_cell("""export = next(SWEEP.glob('*_crop_cnn/export'))
+for capture in ['red_mug', 'blue_mug', 'green_bowl']:
+    found = json.loads(predict(export, '--image', ROOT / f'data/rgbd_tabletop/{capture}.npz', '--out', tmp / capture, '--json').stdout)
+    print(capture, [(o['label'], round(o['score'], 2)) for o in found])"""),
     ],
     "shape3d": [
         new_markdown_cell("# 3D grasp typing\n\nEigenshape classifiers (weighted Euclidean, MLP, SVM) and PointNet on "

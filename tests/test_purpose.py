@@ -8,7 +8,8 @@ import torch
 
 from datamodules.purpose import PurposeDataModule, encode_targets, targets_of
 from datamodules.umd import AFFORDANCES, PURPOSES, grasp_map, load_umd, purposes_of
-from evaluation.purpose import cell_rates, purpose_errors, weighted_f_measure
+from evaluation.purpose import (balanced_threshold, cell_rates, map_average_precision, mean_rates, purpose_errors,
+                                weighted_f_measure)
 from evaluation.protocols import CategoryHalves
 from models.heatmap_cnn import HeatmapCNNModule
 from models.purpose_classical import GraspGLM, PurposeSVM
@@ -116,6 +117,33 @@ def test_metrics_by_hand():
     assert np.isclose(weighted_f_measure(gt.astype(float), gt), 1.0)
     assert weighted_f_measure(np.zeros((40, 40)), gt) < 1e-6
     assert 0.5 < weighted_f_measure(np.roll(gt, 2, axis=0).astype(float), gt) < 1.0
+
+
+def test_threshold_rules_and_average_precision_by_hand():
+    truth = np.array([[True, True, False, False]])
+    score = np.array([[0.9, 0.4, 0.3, 0.1]])
+    fp, fn = mean_rates([truth], [score], np.array([0.2, 0.35, 0.5]))
+    assert np.allclose(fp, [0.5, 0.0, 0.0]) and np.allclose(fn, [0.0, 0.0, 0.5])
+    # FP = FN first at 0.31-0.40 (both 0): the lowest of them is the equal-error threshold
+    assert balanced_threshold([truth], [score]) == 0.31
+    # two maps, the rates averaged over maps
+    fp2, fn2 = mean_rates([truth, ~truth], [score, score], np.array([0.35]))
+    assert np.allclose(fp2, [0.5]) and np.allclose(fn2, [0.5])
+    # AP: ranking 0.9 (hit), 0.4 (hit) -> 1; a miss ranked first -> (1/2 + 2/3) / 2
+    assert map_average_precision(truth, score) == 1.0
+    assert np.isclose(map_average_precision(np.array([False, True, True]), np.array([0.9, 0.5, 0.1])), (1 / 2 + 2 / 3) / 2)
+    assert np.isnan(map_average_precision(np.zeros(3, bool), np.ones(3)))
+
+
+def test_grasp_glm_reuses_its_training_features_and_does_not_export_them(umd):
+    glm = GraspGLM(features={"grid_cols": 16, "grid_rows": 12, "cell_px": 5})
+    train = _split(umd).train[::4]
+    glm.fit(umd.inputs[train], umd.targets[train])
+    assert len(glm._fit_cache) == len(train) and "_fit_cache" not in glm.__getstate__()
+    again = glm.predict_outputs(umd.inputs[train[:3]])["grasp_maps"]
+    fresh = GraspGLM(**glm.get_params())
+    fresh.__dict__.update({k: v for k, v in glm.__getstate__().items() if k.endswith("_") and not k.startswith("_")})
+    np.testing.assert_allclose(fresh.predict_outputs(umd.inputs[train[:3]])["grasp_maps"], again)
 
 
 def test_category_halves_protocol(umd):

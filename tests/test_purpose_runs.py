@@ -36,7 +36,7 @@ def glm_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def cnn_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("heatmap_cnn")
-    return out, train(compose_aff(out, "model=heatmap_cnn", "trainer.max_epochs=1", *SMALL_GRID))
+    return out, train(compose_aff(out, "model=heatmap_cnn_scratch", "trainer.max_epochs=1", *SMALL_GRID))
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
-"""The README's generated scene comparison: per-split pairs and the paired difference's standard error."""
+"""The README's generated comparisons: the scene CNNs against BoVW (per-split pairs and the paired
+difference's standard error), the purpose maps at both threshold rules."""
 
 from scripts.readme_results import comparisons
 
@@ -15,9 +16,24 @@ def test_scene_comparison_pairs_splits_and_gives_the_standard_error():
     assert "per split CNN/BoVW 0.900/0.800, 0.900/0.900, 0.600/0.700" in line
     assert "paired difference +0.000 ± 0.058 (standard error over 3 splits; CNN ahead on 1, behind on 1)" in line
     assert "does not beat" in line
+    jobs.append(job("crop_cnn_scratch", "caltech", [0.5, 0.6, 0.7]))
+    assert [ln.split(":")[1].split("(")[0].strip() for ln in comparisons("scene", jobs)] == ["crop_cnn", "crop_cnn_scratch"]
 
 
 def test_scene_comparison_without_repeats_has_no_paired_part():
     jobs = [job("bovw_svm", "trashnet", [0.6]), job("crop_cnn", "trashnet", [0.7])]
     (line,) = comparisons("scene", jobs)
-    assert line == "- trashnet: crop_cnn 0.700 vs bovw_svm 0.600: the CNN beats BoVW (+0.100)."
+    assert line == "- trashnet: crop_cnn (pretrained EfficientNet-Lite0) 0.700 vs bovw_svm 0.600: it beats BoVW (+0.100)."
+
+
+def test_purpose_comparison_reports_both_threshold_rules_and_ap():
+    def maps(model, fpfn):
+        keys = {"fp_tuned": 4.0, "fn_tuned": 6.0, "fpfn_tuned": fpfn, "fp": 2.0, "fn": 30.0, "ap": 80.0, "threshold": 0.31}
+        return {"model": model, "data": "umd_i", "overrides": [],
+                "metrics": {f"eval/grasp_{k}_mean": v for k, v in keys.items()}}
+
+    lines = comparisons("purpose", [maps("grasp_glm", 20.0), maps("heatmap_cnn", 5.0)])
+    assert lines[0].startswith("- grasp_glm: FP 4.00% / FN 6.00% at the threshold chosen on each round's training images")
+    assert "mean threshold 0.31" in lines[0] and "FP 2.00% / FN 30.00% at 0.5 of the maximum" in lines[0]
+    assert lines[-1] == ("- Mean of FP and FN at the tuned threshold: heatmap_cnn 5.00% vs grasp_glm 20.00% on the same "
+                         "splits: 15.00 points lower.")

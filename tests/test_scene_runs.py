@@ -31,7 +31,7 @@ def bovw_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def cnn_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("crop_cnn")
-    value = train(compose_scene(out, "model=crop_cnn", "data=trashnet", "data.max_side=128", "trainer.max_epochs=2"))
+    value = train(compose_scene(out, "model=crop_cnn_scratch", "data=trashnet", "data.max_side=128", "trainer.max_epochs=2"))
     return out, value
 
 

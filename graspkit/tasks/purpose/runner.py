@@ -174,6 +174,12 @@ class PurposeTask:
             est.fit(dm.inputs, dm.targets) if model.kind == "estimator" else est.fit(dm.inputs, dm.targets, quiet=False)
             meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images",
                                          ["purposes", "grasp_maps", "regions"]))
+            if "grasp_maps" in model_outputs(est, model.kind):
+                # predict's grasp cells: the balanced threshold on the export's own training images
+                maps = self._maps(dm, range(len(dm.inputs)), to_grid(predict_outputs(est, model.kind, dm.inputs)["grasp_maps"],
+                                                                   self.cols, self.rows))
+                meta["threshold"] = balanced_threshold([t for _, t, _ in maps], [g for _, _, g in maps])
+                meta["threshold_rule"] = "equal FP and FN rates on the training images"
             meta["outputs"] = list(model_outputs(est, model.kind))
             if model.kind != "estimator":
                 meta["image_size"], meta["in_channels"] = dm.image_size, dm.in_channels
@@ -192,10 +198,22 @@ class PurposeTask:
 
 
 def readme_comparisons(jobs: list[dict]) -> list[str]:
-    """The README's line under the paper table (scripts/readme_results.py)."""
-    glm, cnn = job_metric(jobs, "grasp_glm", "eval/grasp_fpfn_mean"), job_metric(jobs, "heatmap_cnn", "eval/grasp_fpfn_mean")
-    if glm is None or cnn is None:
-        return []
-    verdict = "lower" if cnn < glm else "higher"
-    return [f"- Grasp maps, mean of FP and FN rates: heatmap_cnn {cnn:.2f}% vs grasp_glm {glm:.2f}% "
-            f"on the same splits: the CNN is {abs(glm - cnn):.2f} points {verdict}."]
+    """The README's lines under the paper table: each grasp-map model's FP / FN rates at the
+    threshold chosen on training images and its average precision, and the CNNs against the GLM."""
+    lines = []
+    for name in ("grasp_glm", "heatmap_cnn", "heatmap_cnn_scratch"):
+        fp, fn = (job_metric(jobs, name, f"eval/grasp_{k}_tuned_mean") for k in ("fp", "fn"))
+        ap, th = job_metric(jobs, name, "eval/grasp_ap_mean"), job_metric(jobs, name, "eval/grasp_threshold_mean")
+        fixed = [job_metric(jobs, name, f"eval/grasp_{k}_mean") for k in ("fp", "fn")]
+        if None not in (fp, fn, ap, th) and None not in fixed:
+            lines.append(f"- {name}: FP {fp:.2f}% / FN {fn:.2f}% at the threshold chosen on each round's training images "
+                         f"(equal FP and FN rates there; mean threshold {th:.2f} of the map's maximum), FP {fixed[0]:.2f}% / "
+                         f"FN {fixed[1]:.2f}% at 0.5 of the maximum; cell average precision {ap:.1f}%.")
+    glm = job_metric(jobs, "grasp_glm", "eval/grasp_fpfn_tuned_mean")
+    for cnn in ("heatmap_cnn", "heatmap_cnn_scratch"):
+        c = job_metric(jobs, cnn, "eval/grasp_fpfn_tuned_mean")
+        if glm is not None and c is not None:
+            verdict = "lower" if c < glm else "higher"
+            lines.append(f"- Mean of FP and FN at the tuned threshold: {cnn} {c:.2f}% vs grasp_glm {glm:.2f}% on the same "
+                         f"splits: {abs(glm - c):.2f} points {verdict}.")
+    return lines

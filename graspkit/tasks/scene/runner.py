@@ -93,24 +93,27 @@ class SceneTask:
 
 
 def readme_comparisons(jobs: list[dict]) -> list[str]:
-    """The README's lines under the paper table: the CNN against BoVW per dataset."""
+    """The README's lines under the paper table: each CNN (pretrained, from scratch) against BoVW
+    per dataset, split by split."""
     lines = []
     for data in sorted({j.get("data") for j in jobs if j.get("data")}):
-        b, c = job_metric(jobs, "bovw_svm", "eval/acc_mean", data), job_metric(jobs, "crop_cnn", "eval/acc_mean", data)
-        if b is not None and c is not None:
-            verdict = "beats" if c > b else "does not beat"
-            line = f"- {data}: crop_cnn {c:.3f} vs bovw_svm {b:.3f}: the CNN {verdict} BoVW ({c - b:+.3f})"
-            lines.append(line + paired_splits(jobs, data) + ".")
+        b = job_metric(jobs, "bovw_svm", "eval/acc_mean", data)
+        for cnn, what in (("crop_cnn", "pretrained EfficientNet-Lite0"), ("crop_cnn_scratch", "from scratch")):
+            c = job_metric(jobs, cnn, "eval/acc_mean", data)
+            if b is not None and c is not None:
+                verdict = "beats" if c > b else "does not beat"
+                line = f"- {data}: {cnn} ({what}) {c:.3f} vs bovw_svm {b:.3f}: it {verdict} BoVW ({c - b:+.3f})"
+                lines.append(line + paired_splits(jobs, data, cnn) + ".")
     return lines
 
 
-def paired_splits(jobs: list[dict], data: str) -> str:
+def paired_splits(jobs: list[dict], data: str, cnn: str = "crop_cnn") -> str:
     """Both classifiers ran on the same splits: their per-split accuracies side by side and the
     standard error of the mean paired difference, which says whether the gap is larger than the
     split-to-split noise."""
     pairs = []
     while True:
-        b, c = (job_metric(jobs, m, f"eval/acc_repeat{len(pairs)}", data) for m in ("bovw_svm", "crop_cnn"))
+        b, c = (job_metric(jobs, m, f"eval/acc_repeat{len(pairs)}", data) for m in ("bovw_svm", cnn))
         if b is None or c is None:
             break
         pairs.append((c, b))
