@@ -188,7 +188,6 @@ class CropCNNModule(backbones.BackboneFineTuning, L.LightningModule):
 
             opt.step(closure)
 
-
     def forward(self, images):
         return self.net(images)
 

@@ -3,7 +3,6 @@ EfficientNet-Lite0 tensor for tensor, give the reference implementation's logits
 real cup, and the models built on it train and freeze as configured."""
 
 import cv2
-import numpy as np
 import pytest
 import torch
 

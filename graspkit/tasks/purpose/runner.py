@@ -143,8 +143,9 @@ class PurposeTask:
             fp_round, fn_round = (np.nanmean(a, axis=0) for a in rates[rule])
             both = (fp_round + fn_round) / 2
             for key, v in (("fp", fp_round), ("fn", fn_round), ("fpfn", both)):
-                metrics[f"eval/grasp_{key}{suffix}_mean"], metrics[f"eval/grasp_{key}{suffix}_std"] = float(v.mean()), float(v.std())
-            label = (f"0.5 of each map's maximum" if rule == "fixed" else
+                name = f"eval/grasp_{key}{suffix}"
+                metrics[f"{name}_mean"], metrics[f"{name}_std"] = float(v.mean()), float(v.std())
+            label = ("0.5 of each map's maximum" if rule == "fixed" else
                      "equal FP and FN rates on each round's training images")
             tables.append(table_iii(cats, *rates[rule], model_name, label))
         ap_round = np.nanmean(ap, axis=0)
