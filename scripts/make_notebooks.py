@@ -36,7 +36,8 @@ print(json.dumps(result, indent=1))"""),
                           "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v3`."),
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v3',
-                    ['experiment=paper_purpose', 'task.protocol.n_rounds=1', 'trainer.max_epochs=5'])
+                    ['experiment=paper_purpose', 'model=purpose_svm,grasp_glm,heatmap_cnn', 'task.protocol.n_rounds=1',
+                     'trainer.max_epochs=5', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""import matplotlib.pyplot as plt
 import matplotlib.image as mpimg
@@ -83,7 +84,8 @@ for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
                           "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v6`."),
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('scene', 'logs/paper_scene_v6',
-                    ['experiment=paper_scene', 'data=caltech_objects', 'task.protocol.n_repeats=1', 'trainer.max_epochs=4',
+                    ['experiment=paper_scene', 'data=caltech_objects', 'model=bovw_svm,crop_cnn', 'task.protocol.n_repeats=1',
+                     'trainer.max_epochs=4',
                      'data.max_side=128', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
