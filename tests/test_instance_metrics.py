@@ -1,0 +1,59 @@
+"""UOIS-style instance metrics (evaluation/instances.py) on hand-computed scenes."""
+
+import numpy as np
+import pytest
+
+from evaluation.instances import average, score
+
+
+def boxes(shape, *rects):
+    """A label image with one instance per (y0, y1, x0, x1) rectangle."""
+    lab = np.zeros(shape, int)
+    for k, (y0, y1, x0, x1) in enumerate(rects, start=1):
+        lab[y0:y1, x0:x1] = k
+    return lab
+
+
+def test_a_perfect_segmentation_scores_one_everywhere():
+    true = boxes((40, 60), (5, 15, 5, 25), (20, 35, 30, 55))
+    s = score(true.copy(), true)
+    assert (s.overlap_p, s.overlap_r, s.overlap_f, s.boundary_f, s.iou75, s.spurious) == (1, 1, 1, 1, 1, 0)
+
+
+def test_two_touching_objects_merged_into_one():
+    # true: two 10 x 10 squares side by side; predicted: one 10 x 20 blob covering both
+    true = boxes((30, 40), (10, 20, 5, 15), (10, 20, 15, 25))
+    pred = boxes((30, 40), (10, 20, 5, 25))
+    s = score(pred, true)
+    # the blob matches one square: 100 of its 200 pixels, 100 of the 200 true pixels
+    assert s.overlap_p == pytest.approx(0.5) and s.overlap_r == pytest.approx(0.5) and s.overlap_f == pytest.approx(0.5)
+    assert s.iou75 == 0.0 and s.spurious == 0 and s.found == 1 and s.objects == 2
+
+
+def test_a_spurious_object_lowers_precision_only():
+    true = boxes((30, 40), (5, 15, 5, 15))
+    pred = boxes((30, 40), (5, 15, 5, 15), (20, 25, 30, 35))  # + a 5 x 5 false object
+    s = score(pred, true)
+    assert s.overlap_r == 1.0 and s.overlap_p == pytest.approx(100 / 125) and s.spurious == 1 and s.iou75 == 1.0
+
+
+def test_iou_threshold_and_boundary_tolerance():
+    true = boxes((40, 40), (10, 30, 10, 30))  # 20 x 20
+    pred = boxes((40, 40), (10, 30, 11, 31))  # shifted by one pixel: IoU 380 / 420 = 0.905
+    s = score(pred, true, tolerance=1)
+    assert s.iou75 == 1.0 and s.boundary_f == 1.0  # every boundary pixel within 1 px of the other's
+    far = boxes((40, 40), (10, 30, 16, 36))  # shifted by 6: IoU 280 / 520 = 0.54
+    s = score(far, true, tolerance=1)
+    assert s.iou75 == 0.0 and s.boundary_f < 0.7
+
+
+def test_empty_scenes_and_averages():
+    empty = np.zeros((10, 10), int)
+    assert score(empty, empty).overlap_f == 1.0
+    one = boxes((10, 10), (2, 5, 2, 5))
+    missed = score(empty, one)
+    assert missed.overlap_r == 0.0 and missed.overlap_f == 0.0 and missed.iou75 == 0.0
+    avg = average([score(one, one), missed])
+    assert avg["overlap_f"] == 0.5 and avg["scenes"] == 2 and avg["spurious"] == 0.0
+    with pytest.raises(ValueError):
+        average([])
