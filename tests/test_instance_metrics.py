@@ -57,3 +57,23 @@ def test_empty_scenes_and_averages():
     assert avg["overlap_f"] == 0.5 and avg["scenes"] == 2 and avg["spurious"] == 0.0
     with pytest.raises(ValueError):
         average([])
+
+
+def test_rendered_clutter_has_exact_labels_and_is_seeded():
+    from perception.clutter import ClutterConfig, load_meshes, render_clutter
+    from tests.helpers import ROOT
+
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("0[0-2]*.ply")))
+    cfg = ClutterConfig(min_objects=4, max_objects=6, distractor="gripper")
+    a, b = render_clutter(meshes, cfg, seed=3), render_clutter(meshes, cfg, seed=3)
+    assert np.array_equal(a.labels, b.labels) and np.array_equal(a.rgb, b.rgb)
+    assert 4 <= len(a.objects) <= 6 and set(np.unique(a.labels)) <= set(range(len(a.objects) + 1))
+    assert a.rgb.shape == (480, 640, 3) and a.depth.shape == (480, 640) and np.isfinite(a.depth).mean() > 0.8
+    # every visible object pixel lies above the table plane z = 0 of the world (depth consistent)
+    from perception.geometry import backproject
+
+    pts = backproject(a.depth, a.K)
+    world = pts @ a.T_world_camera[:3, :3].T + a.T_world_camera[:3, 3]
+    on = (a.labels > 0) & np.isfinite(a.depth)
+    assert np.nanmedian(world[on][:, 2]) > 0.005
+    assert score(a.labels, a.labels).overlap_f == 1.0

@@ -1,0 +1,168 @@
+"""Rendered cluttered tables with exact instance labels: real YCB meshes on a finite table, seen
+from a robot's overhead RGB-D camera with the project's calibrated sensor noise
+(perception/render.py). No labelled real clutter ships here; this is the nearest real thing.
+
+A scene: a table top (`table_size`, z = 0) standing `table_height` above the floor; 3-10 objects
+upright or lying down (`lying`), some placed against another (`touching`), some at the table's
+edge; a distractor at the image border (a wall beyond the table, or a gripper-like box hanging
+above the table's edge), which is not an object. Ground truth: an instance label image
+(0 = table, floor and distractors; k = the k-th object).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from perception.render import CaptureConfig, _sensor, _value_noise, load_mesh, look_at
+
+
+@dataclass
+class ClutterConfig:
+    min_objects: int = 3
+    max_objects: int = 10
+    table_size: tuple = (0.9, 0.7)  # metres, x by y
+    table_height: float = 0.7  # table top above the floor
+    lying: float = 0.3  # share of objects laid on their side
+    touching: float = 0.4  # share of objects placed against an earlier one
+    edge: float = 0.15  # share of objects placed at the table's edge
+    camera_height: float = 0.75  # above the table top
+    camera_tilt_deg: float = 20.0  # from straight down
+    distractor: str = "random"  # random | wall | gripper | none
+    capture: CaptureConfig = field(default_factory=lambda: CaptureConfig(max_range=2.0))
+
+
+@dataclass
+class ClutterScene:
+    rgb: np.ndarray  # HxWx3 uint8
+    depth: np.ndarray  # HxW float32 metres, NaN = no reading
+    K: np.ndarray
+    labels: np.ndarray  # HxW int32: 0 = not an object, k = objects[k - 1]
+    objects: list[str]
+    T_world_camera: np.ndarray
+
+
+def _rotation(yaw: float, lying: bool, rng) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    Rz = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])
+    if not lying:
+        return Rz
+    a = np.pi / 2 * (1 if rng.random() < 0.5 else -1)
+    Rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    return Rz @ Rx
+
+
+def _box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    v = np.array([[x0, y0, z0], [x1, y0, z0], [x1, y1, z0], [x0, y1, z0],
+                  [x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], np.float32)
+    f = np.array([[0, 2, 1], [0, 3, 2], [4, 5, 6], [4, 6, 7], [0, 1, 5], [0, 5, 4],
+                  [1, 2, 6], [1, 6, 5], [2, 3, 7], [2, 7, 6], [3, 0, 4], [3, 4, 7]], np.int32)
+    return v, f
+
+
+def place_objects(meshes: dict, cfg: ClutterConfig, rng) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """(name, world vertices, triangles) per placed object: resting on the table, footprints
+    (axis-aligned in x, y) apart, or against an earlier object (1-4 mm gap) for `touching`."""
+    names = sorted(meshes)
+    n = int(rng.integers(cfg.min_objects, cfg.max_objects + 1))
+    hx, hy = cfg.table_size[0] / 2, cfg.table_size[1] / 2
+    placed, boxes = [], []
+    for name in rng.choice(names, size=n, replace=len(names) < n):
+        v = np.asarray(meshes[name].vertices)
+        R = _rotation(rng.uniform(-np.pi, np.pi), rng.random() < cfg.lying, rng)
+        w = v @ R.T
+        w[:, :2] -= (w[:, :2].min(0) + w[:, :2].max(0)) / 2
+        w[:, 2] -= w[:, 2].min()
+        half = (w[:, :2].max(0) - w[:, :2].min(0)) / 2
+        if (half > [hx * 0.8, hy * 0.8]).any():
+            continue
+        for _ in range(60):
+            if boxes and rng.random() < cfg.touching:  # against an earlier object, on one side
+                bx0, by0, bx1, by1 = boxes[int(rng.integers(len(boxes)))]
+                gap = rng.uniform(0.001, 0.004)
+                side = int(rng.integers(4))
+                if side < 2:
+                    cx = bx1 + gap + half[0] if side == 0 else bx0 - gap - half[0]
+                    cy = rng.uniform(by0, by1)
+                else:
+                    cy = by1 + gap + half[1] if side == 2 else by0 - gap - half[1]
+                    cx = rng.uniform(bx0, bx1)
+            elif rng.random() < cfg.edge:  # overhanging the edge by up to a quarter of its size
+                cx, cy = rng.uniform(-hx, hx), rng.choice([-1, 1]) * (hy - half[1] * rng.uniform(0.5, 1.0))
+            else:
+                cx, cy = rng.uniform(-hx + half[0], hx - half[0]), rng.uniform(-hy + half[1], hy - half[1])
+            box = (cx - half[0], cy - half[1], cx + half[0], cy + half[1])
+            inside = abs(cx) + half[0] * 0.5 <= hx and abs(cy) + half[1] * 0.5 <= hy  # its centre half on the table
+            free = all(box[0] >= b[2] or box[2] <= b[0] or box[1] >= b[3] or box[3] <= b[1] for b in boxes)
+            if inside and free:
+                boxes.append(box)
+                placed.append((str(name), (w + [cx, cy, 0]).astype(np.float32), np.asarray(meshes[name].triangles, np.int32)))
+                break
+    return placed
+
+
+def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int = 0) -> ClutterScene:
+    """One scene from `meshes` (name -> open3d TriangleMesh, metres, z up)."""
+    import open3d as o3d
+
+    rng = np.random.default_rng(seed)
+    scene = o3d.t.geometry.RaycastingScene()
+
+    def add(v, f) -> int:
+        m = o3d.t.geometry.TriangleMesh()
+        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
+        m.triangle.indices = o3d.core.Tensor(np.asarray(f, np.int32))
+        return int(scene.add_triangles(m))
+
+    objects = place_objects(meshes, cfg, rng)
+    ids = [add(v, f) for _, v, f in objects]
+    hx, hy = cfg.table_size[0] / 2, cfg.table_size[1] / 2
+    table = add(*_box((-hx, -hy, -0.03), (hx, hy, 0.0)))
+    floor = add(*_box((-4, -4, -cfg.table_height - 0.01), (4, 4, -cfg.table_height)))
+    kind = cfg.distractor if cfg.distractor != "random" else str(rng.choice(["wall", "gripper"]))
+    distractors = []
+    if kind == "wall":  # a bin or room wall standing on the floor beyond the table's far edge
+        distractors.append(add(*_box((-1.5, hy + 0.1, -cfg.table_height), (1.5, hy + 0.15, 0.25))))
+    elif kind == "gripper":  # a gripper-like box hanging above the table's near edge
+        x = rng.uniform(-hx * 0.6, hx * 0.6)
+        distractors.append(add(*_box((x - 0.04, -hy - 0.05, 0.12), (x + 0.04, -hy + 0.08, 0.30))))
+
+    cap = cfg.capture
+    tilt = np.radians(cfg.camera_tilt_deg)
+    eye = np.array([0.0, -cfg.camera_height * np.tan(tilt), cfg.camera_height])
+    T = look_at(eye, np.array([0.0, 0.0, 0.0]), up=(0.0, 1.0, 0.0))
+    K = cap.K
+    K_rays = K.copy()
+    K_rays[:2, 2] += 0.5  # open3d casts pixel u through u + 0.5
+    rays = scene.create_rays_pinhole(o3d.core.Tensor(K_rays), o3d.core.Tensor(np.linalg.inv(T)), cap.width, cap.height)
+    hit = scene.cast_rays(rays)
+    t, geom = hit["t_hit"].numpy(), hit["geometry_ids"].numpy()
+    r = rays.numpy()
+    valid = np.isfinite(t)
+    points = r[..., :3] + r[..., 3:] * np.where(valid, t, 0)[..., None]
+    view = r[..., 3:] / np.linalg.norm(r[..., 3:], axis=-1, keepdims=True)
+    shade = np.clip(np.abs((hit["primitive_normals"].numpy() * view).sum(-1)), 0, 1)
+    tex = np.zeros(t.shape)
+    flat = valid.ravel()
+    tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], cap.texture_scale, 1 + geom.ravel()[flat] % 7)
+    # colour per surface: wood table, grey floor and distractors, a random colour per object
+    colour = np.zeros(t.shape + (3,))
+    palette = {table: (0.75, 0.55, 0.35), floor: (0.35, 0.35, 0.38), **{d: (0.6, 0.6, 0.62) for d in distractors}}
+    palette.update({i: tuple(rng.uniform(0.15, 0.95, 3)) for i in ids})
+    for g, c in palette.items():
+        colour[geom == g] = c
+    light = (0.35 + 0.65 * shade) * (0.55 + 0.45 * tex)
+    rgb = np.clip(255 * colour * light[..., None] + rng.normal(0, 2.0, colour.shape), 0, 255)
+    rgb[~valid] = 0
+    labels = np.zeros(t.shape, np.int32)
+    for k, i in enumerate(ids, start=1):
+        labels[valid & (geom == i)] = k
+    depth = _sensor(np.where(valid, t, np.nan).astype(np.float32), cap, rng)
+    return ClutterScene(rgb.astype(np.uint8), depth, K, labels, [n for n, _, _ in objects], T)
+
+
+def load_meshes(paths) -> dict:
+    return {p.stem: load_mesh(p) for p in paths}
