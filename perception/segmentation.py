@@ -105,7 +105,15 @@ class EdgeSegmenter:
 class DepthSegmenter:
     """Beyond the paper, for textured tables (wood grain defeats any edge threshold): fit the
     table plane to the depth image by RANSAC, keep pixels between `min_height` and `max_height`
-    above it, open with a disk and take connected components. Needs a depth image and K."""
+    above it, open with a disk and take connected components. Needs a depth image and K.
+
+    For cluttered tables (off by default, so the plain variant stays as it was):
+    - `workspace`: the table is the plane's largest connected inlier region and its convex hull;
+      an object must lie `min_on_table` inside that polygon, and one that touches the image
+      border must stand on the table (its lowest `contact_quantile` within `contact_height`);
+    - `split: watershed`: touching objects are cut apart by a watershed of the mask on an
+      elevation map of depth steps, surface-normal creases and colour (Sobel) edges, seeded by
+      the mask's parts away from those boundaries."""
 
     min_height: float = 0.012  # metres above the table plane
     max_height: float = 0.5
@@ -118,6 +126,19 @@ class DepthSegmenter:
     max_objects: int = 20
     seed: int = 0
     keep_stages: bool = False
+    workspace: bool = False
+    min_on_table: float = 0.5  # share of an object's pixels inside the table polygon
+    contact_height: float = 0.03  # m: a border object's lowest pixels stand this close to the table
+    contact_quantile: float = 0.05
+    split: str = "none"  # none | watershed
+    depth_step: float = 0.01  # m between neighbouring pixels: a boundary between objects
+    crease_deg: float = 40.0  # normal change across 2 px: a boundary
+    colour_weight: float = 1.0  # weight of colour edges in the elevation map
+    seed_erosion: int = 4  # px: seeds are the mask's parts this far from every boundary
+
+    def __post_init__(self):
+        if self.split not in ("none", "watershed"):
+            raise GraspkitError(f"segmentation split must be none or watershed, not {self.split!r}")
 
     def __call__(self, rgb: np.ndarray, depth: np.ndarray | None = None, K: np.ndarray | None = None) -> Segmentation:
         if depth is None or K is None:
@@ -138,7 +159,100 @@ class DepthSegmenter:
         filled = ndimage.binary_fill_holes(closed)
         stages = {"above_plane": above, "opened": filled} if self.keep_stages else {}
         min_area = max(self.min_area, self.min_area_fraction * depth.size)
-        return Segmentation(_components(filled, min_area, self.max_objects), stages)
+        if self.split == "watershed":
+            self._K = K
+            labels = self._split(filled, points, rgb, stages)
+        else:
+            labels = cv2.connectedComponents(filled.astype(np.uint8), connectivity=8)[1]
+        if self.workspace:
+            labels = self._on_table(labels, height, stages)
+        return Segmentation(_components_of_labels(labels, min_area, self.max_objects), stages)
+
+    def _on_table(self, labels: np.ndarray, height: np.ndarray, stages: dict) -> np.ndarray:
+        with np.errstate(invalid="ignore"):
+            inliers = (np.abs(height) < 2 * self.plane_distance).astype(np.uint8)
+        count, comp, stats, _ = cv2.connectedComponentsWithStats(inliers, connectivity=8)
+        if count < 2:
+            return labels
+        table = comp == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+        ys, xs = np.nonzero(table)
+        hull = cv2.convexHull(np.stack([xs, ys], axis=1).astype(np.int32))
+        polygon = np.zeros(labels.shape, np.uint8)
+        cv2.fillPoly(polygon, [hull], 1)
+        polygon = polygon.astype(bool)
+        if self.keep_stages:
+            stages["table"] = polygon
+        out = labels.copy()
+        border = np.zeros(labels.shape, bool)
+        border[[0, -1], :] = border[:, [0, -1]] = True
+        for k in np.unique(labels[labels > 0]):
+            mask = labels == k
+            inside = (mask & polygon).sum() / mask.sum()
+            drop = inside < self.min_on_table
+            if not drop and (mask & border).any():  # at the border: must stand on the table
+                h = height[mask & np.isfinite(height)]
+                drop = not h.size or np.quantile(h, self.contact_quantile) > self.contact_height
+            if drop:
+                out[mask] = 0
+        return out
+
+    def _split(self, mask: np.ndarray, points: np.ndarray, rgb: np.ndarray, stages: dict) -> np.ndarray:
+        from skimage.segmentation import watershed
+
+        z = points[..., 2]
+        holes = ~np.isfinite(z)
+        if holes.all():
+            return np.zeros(mask.shape, np.int32)
+        # no reading -> the nearest reading, then a median against the sensor's per-pixel noise
+        nearest = ndimage.distance_transform_edt(holes, return_distances=False, return_indices=True)
+        zs = cv2.medianBlur(z[tuple(nearest)].astype(np.float32), 5)
+        # depth steps across 2 px, in units of depth_step
+        step = np.zeros_like(zs)
+        step[:, 1:-1] = np.abs(zs[:, 2:] - zs[:, :-2])
+        step[1:-1, :] = np.maximum(step[1:-1, :], np.abs(zs[2:, :] - zs[:-2, :]))
+        step /= self.depth_step
+        # normal creases: normals of the smoothed surface, the angle between normals 4 px apart
+        h, w = zs.shape
+        u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+        K = self._K
+        p = np.stack([(u - K[0, 2]) * zs / K[0, 0], (v - K[1, 2]) * zs / K[1, 1], zs], axis=-1)
+        p = cv2.GaussianBlur(p, (0, 0), 1.5)
+        n = np.cross(np.gradient(p, axis=1), np.gradient(p, axis=0))
+        n /= np.linalg.norm(n, axis=-1, keepdims=True) + 1e-12
+        crease = np.zeros(mask.shape, np.float32)
+        cos_x = (n[:, 4:] * n[:, :-4]).sum(-1)
+        cos_y = (n[4:] * n[:-4]).sum(-1)
+        crease[:, 2:-2] = np.degrees(np.arccos(np.clip(cos_x, -1, 1)))
+        crease[2:-2, :] = np.maximum(crease[2:-2, :], np.degrees(np.arccos(np.clip(cos_y, -1, 1))))
+        crease /= self.crease_deg
+        smooth = cv2.GaussianBlur(rgb.astype(np.float32) / 255, (0, 0), 1.0)
+        grads = [cv2.Sobel(np.ascontiguousarray(smooth[..., c]), cv2.CV_32F, dx, dy, ksize=3)
+                 for c in range(3) for dx, dy in ((1, 0), (0, 1))]
+        colour = np.sqrt(sum(g * g for g in grads)) * self.colour_weight
+        elevation = np.maximum.reduce([step, crease, colour])
+        boundary = (elevation >= 1.0) & mask
+        seeds = cv2.erode((mask & ~boundary).astype(np.uint8), _disk(self.seed_erosion))
+        markers = cv2.connectedComponents(seeds, connectivity=4)[1]
+        if self.keep_stages:
+            stages["boundaries"] = boundary
+        labels = watershed(elevation, markers, mask=mask)
+        # a part of the mask with no seed (small, or all boundary) stays one object
+        rest = cv2.connectedComponents((mask & (labels == 0)).astype(np.uint8), connectivity=8)[1]
+        labels[rest > 0] = rest[rest > 0] + labels.max()
+        return labels
+
+
+def _components_of_labels(labels: np.ndarray, min_area: float, max_objects: int) -> list[Instance]:
+    """Instances of a label image (0 = background), largest first up to max_objects, in
+    reading order; each label's largest connected part."""
+    out = []
+    for k in np.unique(labels[labels > 0]):
+        part = _components(labels == k, min_area, 1)
+        out.extend(part)
+    out.sort(key=lambda inst: -inst.area)
+    out = out[:max_objects]
+    out.sort(key=lambda inst: (inst.bbox[1] + inst.bbox[3] / 2, inst.bbox[0]))
+    return out
 
 
 def crop(rgb: np.ndarray, inst: Instance, margin: float = 0.1, mask_background: bool = False) -> np.ndarray:

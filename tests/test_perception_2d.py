@@ -162,3 +162,31 @@ def test_perception_report_runs_on_the_real_data():
     assert "**24** components" in text
     rows = [line for line in text.splitlines() if line.startswith("| ") and not line.startswith("| capture")]
     assert len(rows) == 10 and all(r.split(" | ")[2] == "1" for r in rows)  # one depth component each
+
+
+def _table_scene():
+    """A 0.75 m table seen straight down; two boxes touching side by side (5 and 8 cm tall,
+    different colours), and a box hanging 15 cm above the table at the image border."""
+    h, w = 240, 320
+    K = np.array([[300.0, 0, (w - 1) / 2], [0, 300.0, (h - 1) / 2], [0, 0, 1]])
+    depth = np.full((h, w), 0.75, np.float32)
+    rgb = np.full((h, w, 3), 150, np.uint8)
+    depth[80:160, 60:120], rgb[80:160, 60:120] = 0.70, (200, 40, 40)
+    depth[80:160, 120:180], rgb[80:160, 120:180] = 0.67, (40, 40, 200)
+    depth[0:50, 250:320], rgb[0:50, 250:320] = 0.60, (90, 90, 90)
+    truth = np.zeros((h, w), int)
+    truth[80:160, 60:120], truth[80:160, 120:180] = 1, 2
+    return rgb, depth, K, truth
+
+
+def test_clutter_options_split_touching_objects_and_drop_a_floating_border_box():
+    from evaluation.instances import score
+
+    rgb, depth, K, truth = _table_scene()
+    plain = DepthSegmenter(min_area=100)(rgb, depth, K).instances
+    assert len(plain) == 2  # the touching boxes as one blob, and the hanging box
+    seg = DepthSegmenter(min_area=100, workspace=True, split="watershed")(rgb, depth, K).instances
+    s = score([i.mask for i in seg], truth)
+    assert len(seg) == 2 and s.spurious == 0 and s.iou75 == 1.0
+    with pytest.raises(Exception, match="split must be none or watershed"):
+        DepthSegmenter(split="graphcut")
