@@ -1,6 +1,6 @@
 name: bovw_svm
 task: scene
-description: "the paper's bag of visual words (dense SIFT, k-means, linear SVM) (default)"  # one line for train.py --help
+description: "the paper's bag of visual words (dense SIFT, k-means, linear SVM)"  # one line for train.py --help
 paper: {eval/acc_mean: 0.87}
 smoke: [model.estimator.vocabulary_size=64, model.estimator.max_side=96]  # the contract test's smallest fit
 # Bag of visual words: dense SIFT, k-means vocabulary, L2-normalised histograms, linear SVM.

@@ -1,6 +1,6 @@
 name: crop_cnn
 task: scene
-description: "beyond the paper: EfficientNet-Lite0 (ImageNet weights) fine-tuned on the crops"  # one line for train.py --help
+description: "beyond the paper: EfficientNet-Lite0 (ImageNet weights) fine-tuned on the crops (default)"  # one line for train.py --help
 paper: {}
 input_size: 224  # the CNN's input side (the weights' training size): the data config's image_size follows it
 smoke: [model.input_size=32]  # the contract test's tiny run (tests/test_contract.py)
