@@ -33,7 +33,7 @@ def test_purpose_comparison_reports_both_threshold_rules_and_ap():
                 "metrics": {f"eval/grasp_{k}_mean": v for k, v in keys.items()}}
 
     lines = comparisons("purpose", [maps("grasp_glm", 20.0), maps("heatmap_cnn", 5.0)])
-    assert lines[0].startswith("- grasp_glm: FP 4.00% / FN 6.00% at the threshold chosen on each round's training images")
-    assert "mean threshold 0.31" in lines[0] and "FP 2.00% / FN 30.00% at 0.5 of the maximum" in lines[0]
-    assert lines[-1] == ("- Mean of FP and FN at the tuned threshold: heatmap_cnn 5.00% vs grasp_glm 20.00% on the same "
-                         "splits: 15.00 points lower.")
+    assert lines == ["- grasp_glm: FP/FN 4.00/6.00% at the threshold balanced on training images (mean 0.31), "
+                     "2.00/30.00% at 0.5; AP 80.0%.",
+                     "- heatmap_cnn: FP/FN 4.00/6.00% at the threshold balanced on training images (mean 0.31), "
+                     "2.00/30.00% at 0.5; AP 80.0%."]

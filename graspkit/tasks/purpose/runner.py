@@ -200,21 +200,13 @@ class PurposeTask:
 
 def readme_comparisons(jobs: list[dict]) -> list[str]:
     """The README's lines under the paper table: each grasp-map model's FP / FN rates at the
-    threshold chosen on training images and its average precision, and the CNNs against the GLM."""
+    threshold chosen on training images (equal FP and FN there) and at 0.5 of the maximum, and
+    its cell average precision."""
     lines = []
     for name in ("grasp_glm", "heatmap_cnn", "heatmap_cnn_scratch"):
-        fp, fn = (job_metric(jobs, name, f"eval/grasp_{k}_tuned_mean") for k in ("fp", "fn"))
-        ap, th = job_metric(jobs, name, "eval/grasp_ap_mean"), job_metric(jobs, name, "eval/grasp_threshold_mean")
-        fixed = [job_metric(jobs, name, f"eval/grasp_{k}_mean") for k in ("fp", "fn")]
-        if None not in (fp, fn, ap, th) and None not in fixed:
-            lines.append(f"- {name}: FP {fp:.2f}% / FN {fn:.2f}% at the threshold chosen on each round's training images "
-                         f"(equal FP and FN rates there; mean threshold {th:.2f} of the map's maximum), FP {fixed[0]:.2f}% / "
-                         f"FN {fixed[1]:.2f}% at 0.5 of the maximum; cell average precision {ap:.1f}%.")
-    glm = job_metric(jobs, "grasp_glm", "eval/grasp_fpfn_tuned_mean")
-    for cnn in ("heatmap_cnn", "heatmap_cnn_scratch"):
-        c = job_metric(jobs, cnn, "eval/grasp_fpfn_tuned_mean")
-        if glm is not None and c is not None:
-            verdict = "lower" if c < glm else "higher"
-            lines.append(f"- Mean of FP and FN at the tuned threshold: {cnn} {c:.2f}% vs grasp_glm {glm:.2f}% on the same "
-                         f"splits: {abs(glm - c):.2f} points {verdict}.")
+        keys = ("fp_tuned", "fn_tuned", "threshold", "fp", "fn", "ap")
+        v = [job_metric(jobs, name, f"eval/grasp_{k}_mean") for k in keys]
+        if None not in v:
+            lines.append(f"- {name}: FP/FN {v[0]:.2f}/{v[1]:.2f}% at the threshold balanced on training images "
+                         f"(mean {v[2]:.2f}), {v[3]:.2f}/{v[4]:.2f}% at 0.5; AP {v[5]:.1f}%.")
     return lines
