@@ -166,3 +166,14 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
 
 def load_meshes(paths) -> dict:
     return {p.stem: load_mesh(p) for p in paths}
+
+
+def mesh_split(names, test_every: int = 4) -> dict[str, list[str]]:
+    """Train and test meshes by YCB object family (the id before the first '_', so the ten cups
+    or six Lego bricks stay on one side): every `test_every`-th family in id order is a test
+    family. Anything tuned (segmentation settings, thresholds) sees the train meshes only."""
+    names = sorted(names)
+    families = sorted({n.split("_")[0] for n in names})
+    test = {f for i, f in enumerate(families) if i % test_every == test_every - 1}
+    return {"train": [n for n in names if n.split("_")[0] not in test],
+            "test": [n for n in names if n.split("_")[0] in test]}

@@ -108,9 +108,14 @@ class DepthSegmenter:
     above it, open with a disk and take connected components. Needs a depth image and K.
 
     For cluttered tables (off by default, so the plain variant stays as it was):
+    - `fill_holes`: depth holes up to this many pixels from a reading take the nearest reading,
+      then a 5 px median, before the plane test (sensor dropouts otherwise speckle every mask);
     - `workspace`: the table is the plane's largest connected inlier region and its convex hull;
-      an object must lie `min_on_table` inside that polygon, and one that touches the image
-      border must stand on the table (its lowest `contact_quantile` within `contact_height`);
+      an object's footprint (its points dropped onto the plane, projected into the image) must
+      lie `min_on_table` inside that polygon, so tall objects at the far edge stay and what
+      stands beyond the edge goes; an object that touches the image border must stand on the
+      table (its lowest `contact_quantile` within `contact_height`); `roi` (a camera-frame box
+      [[x0, y0, z0], [x1, y1, z1]] in metres) or `roi_mask` (a boolean image) restricts it further;
     - `split: watershed`: touching objects are cut apart by a watershed of the mask on an
       elevation map of depth steps, surface-normal creases and colour (Sobel) edges, seeded by
       the mask's parts away from those boundaries."""
@@ -126,7 +131,12 @@ class DepthSegmenter:
     max_objects: int = 20
     seed: int = 0
     keep_stages: bool = False
+    fill_holes: int = 0  # px (0 = off)
+    ransac_stride: int = 1  # fit the plane to every n-th pixel of each row and column
     workspace: bool = False
+    roi: list | None = None  # box [[x0, y0, z0], [x1, y1, z1]] (m) objects' centres must lie in
+    roi_frame: list | None = None  # 4x4 camera-to-box-frame transform (None: the box is in the camera frame)
+    roi_mask: np.ndarray | None = None  # HxW bool: objects' centres on True pixels
     min_on_table: float = 0.5  # share of an object's pixels inside the table polygon
     contact_height: float = 0.03  # m: a border object's lowest pixels stand this close to the table
     contact_quantile: float = 0.05
@@ -135,10 +145,20 @@ class DepthSegmenter:
     crease_deg: float = 40.0  # normal change across 2 px: a boundary
     colour_weight: float = 1.0  # weight of colour edges in the elevation map
     seed_erosion: int = 4  # px: seeds are the mask's parts this far from every boundary
+    grow: int = 0  # px: objects grow this far into pixels higher than grow_height (0 = off)
+    grow_height: float = 0.004  # m
+    convex: float = 0.0  # parts meeting at a convex edge this sharp ((n1 - n2) . d, LCCP) join (0 = off)
+    enclosed: float = 0.0  # a part with this share of its outline on one other part joins it (0 = off)
 
     def __post_init__(self):
         if self.split not in ("none", "watershed"):
             raise GraspkitError(f"segmentation split must be none or watershed, not {self.split!r}")
+        if self.roi is not None:
+            box = np.asarray(self.roi, float)
+            if box.shape != (2, 3) or not np.isfinite(box).all() or (box[0] > box[1]).any():
+                raise GraspkitError("workspace box must be [[x0, y0, z0], [x1, y1, z1]] with x0 <= x1, y0 <= y1, z0 <= z1")
+        if self.roi_frame is not None and np.shape(self.roi_frame) != (4, 4):
+            raise GraspkitError("workspace box frame must be a 4x4 transform")
 
     def __call__(self, rgb: np.ndarray, depth: np.ndarray | None = None, K: np.ndarray | None = None) -> Segmentation:
         if depth is None or K is None:
@@ -146,10 +166,14 @@ class DepthSegmenter:
         from perception.cloud_segmentation import SegmentationConfig, table_plane
         from perception.geometry import backproject
 
+        if self.fill_holes:
+            depth = fill_depth(depth, self.fill_holes)
         points = backproject(depth, K)  # HxWx3, NaN where no reading
         valid = np.isfinite(points[..., 2])
-        plane = table_plane(points[valid], SegmentationConfig(plane_distance=self.plane_distance,
-                                                              plane_iterations=self.ransac_iterations, seed=self.seed))
+        s = max(1, int(self.ransac_stride))
+        sample = points[::s, ::s][valid[::s, ::s]]
+        plane = table_plane(sample, SegmentationConfig(plane_distance=self.plane_distance,
+                                                       plane_iterations=self.ransac_iterations, seed=self.seed))
         height = np.full(depth.shape, np.nan, np.float32)
         height[valid] = points[valid] @ plane[:3] + plane[3]
         with np.errstate(invalid="ignore"):
@@ -164,19 +188,51 @@ class DepthSegmenter:
             labels = self._split(filled, points, rgb, stages)
         else:
             labels = cv2.connectedComponents(filled.astype(np.uint8), connectivity=8)[1]
+        if self.grow:  # the object's lowest band, below min_height, back to each object
+            from skimage.segmentation import expand_labels
+
+            with np.errstate(invalid="ignore"):
+                low = height > self.grow_height
+            grown = expand_labels(labels, self.grow)
+            labels = np.where((labels == 0) & low, grown, labels)
         if self.workspace:
-            labels = self._on_table(labels, height, stages)
+            labels = self._on_table(labels, points, height, plane, K, stages)
+        if self.roi is not None or self.roi_mask is not None:
+            labels = self._in_roi(labels, points)
         return Segmentation(_components_of_labels(labels, min_area, self.max_objects), stages)
 
-    def _on_table(self, labels: np.ndarray, height: np.ndarray, stages: dict) -> np.ndarray:
+    def _in_roi(self, labels: np.ndarray, points: np.ndarray) -> np.ndarray:
+        out = labels.copy()
+        if self.roi_mask is not None and np.shape(self.roi_mask) != labels.shape:
+            raise GraspkitError(f"workspace mask is {np.shape(self.roi_mask)}, the image {labels.shape}")
+        for k in np.unique(labels[labels > 0]):
+            mask = labels == k
+            ys, xs = np.nonzero(mask)
+            cy, cx = int(np.median(ys)), int(np.median(xs))
+            keep = True
+            if self.roi_mask is not None:
+                keep = bool(np.asarray(self.roi_mask, bool)[cy, cx])
+            if keep and self.roi is not None:
+                lo, hi = np.asarray(self.roi, float)
+                centre = np.nanmedian(points[mask], axis=0)
+                if self.roi_frame is not None:
+                    T = np.asarray(self.roi_frame, float)
+                    centre = T[:3, :3] @ centre + T[:3, 3]
+                keep = bool(np.all(centre >= lo) and np.all(centre <= hi))
+            if not keep:
+                out[mask] = 0
+        return out
+
+    def _on_table(self, labels: np.ndarray, points: np.ndarray, height: np.ndarray, plane: np.ndarray,
+                  K: np.ndarray, stages: dict) -> np.ndarray:
         with np.errstate(invalid="ignore"):
             inliers = (np.abs(height) < 2 * self.plane_distance).astype(np.uint8)
         count, comp, stats, _ = cv2.connectedComponentsWithStats(inliers, connectivity=8)
         if count < 2:
             return labels
         table = comp == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-        ys, xs = np.nonzero(table)
-        hull = cv2.convexHull(np.stack([xs, ys], axis=1).astype(np.int32))
+        contours = cv2.findContours(table.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)[0]
+        hull = cv2.convexHull(np.concatenate(contours))
         polygon = np.zeros(labels.shape, np.uint8)
         cv2.fillPoly(polygon, [hull], 1)
         polygon = polygon.astype(bool)
@@ -185,9 +241,15 @@ class DepthSegmenter:
         out = labels.copy()
         border = np.zeros(labels.shape, bool)
         border[[0, -1], :] = border[:, [0, -1]] = True
+        rows, cols = labels.shape
         for k in np.unique(labels[labels > 0]):
             mask = labels == k
-            inside = (mask & polygon).sum() / mask.sum()
+            foot = points[mask] - height[mask][:, None] * plane[:3]  # dropped onto the table plane
+            foot = foot[np.isfinite(foot).all(axis=1) & (foot[:, 2] > 0)]
+            u = np.round(foot[:, 0] * K[0, 0] / foot[:, 2] + K[0, 2]).astype(int)
+            v = np.round(foot[:, 1] * K[1, 1] / foot[:, 2] + K[1, 2]).astype(int)
+            seen = (u >= 0) & (u < cols) & (v >= 0) & (v < rows)
+            inside = polygon[v[seen], u[seen]].sum() / max(len(foot), 1)
             drop = inside < self.min_on_table
             if not drop and (mask & border).any():  # at the border: must stand on the table
                 h = height[mask & np.isfinite(height)]
@@ -200,12 +262,9 @@ class DepthSegmenter:
         from skimage.segmentation import watershed
 
         z = points[..., 2]
-        holes = ~np.isfinite(z)
-        if holes.all():
+        if not np.isfinite(z).any():
             return np.zeros(mask.shape, np.int32)
-        # no reading -> the nearest reading, then a median against the sensor's per-pixel noise
-        nearest = ndimage.distance_transform_edt(holes, return_distances=False, return_indices=True)
-        zs = cv2.medianBlur(z[tuple(nearest)].astype(np.float32), 5)
+        zs = z.astype(np.float32) if self.fill_holes and np.isfinite(z).all() else fill_depth(z, None)
         # depth steps across 2 px, in units of depth_step
         step = np.zeros_like(zs)
         step[:, 1:-1] = np.abs(zs[:, 2:] - zs[:, :-2])
@@ -239,7 +298,90 @@ class DepthSegmenter:
         # a part of the mask with no seed (small, or all boundary) stays one object
         rest = cv2.connectedComponents((mask & (labels == 0)).astype(np.uint8), connectivity=8)[1]
         labels[rest > 0] = rest[rest > 0] + labels.max()
+        if self.convex > 0 and labels.max() > 1:
+            n *= -np.sign((n * p).sum(-1, keepdims=True) + 1e-12)  # normals toward the camera
+            labels = merge_convex(labels, p, n, self.convex)
+        if self.enclosed > 0 and labels.max() > 1:
+            labels = merge_enclosed(labels, self.enclosed)
         return labels
+
+
+def merge_convex(labels: np.ndarray, points: np.ndarray, normals: np.ndarray, sharpness: float,
+                 band: int = 6) -> np.ndarray:
+    """Adjacent parts joined across a convex edge, the convexity rule of LCCP (Stein et al.,
+    CVPR 2014): near their shared boundary (`band` px), with mean points x1, x2 and mean normals
+    n1, n2, the edge is convex when (n1 - n2) . (x1 - x2) / |x1 - x2| > `sharpness`. A box's top
+    and side, a can's lid and wall meet at convex edges; two objects side by side meet in a
+    concave or flat seam and stay apart."""
+    ids = [int(k) for k in np.unique(labels[labels > 0])]
+    pairs = set()  # parts that touch (4-neighbours with two different labels)
+    for x, y in ((labels[:, 1:], labels[:, :-1]), (labels[1:], labels[:-1])):
+        touch = (x != y) & (x > 0) & (y > 0)
+        pairs.update((int(min(i, j)), int(max(i, j))) for i, j in set(zip(x[touch].tolist(), y[touch].tolist())))
+    kernel = _disk(band)
+    near = {k: cv2.dilate((labels == k).astype(np.uint8), kernel).astype(bool) for k in {k for pr in pairs for k in pr}}
+    parent = {k: k for k in ids}
+
+    def root(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    for a, b in sorted(pairs):
+        if True:
+            side_a, side_b = (labels == a) & near[b], (labels == b) & near[a]
+            if side_a.sum() < 10 or side_b.sum() < 10:
+                continue
+            xa, xb = points[side_a].mean(0), points[side_b].mean(0)
+            na, nb = normals[side_a].mean(0), normals[side_b].mean(0)
+            na, nb = na / (np.linalg.norm(na) + 1e-12), nb / (np.linalg.norm(nb) + 1e-12)
+            d = xa - xb
+            if np.linalg.norm(d) > 0 and (na - nb) @ d / np.linalg.norm(d) > sharpness:
+                parent[root(b)] = root(a)
+    out = labels.copy()
+    for k in ids:
+        out[labels == k] = root(k)
+    return out
+
+
+def merge_enclosed(labels: np.ndarray, share: float) -> np.ndarray:
+    """A part whose outline lies on one other part for at least `share` of its length (a cup's
+    inside within its rim, a patch inside a clamp's ring) joins that part, smallest parts first.
+    Objects that merely touch share a small part of their outlines and stay apart."""
+    labels = labels.copy()
+    while True:
+        ids, sizes = np.unique(labels[labels > 0], return_counts=True)
+        joined = False
+        for k in ids[np.argsort(sizes)]:
+            mask = labels == k
+            ring = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~mask
+            around = labels[ring]
+            if not around.size:
+                continue
+            counts = np.bincount(around)
+            other = int(np.argmax(counts[1:])) + 1 if len(counts) > 1 else 0
+            if other and counts[other] >= share * around.size:
+                labels[mask] = other
+                joined = True
+                break
+        if not joined:
+            return labels
+
+
+def fill_depth(depth: np.ndarray, radius: int | None) -> np.ndarray:
+    """Holes (NaN) up to `radius` px from a reading (None = all) take the nearest reading; then a
+    5 px median against the sensor's per-pixel noise. Farther holes stay NaN."""
+    holes = ~np.isfinite(depth)
+    if not holes.any():
+        return cv2.medianBlur(depth.astype(np.float32), 5)
+    if holes.all():
+        return depth.astype(np.float32)
+    dist, nearest = ndimage.distance_transform_edt(holes, return_distances=True, return_indices=True)
+    filled = cv2.medianBlur(depth[tuple(nearest)].astype(np.float32), 5)
+    if radius is not None:
+        filled[dist > radius] = np.nan
+    return filled
 
 
 def _components_of_labels(labels: np.ndarray, min_area: float, max_objects: int) -> list[Instance]:

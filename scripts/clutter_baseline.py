@@ -1,9 +1,10 @@
 """Instance scores (evaluation/instances.py) of depth-segmentation settings on rendered
 cluttered tables (perception/clutter.py), averaged over scenes:
 
-    python scripts/clutter_baseline.py 10 "" "workspace=True,split=watershed,crease_deg=90.0"
+    python scripts/clutter_baseline.py 10 train "" "workspace=True,split=watershed,crease_deg=90.0"
 
-Arguments: the number of scenes (seeds 0..N-1), then one row per comma-separated list of
+Arguments: the number of scenes (seeds 0..N-1), the meshes (train or test: perception.clutter.
+mesh_split; settings are chosen on train), then one row per comma-separated list of
 DepthSegmenter settings ("" = the defaults).
 """
 
@@ -17,7 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from evaluation.instances import average, score  # noqa: E402
-from perception.clutter import load_meshes, render_clutter  # noqa: E402
+from perception.clutter import load_meshes, mesh_split, render_clutter  # noqa: E402
 from perception.segmentation import DepthSegmenter  # noqa: E402
 
 
@@ -35,8 +36,9 @@ def settings(spec: str) -> dict:
 
 
 def main() -> None:
-    n, specs = int(sys.argv[1]), sys.argv[2:] or [""]
+    n, which, specs = int(sys.argv[1]), sys.argv[2], sys.argv[3:] or [""]
     meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
+    meshes = {k: meshes[k] for k in mesh_split(meshes)[which]}
     scenes = [render_clutter(meshes, seed=s) for s in range(n)]
     for spec in specs:
         seg, t = DepthSegmenter(**settings(spec)), time.perf_counter()
