@@ -23,7 +23,10 @@ class ImageFolderDataset:
     labels: np.ndarray
 
 
-def load_image_folders(root: str | Path, classes: list[str] | None = None, max_side: int = 256) -> ImageFolderDataset:
+def load_image_folders(root: str | Path, classes: list[str] | None = None, max_side: int = 256,
+                       min_classes: int = 2) -> ImageFolderDataset:
+    """Class-per-folder images; a classifier's data needs `min_classes` (an open-set unknown
+    set may be one class)."""
     root = Path(root)
     if not root.is_dir():
         raise GraspkitError(f"image dataset folder not found: {root}")
@@ -32,8 +35,8 @@ def load_image_folders(root: str | Path, classes: list[str] | None = None, max_s
     missing = [c for c in names if c not in available]
     if missing:
         raise GraspkitError(f"{root}: no class folder(s) {missing}; found {available[:12]}")
-    if len(names) < 2:
-        raise GraspkitError(f"{root}: need at least two classes, found {names}")
+    if len(names) < min_classes:
+        raise GraspkitError(f"{root}: need at least {min_classes} classes, found {names}")
     paths, images, labels = [], [], []
     for k, name in enumerate(names):
         files = sorted(p for p in (root / name).iterdir() if p.suffix.lower() in EXTENSIONS)

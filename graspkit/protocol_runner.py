@@ -29,6 +29,7 @@ class SplitOutputs:
 class ProtocolPredictions:
     predictions: np.ndarray  # (repeats, N) predicted class per object, -1 where untested
     probabilities: np.ndarray  # (repeats, N, C)
+    splits: list | None = None  # the SplitOutputs behind them (a task's extra outputs)
 
 
 def classify(est, X) -> dict:
@@ -85,4 +86,4 @@ def class_predictions(results: list[SplitOutputs], n_repeats: int, n: int, n_cla
         s, out = r.split, r.outputs
         preds[s.repeat, s.test] = out["pred"]
         probs[s.repeat, s.test[:, None], np.asarray(out["classes"])[None, :]] = out["proba"]
-    return ProtocolPredictions(preds, probs)
+    return ProtocolPredictions(preds, probs, results)

@@ -41,7 +41,15 @@ def annotate(rgb: np.ndarray, objects: list[dict], path: Path) -> Path:
         cv2.line(canvas, (round(cx - dx), round(cy - dy)), (round(cx + dx), round(cy + dy)), (255, 0, 0), thickness)
         cv2.circle(canvas, (round(cx), round(cy)), 2 + thickness, (0, 0, 255), -1)
         x, y = obj["bbox"][:2]
-        cv2.putText(canvas, f"{obj['id']}: {obj['label']} {obj['score']:.2f}", (x, max(12, y - 4)),
+        grasp = obj.get("grasp") or {}
+        if grasp.get("collision"):  # the grasp's closing line in red: a finger lands on a neighbour
+            g = np.radians(grasp["theta_deg"])
+            w = grasp["width_px"] / 2
+            ex, ey = w * np.cos(g), -w * np.sin(g)
+            gx, gy = grasp["x"], grasp["y"]
+            cv2.line(canvas, (round(gx - ex), round(gy - ey)), (round(gx + ex), round(gy + ey)), (0, 0, 255), thickness + 1)
+        text = f"{obj['id']}: {obj['label']} {obj['score']:.2f}" + (" collides" if grasp.get("collision") else "")
+        cv2.putText(canvas, text, (x, max(12, y - 4)),
                     cv2.FONT_HERSHEY_SIMPLEX, 0.4 * thickness, (0, 255, 255), thickness, cv2.LINE_AA)
     tmp = path.with_name(path.stem + ".partial.png")
     if not cv2.imwrite(str(tmp), canvas):

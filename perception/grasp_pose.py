@@ -27,6 +27,7 @@ class CameraConfig:
     K: np.ndarray
     T_base_camera: np.ndarray
     table_depth: float | None = None  # metres along the optical axis, used without a depth image
+    workspace_box: np.ndarray | None = None  # 2x3 [[x0, y0, z0], [x1, y1, z1]] in the base frame (m)
 
     @classmethod
     def from_dict(cls, d: dict) -> "CameraConfig":
@@ -40,7 +41,16 @@ class CameraConfig:
         depth = d.get("table_depth")
         if depth is not None and not (np.isfinite(depth) and depth > 0):
             raise GraspkitError("camera table_depth must be a positive number of metres")
-        return cls(K, T, None if depth is None else float(depth))
+        box = d.get("workspace_box")
+        if box is not None:
+            try:
+                box = np.asarray(box, dtype=np.float64)
+            except (TypeError, ValueError):
+                box = np.zeros(0)
+            if box.shape != (2, 3) or not np.isfinite(box).all() or (box[0] > box[1]).any():
+                raise GraspkitError("camera workspace_box must be [[x0, y0, z0], [x1, y1, z1]] (metres, base frame, "
+                                    "x0 <= x1, y0 <= y1, z0 <= z1)")
+        return cls(K, T, None if depth is None else float(depth), box)
 
 
 def planar_grasp(props: RegionProps) -> dict:

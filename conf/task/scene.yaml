@@ -47,6 +47,27 @@ runner:
       enclosed: 0.35
       grow: 4  # px: each object takes back its lowest band (above grow_height)
       grow_height: 0.004
+  # 'unknown' objects: below this confidence (max class probability) a crop is labelled unknown;
+  # the threshold accepts accept_known of each split's held-out known crops (null: no rejection)
+  open_set:
+    accept_known: 0.95
+    unknown: null  # a folder of class folders of other classes: open-set accuracy is measured on them
+    unknown_classes: null  # which of its class folders (null: all)
+    max_side: 256
+  # the segmentation benchmark on rendered cluttered tables (scenes: 0 = off; experiment=scene_clutter)
+  clutter:
+    scenes: 0
+    seed: 1000  # scene k is rendered with seed + k
+    meshes: test  # the held-out YCB mesh families (perception.clutter.mesh_split)
+    test_every: 4
+    meshes_dir: ${paths.data_dir}/ycb_meshes
+    tabletop_dir: ${paths.data_dir}/rgbd_tabletop  # real captures with one object each (null: skip)
+    overlays: 4
+  # the gripper's fingers in the image, for the collision flag of each grasp
+  gripper:
+    finger_px: 10  # finger thickness along the closing direction
+    jaw_px: 16  # finger width across it
+    clearance_px: 6  # extra opening on each side of the object
 protocol:
   _target_: evaluation.protocols.BalancedHoldout
   train_fraction: 0.7

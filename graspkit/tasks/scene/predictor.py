@@ -35,6 +35,8 @@ class ScenePredictor:
         self.meta, self.session, self.estimator = ex.open_export(self.folder, "scene")
         self.labels = list(self.meta["label_names"])
         self.segmentation = self.meta.get("segmentation", {})
+        self.reject = self.meta.get("reject") or None  # exports before open-set rejection have none
+        self.gripper = {**GRIPPER, **(self.meta.get("gripper") or {})}
         if self.session is not None:
             self.size = int(self.meta["image_size"])
             self.keep_aspect = bool(self.meta.get("keep_aspect", False))  # exports before it had none
@@ -47,22 +49,42 @@ class ScenePredictor:
             return self.session.run(None, {"images": x})[0]
         return self.estimator.predict_proba(crops)
 
-    def predict(self, rgb: np.ndarray, depth: np.ndarray | None = None, camera: CameraConfig | None = None) -> list[dict]:
-        segmenter = make_segmenter(self.segmentation, depth is not None)
+    def predict(self, rgb: np.ndarray, depth: np.ndarray | None = None, camera: CameraConfig | None = None,
+                workspace_mask: np.ndarray | None = None) -> list[dict]:
+        """Every object found: label ('unknown' below the export's calibrated confidence),
+        region properties, the planar grasp with its collision flag, and with a camera the
+        gripper pose. The camera's workspace_box (base frame) and `workspace_mask` (HxW bool)
+        keep only objects whose centre lies inside them (RGB-D only)."""
+        settings = self.segmentation
+        if depth is not None and (workspace_mask is not None or (camera is not None and camera.workspace_box is not None)):
+            extra = {"roi_mask": workspace_mask}
+            if camera is not None and camera.workspace_box is not None:
+                extra.update(roi=camera.workspace_box.tolist(), roi_frame=camera.T_base_camera.tolist())
+            settings = {**settings, "depth": {**settings.get("depth", {}), **extra}}
+        segmenter = make_segmenter(settings, depth is not None)
         seg = segmenter(rgb, depth, None if camera is None else camera.K)
         margin = float(self.segmentation.get("crop_margin", 0.1))
         probs = self.classify([crop(rgb, inst, margin) for inst in seg.instances])
         objects = []
+        labels = np.zeros(rgb.shape[:2], np.int32)
+        for k, inst in enumerate(seg.instances, start=1):
+            labels[inst.mask] = k
         for k, (inst, p) in enumerate(zip(seg.instances, probs), start=1):
             props = region_props(inst.mask, label=k)
             best = int(np.argmax(p))
+            known = self.reject is None or float(p[best]) >= float(self.reject["threshold"])
             entry = {
-                "label": self.labels[best], "score": float(p[best]), "id": k,
+                "label": self.labels[best] if known else "unknown", "score": float(p[best]), "id": k,
                 "area": props.area, "centroid": list(props.centroid), "orientation_deg": props.orientation_deg,
                 "major_axis": props.major_axis, "minor_axis": props.minor_axis,
                 "max_length": props.max_length, "min_length": props.min_length, "bbox": list(props.bbox),
                 "grasp": planar_grasp(props),
             }
+            if not known:
+                entry["closest_class"] = self.labels[best]
+            hits = jaw_collisions(entry["grasp"], labels, k, **self.gripper)
+            entry["grasp"]["collides_with"] = hits
+            entry["grasp"]["collision"] = bool(hits)
             if camera is not None:
                 entry["robot_grasp"] = robot_grasp(entry["grasp"], object_depth(inst.mask, depth, camera), camera)
             entry["_mask"] = inst.mask
@@ -76,7 +98,7 @@ class ScenePredictor:
         from perception.image_io import read_rgb, read_rgbd
 
         path = Path(path)
-        depth, camera = None, None
+        depth, camera, mask = None, None, None
         if path.suffix.lower() == ".npz":
             capture = read_rgbd(path)
             rgb, depth = capture["rgb"], capture["depth"]
@@ -84,14 +106,17 @@ class ScenePredictor:
         else:
             rgb = read_rgb(path)
         if camera_file:
-            camera = {**(camera or {}), **read_camera_file(camera_file)}
-        return rgb, depth, (CameraConfig.from_dict(camera) if camera else None)
+            loaded = read_camera_file(camera_file)
+            if loaded.get("workspace_mask") is not None:
+                mask = read_workspace_mask(Path(camera_file).parent / str(loaded.pop("workspace_mask")), rgb.shape[:2])
+            camera = {**(camera or {}), **loaded}
+        return rgb, depth, (CameraConfig.from_dict(camera) if camera else None), mask
 
     def predict_input(self, kind: str, value: str, options: dict | None = None) -> list[dict]:
         if kind != "image":
             raise GraspkitError(f"a scene export takes --image, not --{kind}")
-        rgb, depth, camera = self.read_input(value, (options or {}).get("camera"))
-        return SceneObjects(self.predict(rgb, depth, camera), rgb)
+        rgb, depth, camera, mask = self.read_input(value, (options or {}).get("camera"))
+        return SceneObjects(self.predict(rgb, depth, camera, mask), rgb)
 
     def predict_batch(self, kind: str, values: list[str], options: dict | None = None) -> list[list[dict]]:
         return [self.predict_input(kind, v, options) for v in values]
@@ -101,9 +126,11 @@ class ScenePredictor:
         lines = [f"{len(objects)} object(s)"]
         for o in objects:
             g = o["grasp"]
-            lines.append(f"  {o['id']}: {o['label']} ({o['score']:.2f})  area {o['area']}  centroid ({o['centroid'][0]:.1f}, "
+            label = o["label"] if "closest_class" not in o else f"unknown, closest {o['closest_class']}"
+            collision = f"  COLLIDES with {', '.join(map(str, g['collides_with']))}" if g.get("collision") else ""
+            lines.append(f"  {o['id']}: {label} ({o['score']:.2f})  area {o['area']}  centroid ({o['centroid'][0]:.1f}, "
                          f"{o['centroid'][1]:.1f})  orientation {o['orientation_deg']:.1f} deg  grasp theta "
-                         f"{g['theta_deg']:.1f} deg, width {g['width_px']:.1f} px")
+                         f"{g['theta_deg']:.1f} deg, width {g['width_px']:.1f} px{collision}")
             if "robot_grasp" in o:
                 pos = ", ".join(f"{v:.3f}" for v in o["robot_grasp"]["position_m"])
                 lines.append(f"     gripper at ({pos}) m, opening {o['robot_grasp']['width_m'] * 1000:.0f} mm")
@@ -116,12 +143,56 @@ class ScenePredictor:
         return [annotate(objects.rgb, objects, out / f"{stem}_objects.png")]
 
 
+GRIPPER = {"finger_px": 10, "jaw_px": 16, "clearance_px": 6}
+
+
+def jaw_regions(grasp: dict, shape, finger_px: float, jaw_px: float, clearance_px: float) -> np.ndarray:
+    """The two fingers of a parallel gripper open around a planar grasp: rectangles `finger_px`
+    thick along the closing direction (theta), `jaw_px` wide across it, their inner faces
+    width/2 + clearance from the grasp centre. A bool image."""
+    import cv2
+
+    t = np.radians(grasp["theta_deg"])
+    close = np.array([np.cos(t), -np.sin(t)])  # closing direction in (x, row) pixels, as robot_grasp
+    across = np.array([-close[1], close[0]])
+    centre = np.array([grasp["x"], grasp["y"]])
+    inner = grasp["width_px"] / 2 + clearance_px
+    out = np.zeros(shape, np.uint8)
+    for side in (-1, 1):
+        c = centre + side * (inner + finger_px / 2) * close
+        corners = [c + a * finger_px / 2 * close + b * jaw_px / 2 * across for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        cv2.fillPoly(out, [np.round(np.array(corners)).astype(np.int32)], 1)
+    return out.astype(bool)
+
+
+def jaw_collisions(grasp: dict, labels: np.ndarray, own: int, finger_px: float, jaw_px: float,
+                   clearance_px: float) -> list[int]:
+    """The ids of the other objects the open fingers would land on (sorted)."""
+    fingers = jaw_regions(grasp, labels.shape, finger_px, jaw_px, clearance_px)
+    hit = labels[fingers]
+    return sorted(int(k) for k in np.unique(hit) if k not in (0, own))
+
+
 class SceneObjects(list):
     """The objects found in one image (a JSON list), with the image kept for drawing."""
 
     def __init__(self, objects, rgb: np.ndarray):
         super().__init__(objects)
         self.rgb = rgb
+
+
+def read_workspace_mask(path: Path, shape) -> np.ndarray:
+    """A camera JSON's workspace_mask: a PNG beside it, nonzero = workspace, the image's size."""
+    import cv2
+
+    if not path.is_file():
+        raise GraspkitError(f"workspace mask not found: {path}")
+    mask = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+    if mask is None:
+        raise GraspkitError(f"workspace mask {path} is not a readable image")
+    if mask.shape != tuple(shape):
+        raise GraspkitError(f"workspace mask {path} is {mask.shape[1]}x{mask.shape[0]}, the image {shape[1]}x{shape[0]}")
+    return mask > 0
 
 
 def read_camera_file(path) -> dict:

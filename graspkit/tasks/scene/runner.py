@@ -14,23 +14,88 @@ from omegaconf import DictConfig, OmegaConf
 from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
-from graspkit.protocol_runner import ProtocolPredictions, class_predictions, run_protocol
+from graspkit.protocol_runner import ProtocolPredictions, class_predictions, classify, run_protocol
 from graspkit.report import job_metric, results_table, show
 
 TASK = "scene"
 
 
+def _plain(d) -> dict:
+    return OmegaConf.to_container(d, resolve=True) if isinstance(d, DictConfig) else dict(d or {})
+
+
 class SceneTask:
     name = TASK
 
-    def __init__(self, segmentation: dict | None = None):
-        self.segmentation = OmegaConf.to_container(segmentation, resolve=True) if isinstance(segmentation, DictConfig) \
-            else dict(segmentation or {})
+    def __init__(self, segmentation: dict | None = None, open_set: dict | None = None, clutter: dict | None = None,
+                 gripper: dict | None = None):
+        """`open_set`: `accept_known` (the share of held-out known crops the rejection threshold
+        accepts; null = no rejection) and `unknown` (a folder of images of other classes, or
+        null: then open-set accuracy is not measured). `clutter`: the segmentation benchmark on
+        rendered cluttered tables (`scenes` > 0 runs it) and the real table captures. `gripper`:
+        finger sizes in pixels for the grasps' collision flags (stored in the export)."""
+        self.segmentation = _plain(segmentation)
+        self.open_set = _plain(open_set)
+        self.clutter = _plain(clutter)
+        self.gripper = _plain(gripper)
+        self.reject_threshold_ = None
+
+    def _unknown_images(self):
+        root = self.open_set.get("unknown")
+        if not root:
+            return None
+        from datamodules.image_folders import load_image_folders
+
+        classes = self.open_set.get("unknown_classes")
+        return load_image_folders(root, list(classes) if classes else None, int(self.open_set.get("max_side", 256)),
+                                  min_classes=1).images
 
     def cross_validate(self, model: ModelSpec, dm, protocol) -> ProtocolPredictions:
+        unknown = self._unknown_images()
+
+        def predict(est, X):  # held-out known crops, and with an unknown set its images too
+            out = classify(est, X)
+            if unknown is not None:
+                out["unknown_proba"] = est.predict_proba(unknown)
+            return out
+
         results = run_protocol(model.make, dm.inputs, dm.labels, protocol, desc=f"{model.name} on {dm.name}",
-                               state=model.protocol_state())
+                               predict_split=predict, state=model.protocol_state())
         return class_predictions(results, protocol.n_repeats, len(dm.labels), len(dm.label_names))
+
+    def _open_set_metrics(self, result: ProtocolPredictions, dm, out: Path) -> dict:
+        """The rejection threshold per split from that split's held-out known crops (their
+        median goes into the export); with an unknown set, open-set accuracy per split: the
+        threshold calibrated on one half of the held-out known crops, scored on the other half
+        and on every unknown image."""
+        from evaluation import open_set as osr
+
+        accept = float(self.open_set["accept_known"])
+        thresholds, rows = [], []
+        for r in result.splits or []:
+            test, outputs = r.split.test, r.outputs
+            proba = np.zeros((len(test), len(dm.label_names)))
+            proba[:, np.asarray(outputs["classes"])] = outputs["proba"]
+            thresholds.append(osr.calibrate(proba, accept))
+            if "unknown_proba" in outputs:
+                unknown = np.zeros((len(outputs["unknown_proba"]), len(dm.label_names)))
+                unknown[:, np.asarray(outputs["classes"])] = outputs["unknown_proba"]
+                cal, ev = osr.calibration_halves(dm.labels[test], seed=len(rows))
+                t = osr.calibrate(proba[cal], accept)
+                rows.append(osr.open_set_scores(proba[ev], dm.labels[test][ev], unknown, t))
+        if not thresholds:
+            return {}
+        self.reject_threshold_ = float(np.median(thresholds))
+        metrics = {"eval/reject_threshold": self.reject_threshold_}
+        if rows:
+            for key in rows[0]:
+                metrics[f"eval/open_set_{key}" if not key.startswith("open_set") else f"eval/{key}"] = \
+                    float(np.mean([row[key] for row in rows]))
+            with open(out / "open_set.csv", "w", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=["split", *rows[0]])
+                writer.writeheader()
+                writer.writerows({"split": i, **row} for i, row in enumerate(rows))
+        return metrics
 
     def evaluate(self, result: ProtocolPredictions, dm, out: Path, model_name: str) -> dict:
         preds = result.predictions
@@ -54,6 +119,13 @@ class SceneTask:
                 writer.writerow([str(Path(path).relative_to(dm.dataset.root)), dm.label_names[dm.labels[i]],
                                  int(tested[:, i].sum()), int(correct[:, i].sum())])
         np.save(out / "test_predictions.npy", preds)
+        if self.open_set.get("accept_known") is not None:
+            metrics.update(self._open_set_metrics(result, dm, out))
+        if int(self.clutter.get("scenes", 0) or 0) > 0:
+            from graspkit.tasks.scene.clutter import evaluate_clutter, write_table
+
+            metrics.update(evaluate_clutter(self.clutter, self.segmentation, out))
+            write_table(metrics, out / "clutter.md")
         plot_confusion(matrix, dm.label_names, out / "confusion_matrix.png",
                        f"{model_name} on {dm.name}: {preds.shape[0]} random 70/30 splits")
         return metrics
@@ -72,6 +144,11 @@ class SceneTask:
             "label_names": dm.label_names,
             "settings": model_settings(cfg),
             "segmentation": self.segmentation,
+            "gripper": self.gripper,
+            # below this confidence a crop is 'unknown' (calibrated on held-out known crops)
+            "reject": None if self.reject_threshold_ is None else {
+                "score": "max_probability", "threshold": self.reject_threshold_,
+                "accept_known": float(self.open_set["accept_known"])},
             "data": {"name": dm.name, "root": str(Path(dm.root).name), "images": int(len(index))},
         }
         with ex.staged_dir(folder) as tmp:
@@ -89,6 +166,12 @@ class SceneTask:
         table.add_row("accuracy", f"{metrics['eval/acc_mean']:.3f} ± {metrics['eval/acc_std']:.3f}",
                       "" if ref is None else f"{ref:.2f}")
         table.add_row("mean class recall", f"{metrics['eval/mean_class_recall']:.3f}", "")
+        if "eval/open_set_acc" in metrics:
+            table.add_row("open-set accuracy (balanced)", f"{metrics['eval/open_set_acc']:.3f} "
+                          f"({metrics['eval/open_set_balanced_acc']:.3f})", "")
+        if "eval/clutter_overlap_f" in metrics:
+            table.add_row("clutter overlap F / IoU>=0.75", f"{metrics['eval/clutter_overlap_f']:.3f} / "
+                          f"{metrics['eval/clutter_iou75']:.3f}", "")
         show(table, out)
 
 

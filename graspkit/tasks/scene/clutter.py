@@ -1,0 +1,156 @@
+"""The scene task's segmentation benchmark on cluttered tables (experiment=scene_clutter):
+rendered tables of held-out YCB meshes with exact instance labels (perception/clutter.py),
+scored with the UOIS metrics (evaluation/instances.py), and every real table capture of
+rgbd_tabletop, each of which holds exactly one object."""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from evaluation.instances import average, score
+from graspkit.errors import GraspkitError
+
+GOALS = {"overlap_f": 0.90, "iou75": 0.90, "spurious": 0.5}  # the clutter issue's goals (spurious: at most)
+
+
+def _segmenter(segmentation: dict):
+    from graspkit.tasks.scene.predictor import make_segmenter
+
+    return make_segmenter({**segmentation, "variant": "depth"}, has_depth=True)
+
+
+def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
+    from perception.clutter import ClutterConfig, load_meshes, mesh_split, render_clutter
+
+    mesh_dir = Path(cfg["meshes_dir"])
+    paths = sorted(mesh_dir.glob("*.ply"))
+    if not paths:
+        raise GraspkitError(f"no .ply meshes in {mesh_dir} for the clutter benchmark")
+    names = mesh_split([p.stem for p in paths], int(cfg.get("test_every", 4)))[cfg.get("meshes", "test")]
+    meshes = load_meshes([mesh_dir / f"{n}.ply" for n in names])
+    segmenter = _segmenter(segmentation)
+    seed0, n = int(cfg.get("seed", 1000)), int(cfg["scenes"])
+    rows, scores, shown = [], [], []
+    for k in tqdm(range(n), desc="clutter scenes", unit="scene", leave=False, disable=None):
+        scene = render_clutter(meshes, ClutterConfig(), seed=seed0 + k)
+        started = time.perf_counter()
+        seg = segmenter(scene.rgb, scene.depth, scene.K)
+        ms = 1000 * (time.perf_counter() - started)
+        s = score([i.mask for i in seg.instances], scene.labels)
+        scores.append(s)
+        rows.append({"scene": seed0 + k, **s.as_dict(), "ms": round(ms, 1)})
+        if len(shown) < int(cfg.get("overlays", 4)):
+            shown.append((scene, seg))
+    mean = average(scores)
+    metrics = {f"eval/clutter_{key}": float(v) for key, v in mean.items()}
+    metrics["eval/clutter_seg_ms_median"] = float(np.median([r["ms"] for r in rows]))
+    metrics["eval/clutter_meshes"] = len(names)
+    metrics["clutter/per_scene"] = rows
+    with open(out / "clutter_scenes.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    if shown:
+        _overlays(shown, out / "clutter_overlays.png")
+    tabletop = Path(cfg["tabletop_dir"]) if cfg.get("tabletop_dir") else None
+    if tabletop is not None:
+        metrics.update(_tabletop(tabletop, segmenter, out))
+    return metrics
+
+
+def _tabletop(folder: Path, segmenter, out: Path) -> dict:
+    from perception.image_io import read_rgbd
+
+    captures = sorted(folder.glob("*.npz"))
+    if not captures:
+        raise GraspkitError(f"no RGB-D captures (.npz) in {folder}")
+    counts, shown = [], []
+    for path in captures:
+        c = read_rgbd(path)
+        seg = segmenter(c["rgb"], c["depth"], c["K"])
+        counts.append(len(seg.instances))
+        shown.append((path.stem, c["rgb"], seg))
+    with open(out / "tabletop_counts.csv", "w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(["capture", "objects"])
+        writer.writerows((p.stem, k) for p, k in zip(captures, counts))
+    _tabletop_overlays(shown, out / "tabletop_overlays.png")
+    return {"eval/tabletop_captures": len(captures), "eval/tabletop_one_object": float(np.mean(np.array(counts) == 1))}
+
+
+def _colour(labels: np.ndarray) -> np.ndarray:
+    palette = np.random.default_rng(3).integers(60, 255, (max(int(labels.max()), 1) + 1, 3))
+    palette[0] = 0
+    return palette[labels].astype(np.uint8)
+
+
+def _label_image(seg, shape) -> np.ndarray:
+    labels = np.zeros(shape, np.int32)
+    for k, inst in enumerate(seg.instances, start=1):
+        labels[inst.mask] = k
+    return labels
+
+
+def _overlays(shown, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(shown), 3, figsize=(10, 2.6 * len(shown)), squeeze=False)
+    for row, (scene, seg) in zip(axes, shown):
+        for ax, img, title in zip(row, (scene.rgb, _colour(scene.labels), _colour(_label_image(seg, scene.labels.shape))),
+                                  ("rendered RGB", f"truth: {len(scene.objects)} objects", f"found: {len(seg.instances)}")):
+            ax.imshow(img)
+            ax.set_title(title, fontsize=9)
+            ax.axis("off")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def _tabletop_overlays(shown, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = 5
+    rows = (len(shown) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3 * cols, 2.4 * rows), squeeze=False)
+    for ax in axes.ravel():
+        ax.axis("off")
+    for ax, (name, rgb, seg) in zip(axes.ravel(), shown):
+        over = rgb.copy()
+        labels = _label_image(seg, rgb.shape[:2])
+        over[labels > 0] = (0.5 * over[labels > 0] + 0.5 * _colour(labels)[labels > 0]).astype(np.uint8)
+        ax.imshow(over)
+        ax.set_title(f"{name}: {len(seg.instances)} object(s)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def write_table(metrics: dict, path: Path) -> None:
+    """clutter.md: the benchmark's figures beside the goals."""
+    m = lambda k: metrics.get(f"eval/clutter_{k}", float("nan"))  # noqa: E731
+    lines = [f"Rendered cluttered tables: {int(m('scenes'))} scenes of {int(m('meshes'))} held-out YCB meshes "
+             "(UOIS metrics, averaged over scenes)", "",
+             "| metric | ours | goal |", "|---|---|---|",
+             f"| overlap P / R / F | {m('overlap_p'):.3f} / {m('overlap_r'):.3f} / {m('overlap_f'):.3f} | F ≥ {GOALS['overlap_f']} |",
+             f"| boundary P / R / F | {m('boundary_p'):.3f} / {m('boundary_r'):.3f} / {m('boundary_f'):.3f} | |",
+             f"| objects at IoU ≥ 0.75 | {m('iou75'):.3f} | ≥ {GOALS['iou75']} |",
+             f"| spurious objects / scene | {m('spurious'):.2f} | ≤ {GOALS['spurious']} |",
+             f"| segmentation ms / capture (median) | {metrics.get('eval/clutter_seg_ms_median', float('nan')):.0f} | ≤ 300 |"]
+    if "eval/tabletop_one_object" in metrics:
+        lines.append(f"| rgbd_tabletop captures with exactly one object | {metrics['eval/tabletop_one_object']:.2f} "
+                     f"of {metrics['eval/tabletop_captures']} | 1.00 |")
+    if "eval/open_set_acc" in metrics:
+        lines.append(f"| open-set accuracy (balanced) | {metrics['eval/open_set_acc']:.3f} "
+                     f"({metrics['eval/open_set_balanced_acc']:.3f}) | |")
+    path.write_text("\n".join(lines) + "\n")
