@@ -1,4 +1,6 @@
-"""Scene task speed: segmentation ms per 640x480 image (the paper's edges; the depth variant),
+"""Scene task speed: segmentation ms per 640x480 image (the paper's edges; the depth variant as
+configured, with the table workspace and touching-object split, on the real table captures and
+on rendered cluttered tables; and the plain connected-components depth variant),
 BoVW ms per crop, and crops/s of the crop CNNs (the pretrained EfficientNet-Lite0 at 224 px
 and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches of 16).
 
@@ -20,14 +22,21 @@ from datamodules.image_folders import load_image_folders  # noqa: E402
 from datamodules.scene import images_to_tensor  # noqa: E402
 from models.crop_cnn import CropCNNModule  # noqa: E402
 from models.scene_bovw import BoVWClassifier  # noqa: E402
+from omegaconf import OmegaConf  # noqa: E402
+from perception.clutter import load_meshes, render_clutter  # noqa: E402
 from perception.segmentation import DepthSegmenter, EdgeSegmenter  # noqa: E402
 
 
 def main() -> None:
     caps = [np.load(p) for p in sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))]
-    edge, depth = EdgeSegmenter(), DepthSegmenter()
+    settings = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "task" / "scene.yaml").runner.segmentation.depth)
+    edge, plain, depth = EdgeSegmenter(), DepthSegmenter(), DepthSegmenter(**{**settings, "seed": 0})
     edge_ms = np.median([per_call_ms(lambda c=c: edge(c["rgb"]), n=5) for c in caps])
+    plain_ms = np.median([per_call_ms(lambda c=c: plain(c["rgb"], c["depth"], c["K"]), n=3) for c in caps])
     depth_ms = np.median([per_call_ms(lambda c=c: depth(c["rgb"], c["depth"], c["K"]), n=3) for c in caps])
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
+    tables = [render_clutter(meshes, seed=1000 + k) for k in range(5)]
+    clutter_ms = np.median([per_call_ms(lambda c=c: depth(c.rgb, c.depth, c.K), n=3) for c in tables])
     data = load_image_folders(ROOT / "data" / "trashnet_subset")
     idx = np.arange(0, len(data.labels), 3)
     bovw = BoVWClassifier(vocabulary_size=200).fit(data.images[idx], data.labels[idx])
@@ -51,7 +60,9 @@ def main() -> None:
                       f"{1000 / ort_b:.0f} crops/s in batches of 16")]
     report(f"scene parsing, torch threads {torch.get_num_threads()}", [
         ("segmentation, paper's edges, 640x480", f"{edge_ms:.1f} ms/image"),
-        ("segmentation, depth variant, 640x480", f"{depth_ms:.1f} ms/image"),
+        ("segmentation, depth variant as configured, real table captures 640x480", f"{depth_ms:.1f} ms/image"),
+        ("segmentation, depth variant as configured, rendered cluttered tables 640x480", f"{clutter_ms:.1f} ms/image"),
+        ("segmentation, plain depth variant (connected components), 640x480", f"{plain_ms:.1f} ms/image"),
         ("BoVW (dense SIFT, 200 words) per crop", f"{bovw_ms:.1f} ms"),
         *cnn_rows,
     ])

@@ -31,6 +31,22 @@ def paper_sweep(name: str, full: str, quick: list[str]) -> Path:
     return out
 
 
+def paper_run(name: str, full: str, quick: list[str]) -> Path:
+    """The run folder to show: `full` if it holds metrics.json and quick mode is off, else a
+    fresh quick single run of `train.py <quick...>` into logs/notebooks/<name>."""
+    full_dir = REPO_ROOT / full
+    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "metrics.json").is_file():
+        print(f"showing the full experiment: {full_dir}")
+        return full_dir
+    out = REPO_ROOT / "logs" / "notebooks" / name
+    cmd = [sys.executable, "train.py", *quick, f"hydra.run.dir={out}"]
+    print("running a small version of the experiment:\n  python " + " ".join(cmd[1:]))
+    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"the experiment failed:\n{proc.stderr[-3000:]}")
+    return out
+
+
 def predict(*args) -> subprocess.CompletedProcess:
     """predict.py as a user runs it (exports need nothing from the training code's data)."""
     proc = subprocess.run([sys.executable, "predict.py", *map(str, args)], cwd=REPO_ROOT, capture_output=True, text=True)

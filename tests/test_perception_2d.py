@@ -190,3 +190,58 @@ def test_clutter_options_split_touching_objects_and_drop_a_floating_border_box()
     assert len(seg) == 2 and s.spurious == 0 and s.iou75 == 1.0
     with pytest.raises(Exception, match="split must be none or watershed"):
         DepthSegmenter(split="graphcut")
+
+
+def test_fill_depth_fills_near_holes_only():
+    from perception.segmentation import fill_depth
+
+    d = np.full((40, 40), 0.8, np.float32)
+    d[10, 10] = np.nan  # a dropout
+    d[25:, :] = np.nan  # out of range: 15 rows of no reading
+    out = fill_depth(d, radius=3)
+    assert out[10, 10] == pytest.approx(0.8) and np.isfinite(out[:27]).all() and np.isnan(out[30:]).all()
+    assert np.isfinite(fill_depth(d, None)).all()
+
+
+def test_parts_join_across_convex_edges_and_when_enclosed():
+    from perception.segmentation import merge_convex, merge_enclosed
+
+    labels = np.zeros((30, 60), np.int32)
+    labels[5:25, 5:25], labels[5:25, 25:45] = 1, 2
+    # a box edge: part 1 faces up (normal -z toward the camera), part 2 faces the side (+x) and
+    # lies farther out in x and deeper: a convex edge
+    points = np.zeros((30, 60, 3))
+    points[..., 2] = 1.0
+    points[:, 25:, 0], points[:, 25:, 2] = 0.1, 1.05
+    normals = np.zeros((30, 60, 3))
+    normals[..., 2] = -1.0
+    normals[:, 25:] = [1.0, 0, 0]
+    assert len(np.unique(merge_convex(labels, points, normals, 0.4))) == 2  # background + one part
+    # the same seam seen as a valley (part 2's normal turned toward part 1): two objects
+    normals[:, 25:] = [-1.0, 0, 0]
+    assert len(np.unique(merge_convex(labels, points, normals, 0.4))) == 3
+    # a part inside a ring joins the ring; a neighbour that only touches does not
+    ring = np.zeros((30, 60), np.int32)
+    ring[2:28, 2:28], ring[8:22, 8:22] = 1, 2
+    ring[5:25, 28:40] = 3
+    merged = merge_enclosed(ring, 0.35)
+    assert (merged[8:22, 8:22] == 1).all() and (merged[5:25, 28:40] == 3).all()
+
+
+def test_workspace_keeps_objects_on_the_table_and_drops_a_wall_beyond_it():
+    """A rendered table with a wall beyond its far edge: the table's footprint test drops the
+    wall, and what the config's clutter settings find is on the table."""
+    from evaluation.instances import score
+    from perception.clutter import ClutterConfig, load_meshes, render_clutter
+
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("0[0-2]*.ply")))
+    scene = render_clutter(meshes, ClutterConfig(min_objects=3, max_objects=4, distractor="wall", edge=0.0), seed=5)
+    settings = dict(fill_holes=3, min_area=300, min_area_fraction=0.0, ransac_stride=2, workspace=True,
+                    min_on_table=0.2, contact_height=0.08, split="watershed", depth_step=0.02, crease_deg=90.0,
+                    convex=0.4, enclosed=0.35, grow=4)
+    plain = DepthSegmenter(**{**settings, "workspace": False})(scene.rgb, scene.depth, scene.K).instances
+    found = DepthSegmenter(**settings)(scene.rgb, scene.depth, scene.K).instances
+    s = score([i.mask for i in found], scene.labels)
+    off_table = lambda insts: sum((scene.labels[i.mask] > 0).mean() < 0.5 for i in insts)  # noqa: E731
+    assert off_table(plain) >= 1 and off_table(found) == 0  # the wall
+    assert s.spurious == 0 and s.overlap_f > 0.8

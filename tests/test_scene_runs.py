@@ -22,9 +22,14 @@ def compose_scene(tmp_path, *overrides):
 
 @pytest.fixture(scope="module")
 def bovw_run(tmp_path_factory):
+    """experiment=scene_clutter, tiny: BoVW on TrashNet glass/metal, TrashNet plastic as the
+    unknown class, two rendered clutter scenes and every real table capture."""
     out = tmp_path_factory.mktemp("bovw")
-    value = train(compose_scene(out, "model=bovw_svm", "data=trashnet", "data.classes=[glass,metal]", "data.max_side=128",
-                                "model.estimator.vocabulary_size=64", "model.estimator.max_side=128"))
+    value = train(compose_scene(out, "experiment=scene_clutter", "model=bovw_svm", "data=trashnet",
+                                "data.classes=[glass,metal]", "data.max_side=128",
+                                "model.estimator.vocabulary_size=64", "model.estimator.max_side=128",
+                                f"task.runner.open_set.unknown={TRASH}", "task.runner.open_set.unknown_classes=[plastic]",
+                                "task.runner.clutter.scenes=2", "task.runner.clutter.overlays=1"))
     return out, value
 
 
@@ -53,6 +58,43 @@ def test_bovw_run_outputs(bovw_run):
     assert (out / "confusion_matrix.png").stat().st_size > 1000
     meta = json.loads((out / "export" / "model.json").read_text())
     assert meta["task"] == "scene" and meta["format"] == "skops" and meta["segmentation"]["variant"] == "auto"
+
+
+def test_clutter_experiment_outputs(bovw_run):
+    """The clutter table, per-scene scores, the open-set figures and the export's calibrated
+    rejection threshold; every real table capture holds exactly one object."""
+    out, _ = bovw_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["eval/clutter_scenes"] == 2 and len(metrics["clutter/per_scene"]) == 2
+    assert metrics["eval/clutter_overlap_f"] > 0.6 and metrics["eval/clutter_spurious"] <= 2
+    assert metrics["eval/tabletop_captures"] == 10 and metrics["eval/tabletop_one_object"] == 1.0
+    for key in ("acc", "balanced_acc", "known_accepted", "unknown_rejected", "auroc"):
+        assert 0 <= metrics[f"eval/open_set_{key}"] <= 1
+    assert 0.8 <= metrics["eval/open_set_known_accepted"] <= 1  # calibrated to accept 0.95 of known crops
+    table = (out / "clutter.md").read_text()
+    assert "| overlap P / R / F |" in table and f"{metrics['eval/clutter_overlap_f']:.3f}" in table
+    assert (out / "clutter_overlays.png").stat().st_size > 5000 and (out / "tabletop_overlays.png").stat().st_size > 5000
+    meta = json.loads((out / "export" / "model.json").read_text())
+    assert meta["reject"]["threshold"] == pytest.approx(metrics["eval/reject_threshold"])
+    assert meta["segmentation"]["depth"]["split"] == "watershed" and meta["gripper"]["finger_px"] == 10
+
+
+def test_low_confidence_objects_are_unknown(bovw_run):
+    """Above the calibrated threshold the class, below it 'unknown' with the closest class;
+    geometry and grasp stay either way."""
+    from graspkit.tasks.scene.predictor import ScenePredictor
+    from perception.image_io import read_rgbd
+
+    out, _ = bovw_run
+    c = read_rgbd(MUG)
+    predictor = ScenePredictor(out / "export")
+    predictor.reject = {"threshold": 0.0}
+    (known,) = predictor.predict(c["rgb"], c["depth"])
+    predictor.reject = {"threshold": 1.01}
+    (unknown,) = predictor.predict(c["rgb"], c["depth"])
+    assert known["label"] in ("glass", "metal") and "closest_class" not in known
+    assert unknown["label"] == "unknown" and unknown["closest_class"] == known["label"]
+    assert unknown["grasp"] == known["grasp"] and unknown["area"] == known["area"]
 
 
 def test_cnn_run_exports_onnx(cnn_run):
@@ -99,7 +141,7 @@ def test_predict_on_a_real_trashnet_image(request, tmp_path, run):
     assert len(objects) >= 1
     o = objects[0]
     assert o["label"] in ("glass", "metal", "plastic") and 0 <= o["score"] <= 1
-    assert set(o["grasp"]) == {"x", "y", "theta_deg", "width_px"} and o["area"] > 1000
+    assert set(o["grasp"]) == {"x", "y", "theta_deg", "width_px", "collision", "collides_with"} and o["area"] > 1000
     assert (tmp_path / "glass1_objects.png").stat().st_size > 1000
 
 
@@ -172,3 +214,40 @@ def test_wrong_task_model_pair_is_a_config_error(tmp_path):
     proc = run_cli("train.py", "task=scene", "model=text_svm", f"hydra.run.dir={tmp_path}")
     assert_one_line_error(proc)
     assert "belongs to task 'text'" in proc.stderr
+
+
+def test_workspace_box_from_the_camera_keeps_objects_inside_it(bovw_run):
+    from graspkit.tasks.scene.predictor import ScenePredictor
+    from perception.grasp_pose import CameraConfig
+    from perception.image_io import read_rgbd
+
+    out, _ = bovw_run
+    c = read_rgbd(MUG)
+    predictor = ScenePredictor(out / "export")
+    inside = CameraConfig.from_dict({"K": c["K"], "workspace_box": [[-1, -1, 0.1], [1, 1, 2.0]]})
+    beyond = CameraConfig.from_dict({"K": c["K"], "workspace_box": [[-1, -1, 2.0], [1, 1, 3.0]]})
+    assert len(predictor.predict(c["rgb"], c["depth"], inside)) == 1
+    assert predictor.predict(c["rgb"], c["depth"], beyond) == []
+    with pytest.raises(Exception, match="workspace_box must be"):
+        CameraConfig.from_dict({"K": c["K"], "workspace_box": [[1, 1, 1], [0, 0, 0]]})
+
+
+@pytest.mark.slow
+def test_predict_lists_every_object_of_a_cluttered_table(bovw_run, tmp_path):
+    """A rendered cluttered table through predict.py: every object with its grasp and collision
+    flag (ids of real neighbours), and the overlay."""
+    from perception.clutter import load_meshes, render_clutter
+
+    out, _ = bovw_run
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("0[0-2]*.ply")))
+    scene = render_clutter(meshes, seed=3)
+    capture = tmp_path / "table.npz"
+    np.savez(capture, rgb=scene.rgb, depth=scene.depth, K=scene.K)
+    proc = run_cli("predict.py", out / "export", "--image", capture, "--out", tmp_path, "--json")
+    assert proc.returncode == 0, proc.stderr
+    objects = json.loads(proc.stdout)
+    ids = {o["id"] for o in objects}
+    assert len(objects) >= max(2, len(scene.objects) - 2)
+    for o in objects:
+        assert isinstance(o["grasp"]["collision"], bool) and set(o["grasp"]["collides_with"]) <= ids - {o["id"]}
+    assert (tmp_path / "table_objects.png").stat().st_size > 5000
