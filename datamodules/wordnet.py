@@ -20,7 +20,7 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 NLTK_DATA = Path(os.environ.get("GRASPKIT_NLTK_DATA", REPO_ROOT / ".cache" / "nltk_data"))
 WORDNET_FILES = [
     f"{kind}.{pos}" for kind in ("data", "index") for pos in ("noun", "verb", "adj", "adv")
-] + [f"{pos}.exc" for pos in ("noun", "verb", "adj", "adv")] + ["index.sense"]
+] + [f"{pos}.exc" for pos in ("noun", "verb", "adj", "adv")] + ["index.sense", "cntlist.rev"]  # cntlist.rev: SemCor sense counts
 
 # lexnames(5WN): file number, lexicographer file name, syntactic category (1 n, 2 v, 3 adj, 4 adv).
 LEXNAMES = (

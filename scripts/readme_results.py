@@ -1,6 +1,7 @@
 """Write a paper experiment's table into the README (never typed by hand).
 
     python scripts/readme_results.py text logs/paper_text
+    python scripts/readme_results.py scene_clutter logs/scene_clutter_v1   (a single run's table)
 replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
 sweep's summary table (ours beside the paper's, from its summary.json), a line naming the
 command, and the task's comparison lines (its runner's `readme_comparisons`). Per-category
@@ -25,8 +26,26 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
     return fn(jobs) if fn is not None else []
 
 
+# single-run experiments whose run folder holds the README's table: experiment -> table file
+SINGLE_RUNS = {"scene_clutter": "clutter.md"}
+
+
+def single_run(name: str, run: Path, readme: Path | None = None) -> None:
+    table = run / SINGLE_RUNS[name]
+    if not table.is_file():
+        sys.exit(f"error: {table} not found (run python train.py experiment={name} hydra.run.dir={run} first)")
+    block = (f"<!-- results:{name}:start -->\n"
+             f"Produced by `python train.py experiment={name} hydra.run.dir=logs/{run.name}` (written here by "
+             f"`python scripts/readme_results.py {name} logs/{run.name}`).\n\n"
+             f"{table.read_text()}<!-- results:{name}:end -->")
+    replace_block(name, block, readme)
+    print(f"README.md: {name} results from {run}")
+
+
 def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
+    if task in SINGLE_RUNS:
+        return single_run(task, sweep)
     if not (sweep / "summary.json").is_file():
         sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
     from graspkit.hydra_callbacks import summary_markdown
@@ -48,9 +67,9 @@ def main(task: str, sweep_dir: str) -> None:
     print(f"README.md: {task} results from {sweep}")
 
 
-def replace_block(name: str, block: str) -> None:
+def replace_block(name: str, block: str, readme: Path | None = None) -> None:
     """Put `block` (which starts and ends with the markers) between README's markers for `name`."""
-    readme = ROOT / "README.md"
+    readme = readme or ROOT / "README.md"
     text = readme.read_text()
     start, end = f"<!-- results:{name}:start -->", f"<!-- results:{name}:end -->"
     if start not in text or end not in text:

@@ -37,3 +37,22 @@ def test_purpose_comparison_reports_both_threshold_rules_and_ap():
                      "2.00/30.00% at 0.5; AP 80.0%.",
                      "- heatmap_cnn: FP/FN 4.00/6.00% at the threshold balanced on training images (mean 0.31), "
                      "2.00/30.00% at 0.5; AP 80.0%."]
+
+
+def test_single_run_table_goes_between_its_markers(tmp_path):
+    from graspkit.tasks.scene.clutter import write_table
+    from scripts.readme_results import single_run
+
+    run = tmp_path / "scene_clutter_v9"
+    run.mkdir()
+    metrics = {f"eval/clutter_{k}": v for k, v in dict(scenes=40, meshes=13, overlap_p=0.9, overlap_r=0.8, overlap_f=0.847,
+                                                         boundary_p=0.7, boundary_r=0.6, boundary_f=0.646, iou75=0.8,
+                                                         spurious=0.25, seg_ms_median=210.0).items()}
+    write_table(metrics, run / "clutter.md")
+    readme = tmp_path / "README.md"
+    readme.write_text("before\n<!-- results:scene_clutter:start -->\nold\n<!-- results:scene_clutter:end -->\nafter\n")
+    single_run("scene_clutter", run, readme)
+    text = readme.read_text()
+    assert "old" not in text and text.startswith("before\n") and text.endswith("after\n")
+    assert "`python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v9`" in text
+    assert "| overlap P / R / F | 0.900 / 0.800 / 0.847 | F ≥ 0.9 |" in text and "40 scenes of 13 held-out" in text
