@@ -85,15 +85,42 @@ def check_task(meta: dict, folder: Path, task: str) -> None:
         raise GraspkitError(f"{folder} is a '{meta['task']}' export, not a {task} export")
 
 
+def skops_io():
+    """skops.io, imported without torch where torch is not loaded yet. Building its trusted-type
+    list walks every scikit-learn package, `externals.array_api_compat.torch` among them, which
+    imports torch (1.5 s of a 2.6 s import, measured) for nothing; while torch cannot be found,
+    pkgutil skips that package (it ignores a package's ImportError)."""
+    import sys
+
+    if "skops.io" in sys.modules or "torch" in sys.modules:
+        import skops.io as sio
+
+        return sio
+
+    class NoTorch:  # a meta-path finder that refuses torch while skops imports
+        @staticmethod
+        def find_spec(name, path=None, target=None):
+            if name == "torch" or name.startswith("torch."):
+                raise ImportError(f"{name} is not imported while skops loads")
+            return None
+
+    sys.meta_path.insert(0, NoTorch)
+    try:
+        import skops.io as sio
+    finally:
+        sys.meta_path.remove(NoTorch)
+    return sio
+
+
 def save_estimator(estimator, folder: Path) -> str:
-    import skops.io as sio
+    sio = skops_io()
 
     sio.dump(estimator, folder / SKOPS_FILE)
     return SKOPS_FILE
 
 
 def load_estimator(folder: Path, artifact: str, task: str):
-    import skops.io as sio
+    sio = skops_io()
 
     path = Path(folder) / artifact
     if not path.is_file():
