@@ -25,9 +25,11 @@ _ANY_TOKEN = re.compile(r"[A-Za-z]+")
 
 @functools.lru_cache(maxsize=None)
 def _lemma(word: str) -> str:
-    from datamodules.wordnet import load_wordnet
+    # = NLTK's WordNetLemmatizer().lemmatize(word) (morphy as a noun), on the project's SQLite
+    # noun index: NLTK's reader takes ~10 s to open, the index milliseconds (tested equal)
+    from datamodules.wordnet import morphy_noun
 
-    return load_wordnet().morphy(word, "n") or word  # = WordNetLemmatizer().lemmatize(word)
+    return morphy_noun(word) or word
 
 
 @functools.lru_cache(maxsize=1)

@@ -8,8 +8,10 @@ files and write `lexnames` from the lexnames(5WN) table.
 from __future__ import annotations
 
 import functools
+import json
 import os
 import shutil
+import sys
 import warnings
 from pathlib import Path
 
@@ -73,5 +75,122 @@ def load_wordnet():
         return WordNetCorpusReader(str(corpus), None)
 
 
+
+
+# ---------------------------------------------------------------- a fast noun index for inference
+# NLTK's reader reads every index file when it opens (~10 s): too slow for a predict call. The
+# nouns the lemmatizer and the object lookup need are copied once into an SQLite file beside the
+# corpus (built on first use, ~1 min; `make setup` builds it), which opens in milliseconds.
+NOUN_INDEX_VERSION = 2
+# WordNet's noun detachment rules (morphy(7WN)), in NLTK's order
+NOUN_SUFFIXES = [("s", ""), ("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
+                 ("men", "man"), ("ies", "y")]
+
+
+def noun_index_path(root: Path = NLTK_DATA) -> Path:
+    return wordnet_dir(root) / f"graspkit_nouns_v{NOUN_INDEX_VERSION}.sqlite"
+
+
+def build_noun_index(root: Path = NLTK_DATA) -> Path:
+    """Every noun lemma with its synsets in WordNet order and SemCor counts, every noun synset
+    with lexname, gloss, examples, (instance) hypernyms and what it is a part of (part
+    holonyms), and the noun exception list."""
+    import sqlite3
+
+    path = noun_index_path(root)
+    if path.is_file():
+        return path
+    wn = load_wordnet()
+    tmp = path.with_suffix(".partial")
+    tmp.unlink(missing_ok=True)
+    db = sqlite3.connect(tmp)
+    db.executescript("""
+        CREATE TABLE lemma (lemma TEXT, rank INTEGER, synset TEXT, count INTEGER);
+        CREATE TABLE synset (name TEXT PRIMARY KEY, lexname TEXT, definition TEXT, examples TEXT,
+                             hypernyms TEXT, lemmas TEXT, part_of TEXT);
+        CREATE TABLE exception (form TEXT, lemma TEXT);
+    """)
+    for s in wn.all_synsets("n"):
+        parents = [h.name() for h in s.hypernyms() + s.instance_hypernyms()]
+        db.execute("INSERT INTO synset VALUES (?, ?, ?, ?, ?, ?, ?)",
+                   (s.name(), s.lexname(), s.definition(), json.dumps(s.examples()), json.dumps(parents),
+                    json.dumps(s.lemma_names()), json.dumps([h.name() for h in s.part_holonyms()])))
+    for lemma in wn.all_lemma_names("n"):
+        for rank, s in enumerate(wn.synsets(lemma, "n")):
+            count = sum(l.count() for l in s.lemmas() if l.name().lower() == lemma)
+            db.execute("INSERT INTO lemma VALUES (?, ?, ?, ?)", (lemma, rank, s.name(), count))
+    for form, lemmas in wn._exception_map["n"].items():
+        for lemma in lemmas:
+            db.execute("INSERT INTO exception VALUES (?, ?)", (form, lemma))
+    db.execute("CREATE INDEX lemma_index ON lemma (lemma)")
+    db.execute("CREATE INDEX exception_index ON exception (form)")
+    db.commit()
+    db.close()
+    tmp.replace(path)
+    return path
+
+
+@functools.lru_cache(maxsize=1)
+def noun_index():
+    """The noun index, opened read-only (built first if missing)."""
+    import sqlite3
+
+    path = noun_index_path()
+    if not path.is_file():
+        print("building the WordNet noun index (once, about a minute)...", file=sys.stderr)
+        build_noun_index()
+    return sqlite3.connect(f"file:{path}?mode=ro", uri=True, check_same_thread=False)
+
+
+def is_noun(form: str) -> bool:
+    return noun_index().execute("SELECT 1 FROM lemma WHERE lemma = ? LIMIT 1", (form,)).fetchone() is not None
+
+
+def morphy_noun(form: str) -> str | None:
+    """WordNet's base form of a noun (NLTK's `morphy(form, "n")`, on the index): the
+    exception list first, then the detachment rules, applied again until a form is a noun."""
+    def known(forms):
+        out = []
+        for f in forms:
+            if f not in out and is_noun(f):
+                out.append(f)
+        return out
+
+    def rules(forms):
+        return [f[: -len(old)] + new for f in forms for old, new in NOUN_SUFFIXES if f.endswith(old)]
+
+    exc = [r[0] for r in noun_index().execute("SELECT lemma FROM exception WHERE form = ?", (form,))]
+    if exc:
+        found = known([form] + exc)
+        return found[0] if found else None
+    forms = rules([form])
+    found = known([form] + forms)
+    while not found and forms:
+        forms = rules(forms)
+        found = known(forms)
+    return found[0] if found else None
+
+
+def noun_synsets(lemma: str) -> list[dict]:
+    """The noun senses of `lemma` in WordNet order: name, lexname, definition, examples,
+    hypernyms, lemma names and the SemCor count of this lemma in the sense."""
+    rows = noun_index().execute(
+        "SELECT s.name, s.lexname, s.definition, s.examples, s.hypernyms, s.lemmas, l.count, s.part_of FROM lemma l "
+        "JOIN synset s ON s.name = l.synset WHERE l.lemma = ? ORDER BY l.rank", (lemma,)).fetchall()
+    return [_row(r) for r in rows]
+
+
+def synset(name: str) -> dict | None:
+    row = noun_index().execute("SELECT name, lexname, definition, examples, hypernyms, lemmas, 0, part_of FROM synset "
+                               "WHERE name = ?", (name,)).fetchone()
+    return _row(row) if row else None
+
+
+def _row(r) -> dict:
+    return {"name": r[0], "lexname": r[1], "definition": r[2], "examples": json.loads(r[3]),
+            "hypernyms": json.loads(r[4]), "lemmas": json.loads(r[5]), "count": int(r[6]), "part_of": json.loads(r[7])}
+
+
 if __name__ == "__main__":
     print(prepare_wordnet())
+    print(build_noun_index())

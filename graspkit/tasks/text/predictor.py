@@ -78,20 +78,21 @@ class TextPredictor:
         """Many descriptions in one model call (each checked first)."""
         return [self._result(p) for p in self._predict([self.check(t) for t in texts])]
 
-    def predict_object(self, name: str) -> dict:
-        """An object name -> its graspable WordNet sense's description -> the grasp."""
+    def predict_object(self, name: str, sense: str | None = None) -> dict:
+        """An object name (optionally with a hint, "iron (for clothes)", or an explicit WordNet
+        sense, "iron.n.04") -> the sense a person means -> its description -> the grasp."""
         from graspkit.object_lookup import lookup_object
 
-        sense = lookup_object(name)
-        return {"object": name, "synset": sense.synset, "lexname": sense.lexname, "gloss": sense.gloss,
-                "other_senses": sense.alternatives, **self.predict(sense.text)}
+        found = lookup_object(name, sense)
+        return {"object": name, "synset": found.synset, "lexname": found.lexname, "gloss": found.gloss,
+                "sense_score": found.score, "alternatives": found.alternatives, **self.predict(found.text)}
 
     # ------------------------------------------------------------------ the Predictor contract
     def predict_input(self, kind: str, value: str, options: dict | None = None) -> dict:
         if kind == "text":
             return self.predict(value)
         if kind == "object":
-            return self.predict_object(value)
+            return self.predict_object(value, (options or {}).get("sense"))
         raise GraspkitError(f"a text export takes --text or --object, not --{kind}")
 
     def predict_batch(self, kind: str, values: list[str], options: dict | None = None) -> list[dict]:
@@ -103,7 +104,9 @@ class TextPredictor:
     def describe(result: dict) -> str:
         lines = []
         if "synset" in result:
-            lines.append(f"sense: {result['synset']} ({result['lexname']}): {result['gloss']}")
+            lines.append(f"sense: {result['synset']} ({result['lexname']}, score {result['sense_score']:.2f}): "
+                         f"{result['gloss']}")
+            lines += [f"  or {a['synset']} ({a['score']:.2f}): {a['gloss'][:70]}" for a in result["alternatives"][:3]]
         lines.append(f"grasp: {result['grasp']}")
         return "\n".join(lines + probability_lines(result["probabilities"]))
 
