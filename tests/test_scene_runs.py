@@ -256,3 +256,26 @@ def test_predict_lists_every_object_of_a_cluttered_table(bovw_run, tmp_path):
     for o in objects:
         assert isinstance(o["grasp"]["collision"], bool) and set(o["grasp"]["collides_with"]) <= ids - {o["id"]}
     assert (tmp_path / "table_objects.png").stat().st_size > 5000
+
+
+@pytest.mark.slow
+def test_model_server_scene(bovw_run, tmp_path):
+    """graspkit serve on a scene export: an RGB-D capture (with a camera), a photo, and bad
+    uploads (a truncated PNG, a text input, a wrong file type) as 4xx; the server stays up."""
+    from tests.helpers import Server
+
+    out, _ = bovw_run
+    photo = cv2.imencode(".png", cv2.imread(str(TRASH / "glass" / "glass1.jpg")))[1].tobytes()
+    T = np.eye(4)
+    T[:3, 3] = [0.5, 0.0, 0.8]
+    with Server(out / "export") as s:
+        status, body = s.post_file("image", "red_mug.npz", MUG.read_bytes(), {"camera": json.dumps({"T_base_camera": T.tolist()})})
+        assert status == 200 and len(body["result"]) == 1
+        assert 0.8 + 0.35 < body["result"][0]["robot_grasp"]["position_m"][2] < 0.8 + 0.9
+        status, body = s.post_file("image", "glass1.png", photo)
+        assert status == 200 and body["result"] and body["result"][0]["label"] in ("glass", "metal", "unknown")
+        bad = [s.post_file("image", "cut.png", photo[: len(photo) // 3]), s.post_json({"text": "a cup"}),
+               s.post_file("image", "notes.txt", b"hello"), s.post_file("rgbd", "red_mug.npz", MUG.read_bytes())]
+        assert [b[0] for b in bad] == [422, 400, 415, 400], bad
+        assert s.get("/health")[0] == 200
+    assert s.returncode == 0 and "Traceback" not in s.log

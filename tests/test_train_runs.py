@@ -140,3 +140,38 @@ def test_trainer_variants_compose(trainer):
         assert cfg.trainer.strategy == "ddp" and cfg.trainer.devices == 2
     else:
         assert cfg.trainer.precision == "16-mixed"
+
+
+@pytest.mark.slow
+def test_model_server_text(svm_run):
+    """graspkit serve on a text export over real HTTP: health, info, good requests, malformed
+    ones (4xx, server stays up), 8 concurrent clients with nothing lost or mixed up, clean stop."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    import graspkit
+    from tests.helpers import Server
+
+    out, _ = svm_run
+    texts = [f"a {w} tool with a handle" for w in ("small", "long", "heavy", "thin", "round", "flat", "sharp", "soft")]
+    local = graspkit.load_export(out / "export").predict_batch("text", texts)
+    with Server(out / "export") as s:
+        status, info = s.get("/info")
+        assert status == 200 and info["model"]["task"] == "text"
+        assert set(info["model"]["labels"]) == set(local[0]["probabilities"]) and info["model"]["inputs"] == ["text", "object"]
+        status, body = s.post_json({"object": "sponge"})
+        assert status == 200 and body["result"]["synset"] == "sponge.n.01"
+        bad = [s.request("POST", "/predict", b"hello", "text/plain"),  # wrong content type
+               s.request("POST", "/predict", b"", "application/json"),  # empty body
+               s.request("POST", "/predict", b'{"text": ', "application/json"),  # truncated JSON
+               s.post_json({"image": "x"}),  # an input of another task
+               s.post_json({"text": "a pen", "object": "pen"}),  # two inputs
+               s.post_json({"object": "xyzzyq"}),  # unknown word
+               s.request("POST", "/predict", b"x" * (21 * 2**20), "application/json")]  # over 20 MiB
+        assert [b[0] for b in bad] == [415, 400, 400, 400, 400, 422, 413]
+        assert all(isinstance(b[1], dict) and b[1]["detail"] and "\n" not in b[1]["detail"] for b in bad)
+        with ThreadPoolExecutor(8) as pool:
+            served = list(pool.map(lambda t: s.post_json({"text": t}), texts))
+        assert [r[0] for r in served] == [200] * 8
+        assert [r[1]["result"] for r in served] == local  # each answer is its own text's
+        assert s.get("/health")[0] == 200
+    assert s.returncode == 0 and "Traceback" not in s.log

@@ -1,0 +1,44 @@
+"""The `graspkit` command (also `python -m graspkit`):
+
+    graspkit serve EXPORT [--host 127.0.0.1] [--port 8000] [--max-mb 20]
+    graspkit predict EXPORT ...      (predict.py's arguments)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from graspkit.errors import GraspkitError, OneLineArgumentParser, run_cli
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["predict"]:
+        from graspkit import REPO_ROOT
+
+        sys.path.insert(0, str(REPO_ROOT))
+        import predict
+
+        return predict.main(argv[1:])
+    p = OneLineArgumentParser(prog="graspkit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("serve", help="serve an export over HTTP (LitServe)")
+    s.add_argument("export_dir", help="an export folder written by train.py (…/export)")
+    s.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    s.add_argument("--port", type=int, default=8000)
+    s.add_argument("--max-mb", type=float, default=20.0, help="largest request body in MiB (larger: 413)")
+    s.add_argument("--timeout", type=float, default=30.0, help="seconds a request may wait for the model")
+    sub.add_parser("predict", help="predict.py (python predict.py --help)")
+    args = p.parse_args(argv)
+    if args.command == "serve":
+        if not 0 < args.port < 65536:
+            raise GraspkitError(f"port must be 1-65535, not {args.port}")
+        from graspkit.serve import serve
+
+        return serve(args.export_dir, args.host, args.port, args.max_mb, args.timeout)
+    return None
+
+
+if __name__ == "__main__":
+    run_cli(main)
