@@ -2,6 +2,7 @@
 on real images and captures, including bad inputs."""
 
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -279,3 +280,23 @@ def test_model_server_scene(bovw_run, tmp_path):
         assert [b[0] for b in bad] == [422, 400, 415, 400], bad
         assert s.get("/health")[0] == 200
     assert s.returncode == 0 and "Traceback" not in s.log
+
+
+@pytest.mark.slow
+def test_batch_images_folder_glob_and_a_corrupt_file(bovw_run, tmp_path):
+    out, _ = bovw_run
+    shots = tmp_path / "shots"
+    shots.mkdir()
+    for name in ("glass1.jpg", "glass2.jpg"):
+        (shots / name).write_bytes((TRASH / "glass" / name).read_bytes())
+    (shots / "broken.jpg").write_bytes(b"\xff\xd8\xff\xe0 not a jpeg")
+    proc = run_cli("predict.py", out / "export", "--images", shots, str(TRASH / "metal" / "metal1*.jpg"), MUG,
+                   "--out", tmp_path / "pics")
+    assert proc.returncode == 1, proc.stderr
+    records = [json.loads(line) for line in proc.stdout.splitlines()]
+    inputs = [Path(r["input"]).name for r in records]
+    assert inputs[:3] == ["broken.jpg", "glass1.jpg", "glass2.jpg"] and inputs[-1] == "red_mug.npz"
+    assert {"metal1.jpg", "metal10.jpg"} <= set(inputs) and len(inputs) == len(set(inputs))
+    assert "not a readable image" in records[0]["error"] and all("result" in r for r in records[1:])
+    assert len(records[-1]["result"]) == 1  # the capture's one object
+    assert (tmp_path / "pics" / "glass1_objects.png").is_file()

@@ -175,3 +175,45 @@ def test_model_server_text(svm_run):
         assert [r[1]["result"] for r in served] == local  # each answer is its own text's
         assert s.get("/health")[0] == 200
     assert s.returncode == 0 and "Traceback" not in s.log
+
+
+@pytest.mark.slow
+def test_batch_predict_jsonl_with_a_bad_item(svm_run, tmp_path):
+    """--objects-file: one JSON Lines record per name in order; the unknown word is an error
+    record, the rest go on, and the exit code says one failed. The batch equals the one-by-one
+    API results."""
+    import graspkit
+
+    out, _ = svm_run
+    names = tmp_path / "names.txt"
+    names.write_text("sponge\nxyzzyq\n\niron (for clothes)\nmouse\n")
+    proc = run_cli(ROOT / "predict.py", out / "export", "--objects-file", names)
+    assert proc.returncode == 1 and proc.stderr.strip().splitlines() == ["error: 1 of 4 inputs failed (their records hold the reasons)"]
+    records = [json.loads(line) for line in proc.stdout.splitlines()]
+    assert [r["input"] for r in records] == ["sponge", "xyzzyq", "iron (for clothes)", "mouse"]
+    assert "not a noun" in records[1]["error"] and "result" not in records[1]
+    api = graspkit.load_export(out / "export")
+    for r in (records[0], records[2], records[3]):
+        assert r["result"] == api.predict_input("object", r["input"])
+    assert records[2]["result"]["synset"] == "iron.n.04"
+    texts = tmp_path / "texts.txt"
+    texts.write_text("a writing instrument with a nib\na heavy tool for driving nails\n")
+    proc = run_cli(ROOT / "predict.py", out / "export", "--text-file", texts)
+    assert proc.returncode == 0 and [json.loads(l)["result"]["grasp"] for l in proc.stdout.splitlines()] == \
+        [api.predict_input("text", t)["grasp"] for t in texts.read_text().splitlines()]
+    assert_one_line_error(run_cli(ROOT / "predict.py", out / "export", "--text-file", tmp_path / "missing.txt"))
+    assert_one_line_error(run_cli(ROOT / "predict.py", out / "export", "--text", "a pen", "--sense", "pen.n.01"))
+
+
+def test_predictor_api_imports_no_training_stack(svm_run):
+    """Cold start: a skops export predicts without Lightning, Hydra, torch or the training code."""
+    import subprocess
+    import sys
+
+    out, _ = svm_run
+    code = ("import sys, graspkit; p = graspkit.load_export(sys.argv[1]); p.predict_input('text', 'a pen with a nib'); "
+            "p.predict_input('object', 'stapler'); "
+            "print(sorted(m for m in ('torch', 'lightning', 'hydra', 'graspkit.training', 'datamodules.text') if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", code, str(out / "export")], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "[]"
