@@ -263,7 +263,7 @@ def test_predict_lists_every_object_of_a_cluttered_table(bovw_run, tmp_path):
 def test_model_server_scene(bovw_run, tmp_path):
     """graspkit serve on a scene export: an RGB-D capture (with a camera), a photo, and bad
     uploads (a truncated PNG, a text input, a wrong file type) as 4xx; the server stays up."""
-    from tests.helpers import Server
+    from graspkit.serve_client import LocalServer as Server
 
     out, _ = bovw_run
     photo = cv2.imencode(".png", cv2.imread(str(TRASH / "glass" / "glass1.jpg")))[1].tobytes()

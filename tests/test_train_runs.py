@@ -149,7 +149,7 @@ def test_model_server_text(svm_run):
     from concurrent.futures import ThreadPoolExecutor
 
     import graspkit
-    from tests.helpers import Server
+    from graspkit.serve_client import LocalServer as Server
 
     out, _ = svm_run
     texts = [f"a {w} tool with a handle" for w in ("small", "long", "heavy", "thin", "round", "flat", "sharp", "soft")]
