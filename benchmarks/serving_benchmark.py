@@ -116,7 +116,7 @@ def main() -> None:
         cold = percentiles(cold_cli(export, kind, value, args.cold))
         api = percentiles(warm_api(export, kind, value, args.requests))
         served = percentiles(warm_server(export, kind, value, args.requests))
-        rows.append((task, model, f"--{kind} {Path(value).name if kind != 'text' else repr(value)}", cold, api, served, goal))
+        rows.append((task, model, f"--{kind}" + (f" {Path(value).name}" if kind != "text" else ""), cold, api, served, goal))
         print(f"{task}: cold CLI {cold[0]:.0f}/{cold[1]:.0f} ms, warm API {api[0]:.1f}/{api[1]:.1f} ms, "
               f"warm server {served[0]:.1f}/{served[1]:.1f} ms (p50/p95; goal {goal} ms)", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")

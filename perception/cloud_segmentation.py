@@ -24,6 +24,7 @@ class SegmentationConfig:
     min_height: float = 0.006  # points this close to the table, or under it, are removed
     cluster_eps: float = 0.03  # DBSCAN radius (m): joins object parts split by sensor holes (a mug and its handle)
     cluster_min_points: int = 10
+    cluster_voxel: float = 0.0  # m: > 0 clusters voxel centres instead of every point (faster on full captures)
     min_object_points: int = 50
     seed: int = 0
 
@@ -78,8 +79,17 @@ def remove_table(points: np.ndarray, cfg: SegmentationConfig, plane: np.ndarray 
     above = points[points @ plane[:3] + plane[3] > cfg.min_height]
     if len(above) < cfg.min_object_points:
         raise GraspkitError(f"no object above the table plane ({len(above)} points)")
-    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(above))
-    labels = np.asarray(pc.cluster_dbscan(cfg.cluster_eps, cfg.cluster_min_points))
+    if cfg.cluster_voxel > 0:  # DBSCAN on voxel centres, each point takes its voxel's cluster
+        keys, inverse, counts = np.unique(np.floor(above / cfg.cluster_voxel).astype(np.int64), axis=0,
+                                          return_inverse=True, return_counts=True)
+        centres = np.zeros((len(keys), 3))
+        np.add.at(centres, inverse.ravel(), above)
+        centres /= counts[:, None]
+        pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(centres))
+        labels = np.asarray(pc.cluster_dbscan(cfg.cluster_eps, cfg.cluster_min_points))[inverse.ravel()]
+    else:
+        pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(above))
+        labels = np.asarray(pc.cluster_dbscan(cfg.cluster_eps, cfg.cluster_min_points))
     if labels.max() < 0:
         raise GraspkitError("no object cluster above the table")
     sizes = np.bincount(labels[labels >= 0])

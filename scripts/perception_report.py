@@ -72,8 +72,26 @@ def main() -> None:
         from scripts.readme_results import replace_block
 
         cmd = "python scripts/perception_report.py" + (f" --shape3d-export {args.shape3d_export}" if args.shape3d_export else "") + " --readme"
-        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}`.\n\n{text}<!-- results:perception:end -->")
+        short = text if args.shape3d_export else compact(text)
+        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}` (the full table: without --readme).\n\n{short}<!-- results:perception:end -->")
         print("README.md: perception report")
+
+
+def compact(text: str) -> str:
+    """The report with its per-capture table folded into one line (for the README)."""
+    rows = [line.split(" | ") for line in text.splitlines() if line.startswith("| ") and not line.startswith("| capture")]
+    rest = [line for line in text.splitlines() if not line.startswith("|")]
+    edge = ", ".join(f"{r[0][2:]} {r[1]}" for r in rows)
+    depth = sorted({r[2] for r in rows})
+    line = (f"- The {len(rows)} real `rgbd_tabletop` captures: edge components (the paper's pipeline) {edge}; "
+            f"depth variant: {' or '.join(depth)} object(s) on each.")
+    out, placed = [], False
+    for item in rest:
+        if item.startswith("- Real depth noise") and not placed:
+            out.append(line)
+            placed = True
+        out.append(item)
+    return "\n".join(l for l in out if l.strip() or not out) .replace("\n\n\n", "\n\n") + "\n"
 
 
 if __name__ == "__main__":
