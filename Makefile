@@ -32,9 +32,10 @@ $(WORDNET): | $(STAMP)
 train: setup
 	$(PY) train.py
 
-# The suite on both cores (pytest-xdist); `make test-fast` skips the slow tests (subprocess CLIs,
+# The suite on both cores (pytest-xdist; --dist loadscope keeps a module on one worker, so its
+# module-scoped training runs are set up once); `make test-fast` skips the slow tests (subprocess CLIs,
 # multiruns, DDP, notebooks) for the inner loop.
-PYTEST := $(PY) -m pytest -q -n 2 --durations=15
+PYTEST := $(PY) -m pytest -q -n 2 --dist loadscope --durations=15
 
 test: setup
 	$(PYTEST)
