@@ -120,8 +120,8 @@ def main() -> None:
         print(f"{task}: cold CLI {cold[0]:.0f}/{cold[1]:.0f} ms, warm API {api[0]:.1f}/{api[1]:.1f} ms, "
               f"warm server {served[0]:.1f}/{served[1]:.1f} ms (p50/p95; goal {goal} ms)", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")
-    lines = [f"Latency, p50 / p95 in ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
-             f"{args.cold} cold calls, {args.requests} warm calls each):", "",
+    lines = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
+             f"{args.cold} cold, {args.requests} warm calls):", "",
              "| task | model | input | cold CLI | warm API | warm server | goal (warm p50) |", "|---|---|---|---|---|---|---|"]
     for task, model, what, cold, api, served, goal in rows:
         lines.append(f"| {task} | {model} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "

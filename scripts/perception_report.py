@@ -73,7 +73,7 @@ def main() -> None:
 
         cmd = "python scripts/perception_report.py" + (f" --shape3d-export {args.shape3d_export}" if args.shape3d_export else "") + " --readme"
         short = text if args.shape3d_export else compact(text)
-        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}` (the full table: without --readme).\n\n{short}<!-- results:perception:end -->")
+        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}`.\n\n{short}<!-- results:perception:end -->")
         print("README.md: perception report")
 
 
