@@ -40,5 +40,10 @@ def main(argv=None):
     return None
 
 
-if __name__ == "__main__":
+def entry() -> None:
+    """The console script: errors as one line and exit code 2, as every graspkit CLI."""
     run_cli(main)
+
+
+if __name__ == "__main__":
+    entry()

@@ -217,3 +217,11 @@ def test_predictor_api_imports_no_training_stack(svm_run):
     proc = subprocess.run([sys.executable, "-c", code, str(out / "export")], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
+
+
+@pytest.mark.slow
+def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path):
+    out, _ = svm_run
+    assert_one_line_error(run_cli("-m", "graspkit", "serve", tmp_path / "missing"))
+    assert_one_line_error(run_cli("-m", "graspkit", "serve", out / "export", "--port", "70000"))
+    assert_one_line_error(run_cli("-m", "graspkit", "serve"))
