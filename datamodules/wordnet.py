@@ -147,8 +147,9 @@ def is_noun(form: str) -> bool:
 
 
 def morphy_noun(form: str) -> str | None:
-    """WordNet's base form of a noun (NLTK's `morphy(form, "n")`, on the index): the
-    exception list first, then the detachment rules, applied again until a form is a noun."""
+    """WordNet's base form of a noun (NLTK's `morphy(form, "n")`, on the index): the form
+    itself or its exception-list lemmas if it has any, else the form and the forms the
+    detachment rules give once; the first that is a noun."""
     def known(forms):
         out = []
         for f in forms:
@@ -163,11 +164,7 @@ def morphy_noun(form: str) -> str | None:
     if exc:
         found = known([form] + exc)
         return found[0] if found else None
-    forms = rules([form])
-    found = known([form] + forms)
-    while not found and forms:
-        forms = rules(forms)
-        found = known(forms)
+    found = known([form] + rules([form]))
     return found[0] if found else None
 
 

@@ -62,5 +62,13 @@ def test_noun_index_matches_nltk():
         assert [s["definition"] for s in ours] == [s.definition() for s in theirs]
         assert [s["count"] for s in ours] == [sum(l.count() for l in s.lemmas() if l.name().lower() == word) for s in theirs]
     words = ["knives", "mice", "glasses", "dishes", "boxes", "berries", "women", "feet", "geese", "cacti", "lenses",
-             "handles", "scissors", "pliers", "tongs", "bus", "gas", "news", "series", "fork", "xqzzy", "ladies"]
+             "handles", "scissors", "pliers", "tongs", "bus", "gas", "news", "series", "fork", "xqzzy", "ladies", "less"]
+    # and every word of the text dataset: the lemmatizer the text models train with is NLTK's
+    import re
+
+    for f in (ROOT / "data" / "text_grasps").rglob("*"):
+        if f.is_file() and f.suffix in ("", ".txt", ".csv"):
+            words += re.findall(r"[a-z]+", f.read_text(encoding="utf-8", errors="ignore").lower())
+    words = sorted(set(words))
+    assert len(words) > 3000
     assert [wordnet.morphy_noun(w) for w in words] == [wn.morphy(w, "n") for w in words]
