@@ -29,6 +29,14 @@ display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""export = next(SWEEP.glob('*_text_svm_glove/export'))
 result = json.loads(predict(export, '--object', 'sponge', '--json').stdout)
 print(json.dumps(result, indent=1))"""),
+        new_markdown_cell("""## The Python API
+`graspkit.load_export` gives the task's predictor (no Lightning, Hydra or training code imported); results are the dicts `predict.py --json` prints. A name can carry a hint, or name its WordNet sense; the other senses come back with their scores."""),
+        new_code_cell("""import graspkit
+predictor = graspkit.load_export(export)
+for r in predictor.predict_batch('object', ['iron', 'iron (golf club)', 'mouse', 'glass']):
+    print(f"{r['object']:18s} {r['synset']:14s} {r['grasp']:14s} {r['gloss'][:50]}")
+r = predictor.predict_input('object', 'iron', {'sense': 'iron.n.01'})
+print(r['synset'], [(a['synset'], a['score']) for a in r['alternatives']])"""),
     ],
     "purpose": [
         new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
@@ -37,7 +45,7 @@ print(json.dumps(result, indent=1))"""),
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v3',
                     ['experiment=paper_purpose', 'model=purpose_svm,grasp_glm,heatmap_cnn', 'task.protocol.n_rounds=1',
-                     'trainer.max_epochs=5', '++model.input_size=96'])
+                     'trainer.max_epochs=2', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""import matplotlib.pyplot as plt
 import matplotlib.image as mpimg
@@ -85,8 +93,8 @@ for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('scene', 'logs/paper_scene_v6',
                     ['experiment=paper_scene', 'data=caltech_objects', 'model=bovw_svm,crop_cnn', 'task.protocol.n_repeats=1',
-                     'trainer.max_epochs=4',
-                     'data.max_side=128', '++model.input_size=96'])
+                     'trainer.max_epochs=1', 'task.runner.clutter.scenes=2', 'task.runner.clutter.overlays=2',
+                     'data.max_side=128', '++model.input_size=64'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)
@@ -105,6 +113,34 @@ display(Image(filename=str(next(tmp.glob('*.png'))), width=480))"""),
 for capture in ['red_mug', 'blue_mug', 'green_bowl']:
     found = json.loads(predict(export, '--image', ROOT / f'data/rgbd_tabletop/{capture}.npz', '--out', tmp / capture, '--json').stdout)
     print(capture, [(o['label'], round(o['score'], 2)) for o in found])"""),
+        new_markdown_cell("""## Cluttered tables
+The depth variant as configured (table workspace, touching objects split at depth steps, creases and colour edges) on rendered tables of held-out YCB meshes, scored with the UOIS metrics; every real `rgbd_tabletop` capture; and open-set rejection of classes the crop classifier never saw.
+
+Full experiment: `python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v1`."""),
+        new_code_cell("""import os
+from graspkit.notebook import paper_run
+# quick mode: the small sweep above ran the clutter benchmark too
+RUN = next(SWEEP.glob('*_bovw_svm')) if os.environ.get('GRASPKIT_NOTEBOOK_QUICK') == '1' else paper_run('scene_clutter', 'logs/scene_clutter_v1',
+                ['experiment=scene_clutter', 'model=bovw_svm', 'data=trashnet', 'data.classes=[glass,metal]',
+                 'data.max_side=128', 'model.estimator.vocabulary_size=64', 'model.estimator.max_side=128',
+                 'task.protocol.n_repeats=1', 'task.runner.open_set.unknown_classes=[plastic]',
+                 'task.runner.clutter.scenes=2',
+                 'task.runner.clutter.overlays=2', 'export=false'])
+EXPORT = RUN / 'export' if (RUN / 'export').is_dir() else next(SWEEP.glob('*_bovw_svm/export'))
+display(Markdown((RUN / 'clutter.md').read_text()))
+display(Image(filename=str(RUN / 'clutter_overlays.png'), width=720))
+display(Image(filename=str(RUN / 'tabletop_overlays.png'), width=900))"""),
+        new_code_cell("""# predict on a rendered cluttered table: every object, 'unknown' below the calibrated confidence,
+# and the grasps whose fingers would land on a neighbour
+import numpy as np
+from perception.clutter import load_meshes, mesh_split, render_clutter
+meshes = load_meshes(sorted((ROOT / 'data/ycb_meshes').glob('*.ply')))
+scene = render_clutter({k: meshes[k] for k in mesh_split(meshes)['test']}, seed=1000)
+np.savez(tmp / 'table.npz', rgb=scene.rgb, depth=scene.depth, K=scene.K)
+found = json.loads(predict(EXPORT, '--image', tmp / 'table.npz', '--out', tmp, '--json').stdout)
+for o in found:
+    print(o['id'], o['label'], round(o['score'], 2), o.get('closest_class', ''), 'collides with', o['grasp']['collides_with'])
+display(Image(filename=str(tmp / 'table_objects.png'), width=640))"""),
     ],
     "shape3d": [
         new_markdown_cell("# 3D grasp typing\n\nEigenshape classifiers (weighted Euclidean, MLP, SVM) and PointNet on "
