@@ -48,3 +48,17 @@ def test_jaws_flag_a_neighbour_under_a_finger():
     assert jaw_collisions(grasp, labels, 1, finger_px=10, jaw_px=16, clearance_px=0) == []  # fingers end at x = 89.5
     turned = {**grasp, "theta_deg": 90.0}  # closing along the rows: the fingers land on free table
     assert jaw_collisions(turned, labels, 1, finger_px=10, jaw_px=16, clearance_px=6) == []
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"open_set": {"accept_known": 1.5}}, "accept_known must be in"),
+    ({"open_set": {"accept_known": 0.95, "unknown": "/no/such/folder"}}, "image folder not found"),
+    ({"clutter": {"scenes": "abc"}}, "scenes must be a whole number"),
+    ({"clutter": {"scenes": 2, "meshes": "tset"}}, "meshes must be train or test"),
+])
+def test_scene_task_config_mistakes_fail_before_training(kwargs, match):
+    from graspkit.errors import GraspkitError
+    from graspkit.tasks.scene.runner import SceneTask
+
+    with pytest.raises(GraspkitError, match=match):
+        SceneTask(**kwargs)

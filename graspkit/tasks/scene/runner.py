@@ -39,6 +39,23 @@ class SceneTask:
         self.clutter = _plain(clutter)
         self.gripper = _plain(gripper)
         self.reject_threshold_ = None
+        self._check()
+
+    def _check(self) -> None:
+        """Config mistakes fail before any training, with the key's name."""
+        from graspkit.errors import GraspkitError
+
+        accept = self.open_set.get("accept_known")
+        if accept is not None and not (isinstance(accept, (int, float)) and 0 < accept <= 1):
+            raise GraspkitError(f"task.runner.open_set.accept_known must be in (0, 1] or null, not {accept!r}")
+        unknown = self.open_set.get("unknown")
+        if unknown and not Path(unknown).is_dir():
+            raise GraspkitError(f"task.runner.open_set.unknown: image folder not found: {unknown}")
+        scenes = self.clutter.get("scenes", 0)
+        if not isinstance(scenes, int) or scenes < 0:
+            raise GraspkitError(f"task.runner.clutter.scenes must be a whole number >= 0, not {scenes!r}")
+        if scenes and self.clutter.get("meshes", "test") not in ("train", "test"):
+            raise GraspkitError(f"task.runner.clutter.meshes must be train or test, not {self.clutter.get('meshes')!r}")
 
     def _unknown_images(self):
         root = self.open_set.get("unknown")
