@@ -7,6 +7,7 @@
              python predict.py EXPORT_DIR --image capture.npz ...   (RGB-D: rgb, depth, K)
     purpose: python predict.py EXPORT_DIR --image tool.jpg [--out DIR] [--json]
     shape3d: python predict.py EXPORT_DIR --mesh obj.ply | --rgbd capture.npz | --points cloud.ply [--out DIR] [--json]
+    grasp2d: python predict.py EXPORT_DIR --image rgb.png [--depth d.png|d.npy] [--camera camera.json] [--top-k 5] [--out DIR]
 
 Many inputs in one process, JSON Lines out (one record per input, in input order; a bad item
 gives {"input": ..., "error": ...}, the rest go on, and the exit code is 1 if any failed):
@@ -49,6 +50,8 @@ def parse_args(argv=None):
     src.add_argument("--images", nargs="+", help="image files, folders or globs (JSON Lines out)")
     p.add_argument("--sense", help="text task, --object: the WordNet sense to use, e.g. iron.n.04")
     p.add_argument("--camera", help="scene task: camera JSON (K, T_base_camera, table_depth) for robot-frame poses")
+    p.add_argument("--depth", help="grasp2d task, --image: its depth image (.png uint16 millimetres or .npy metres)")
+    p.add_argument("--top-k", type=int, default=None, help="grasp2d task: how many grasps to list (default: the export's)")
     p.add_argument("--out", help="write pictures (and maps) into this folder")
     p.add_argument("--json", action="store_true", help="print JSON")
     return p.parse_args(argv)
@@ -114,8 +117,13 @@ def main(argv=None):
                             f"{' or '.join(repr(t) for t in owners)} export")
     if args.sense and kind != "object":
         raise GraspkitError("--sense goes with --object")
+    for flag in ("depth", "top_k"):
+        if getattr(args, flag) is not None and "depth" not in spec.options:
+            raise GraspkitError(f"--{flag.replace('_', '-')} goes with a grasp2d export's --image, not a '{meta['task']}' export")
+    if args.top_k is not None and args.top_k < 1:
+        raise GraspkitError("--top-k must be at least 1")
     predictor = spec.load_predictor(args.export_dir)
-    options = {"camera": args.camera, "sense": args.sense}
+    options = {"camera": args.camera, "sense": args.sense, "depth": args.depth, "top_k": args.top_k}
 
     def stem(value: str, i: int) -> str:
         return Path(value).stem if kind not in ("text", "object") else f"input_{i}" if batch else "input"

@@ -83,3 +83,28 @@ def encode_clouds(clouds, n_points: int, point_scale: float | None, seed: int) -
     points in evaluation and in predict)."""
     rng = np.random.default_rng(seed)
     return np.stack([sample_points(c, n_points, rng, point_scale) for c in clouds])
+
+
+# ----------------------------------------------------------------------------- planar grasps
+def grasp_frame(shape: tuple[int, int], image_height: int, crop: int) -> np.ndarray:
+    """The 2x3 map from an image's pixels to the grasp nets' input: scale to `image_height`
+    rows (the pixel scale the net was trained at), then the central `crop` x `crop` window."""
+    h, w = shape[:2]
+    s = image_height / h
+    return np.array([[s, 0.0, crop / 2 - s * w / 2], [0.0, s, crop / 2 - s * h / 2]])
+
+
+def warp_input(image: np.ndarray, M: np.ndarray, crop: int) -> np.ndarray:
+    """One image (HxWx3 uint8 RGB, or HxWx4 float32: RGB 0-255 + `depth_channel`) through M ->
+    (C, crop, crop) float32, RGB in [0, 1]; the border is replicated."""
+    out = cv2.warpAffine(np.ascontiguousarray(image).astype(np.float32), M, (crop, crop), flags=cv2.INTER_LINEAR,
+                         borderMode=cv2.BORDER_REPLICATE)
+    out = out.reshape(crop, crop, -1).transpose(2, 0, 1).copy()
+    out[:3] /= 255.0
+    return out
+
+
+def encode_grasp_inputs(images, image_height: int, crop: int) -> tuple[np.ndarray, list[np.ndarray]]:
+    """(N, C, crop, crop) float32 net inputs and each image's 2x3 map into them."""
+    frames = [grasp_frame(im.shape, image_height, crop) for im in images]
+    return np.stack([warp_input(im, M, crop) for im, M in zip(images, frames)]), frames

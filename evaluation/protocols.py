@@ -184,3 +184,33 @@ class UnseenObjectFolds(Protocol):
 
     def __len__(self) -> int:
         return self.n_splits
+
+
+@dataclass
+class ImageKFold(Protocol):
+    """Image-wise k-fold CV (the grasp-detection papers' "image-wise split"): images shuffled
+    into `n_splits` folds, each tested once (scikit-learn KFold). With `by_group`, folds are by
+    group instead (GroupKFold: object-wise, when the data names each image's object)."""
+
+    n_splits: int = 5
+    seed: int = 0
+    by_group: bool = False
+    n_repeats: int = 1
+
+    def splits(self, y, groups=None) -> Iterator[Split]:
+        from sklearn.model_selection import GroupKFold, KFold
+
+        n = len(y)
+        if self.n_splits < 2 or n < self.n_splits:
+            raise ValueError(f"{self.n_splits}-fold CV needs at least {max(self.n_splits, 2)} images (got {n})")
+        if self.by_group:
+            if groups is None or len(set(np.asarray(groups).tolist())) < self.n_splits:
+                raise ValueError(f"object-wise {self.n_splits}-fold CV needs at least {self.n_splits} groups")
+            folds = GroupKFold(self.n_splits).split(np.zeros(n), groups=groups)
+        else:
+            folds = KFold(self.n_splits, shuffle=True, random_state=self.seed).split(np.zeros(n))
+        for f, (train, test) in enumerate(folds):
+            yield Split(0, f, train, test)
+
+    def __len__(self) -> int:
+        return self.n_splits

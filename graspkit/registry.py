@@ -43,6 +43,7 @@ class TaskSpec:
     protocol: str  # how the paper table's figures are computed, one line
     trusted_types: tuple[str, ...] = ()  # types beyond scikit-learn/NumPy its skops exports may hold
     legacy_names: tuple[str, ...] = ()  # names in model.json of exports written before a rename
+    options: tuple[str, ...] = ()  # predict.py options beyond the input it takes (depth; keys of OPTIONS)
     # the smallest real run of the task (overrides): the contract test fits every model config
     # of the task with these, plus trainer.max_epochs=1
     smoke: tuple[str, ...] = ()
@@ -92,7 +93,7 @@ def tasks() -> dict[str, TaskSpec]:
     return dict(sorted(found.items(), key=lambda kv: ORDER.index(kv[0]) if kv[0] in ORDER else len(ORDER)))
 
 
-ORDER = ("text", "purpose", "scene", "shape3d")  # the README's order; other tasks follow
+ORDER = ("text", "purpose", "scene", "shape3d", "grasp2d")  # the README's order; other tasks follow
 
 
 def get(name: str) -> TaskSpec:

@@ -13,7 +13,9 @@ camera-to-robot 4x4 transform T_base_camera maps it into the robot base frame.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -51,6 +53,20 @@ class CameraConfig:
                 raise GraspkitError("camera workspace_box must be [[x0, y0, z0], [x1, y1, z1]] (metres, base frame, "
                                     "x0 <= x1, y0 <= y1, z0 <= z1)")
         return cls(K, T, None if depth is None else float(depth), box)
+
+
+def read_camera_file(path) -> dict:
+    """A camera JSON file's object (K, T_base_camera, table_depth, ...), or a one-line error."""
+    cam_path = Path(path)
+    try:
+        loaded = json.loads(cam_path.read_text())
+    except FileNotFoundError:
+        raise GraspkitError(f"camera file not found: {cam_path}") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise GraspkitError(f"camera file {cam_path} is not valid JSON ({exc})") from None
+    if not isinstance(loaded, dict):
+        raise GraspkitError(f"camera file {cam_path} must hold a JSON object")
+    return loaded
 
 
 def planar_grasp(props: RegionProps) -> dict:

@@ -58,6 +58,8 @@ def example_input(task: str, tmp_path):
             name = next(n for n in sorted(z.namelist()) if "/hammer_01/" in n and n.endswith("_rgb.jpg"))
             (tmp_path / "hammer.jpg").write_bytes(z.read(name))
         return "image", str(tmp_path / "hammer.jpg")
+    if task == "grasp2d":
+        return "image", str(ROOT / "data" / "cornell" / "01" / "pcd0101r.png")
     raise AssertionError(f"no example input for task {task}: add one here")
 
 
@@ -82,6 +84,9 @@ def parity(task: str, runner, predictor, dm):
         keys = sorted(set(ours) & set(theirs))
         assert keys, (ours.keys(), theirs.keys())
         return np.concatenate([np.ravel(ours[k]) for k in keys]), np.concatenate([np.ravel(theirs[k]) for k in keys])
+    if task == "grasp2d":
+        x = dm.encode(dm.inputs[:2])
+        return est.module_.predict_outputs(x)["maps"], predictor.session.run(None, {"images": x.numpy()})[0]
     raise AssertionError(f"no parity check for task {task}: add one here")
 
 

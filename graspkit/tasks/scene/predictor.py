@@ -5,15 +5,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import json
-
 import numpy as np
 
 from datamodules.preprocessing import encode_rgb
 from graspkit import export as ex
 from graspkit.errors import GraspkitError
 from perception.draw import annotate
-from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, robot_grasp
+from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, read_camera_file, robot_grasp
 from perception.regionprops import region_props
 from perception.segmentation import DepthSegmenter, EdgeSegmenter, crop
 
@@ -193,19 +191,6 @@ def read_workspace_mask(path: Path, shape) -> np.ndarray:
     if mask.shape != tuple(shape):
         raise GraspkitError(f"workspace mask {path} is {mask.shape[1]}x{mask.shape[0]}, the image {shape[1]}x{shape[0]}")
     return mask > 0
-
-
-def read_camera_file(path) -> dict:
-    cam_path = Path(path)
-    try:
-        loaded = json.loads(cam_path.read_text())
-    except FileNotFoundError:
-        raise GraspkitError(f"camera file not found: {cam_path}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise GraspkitError(f"camera file {cam_path} is not valid JSON ({exc})") from None
-    if not isinstance(loaded, dict):
-        raise GraspkitError(f"camera file {cam_path} must hold a JSON object")
-    return loaded
 
 
 Predictor = ScenePredictor

@@ -1,0 +1,142 @@
+"""Planar grasp detection on Cornell: image-wise k-fold CV of grasp-map nets, the rectangle
+metric (top-1 and any of the top-k), per-fold figures, overlays of hits and misses, export."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+from omegaconf import DictConfig
+
+from evaluation.classification import mean_std
+from evaluation.grasp2d import image_hits
+from graspkit import export as ex
+from graspkit.errors import GraspkitError
+from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.protocol_runner import SplitOutputs, run_protocol
+from graspkit.report import job_metric, results_table, show
+from perception.draw import draw_grasps
+from perception.grasp2d import decode_grasps, grasps_through, invert_affine
+
+TASK = "grasp2d"
+
+
+class Grasp2DTask:
+    name = TASK
+
+    def __init__(self, top_k: int = 5, sigma: float = 1.0, min_distance: int = 10, threshold: float = 0.1,
+                 jaw_ratio: float = 0.5, max_angle_deg: float = 30.0, min_iou: float = 0.25, overlays: int = 8):
+        self.decode = {"k": int(top_k), "sigma": float(sigma), "min_distance": int(min_distance),
+                       "threshold": float(threshold), "jaw_ratio": float(jaw_ratio)}
+        self.rule = {"max_angle_deg": float(max_angle_deg), "min_iou": float(min_iou)}
+        self.overlays = int(overlays)
+
+    def grasps(self, maps: np.ndarray, frames: list[np.ndarray], width_norm: float) -> np.ndarray:
+        """(N, 4, S, S) maps -> (N, k, 6) grasps in each image's own pixels (NaN rows: fewer peaks)."""
+        out = np.full((len(maps), self.decode["k"], 6), np.nan)
+        for i, (m, M) in enumerate(zip(maps, frames)):
+            g = grasps_through(decode_grasps(m, width_norm=width_norm, **self.decode), invert_affine(M))
+            out[i, : len(g)] = g
+        return out
+
+    # ------------------------------------------------------------------ protocol
+    def cross_validate(self, model: ModelSpec, dm, protocol) -> list[SplitOutputs]:
+        if model.kind != "lightning":
+            raise GraspkitError(f"grasp2d models are grasp-map nets (a 'module' config), not {model.name!r}")
+        from datamodules.preprocessing import encode_grasp_inputs
+
+        def predict_split(est, images) -> dict:
+            x, frames = encode_grasp_inputs(list(images), dm.image_height, dm.crop)
+            import torch
+
+            maps = est.module_.predict_outputs(torch.from_numpy(x))["maps"]
+            return {"grasps": self.grasps(maps, frames, dm.width_norm)}
+
+        return run_protocol(model.make, dm.inputs, dm.targets, protocol, groups=dm.groups,
+                            predict_split=predict_split, desc=f"{model.name} folds", state=model.protocol_state())
+
+    # ------------------------------------------------------------------ metrics
+    def evaluate(self, folds: list[SplitOutputs], dm, out: Path, model_name: str) -> dict:
+        k = self.decode["k"]
+        rows, top1, topk = [], [], []
+        for fo in folds:
+            hits = []
+            for i, idx in enumerate(fo.split.test):
+                g = fo.outputs["grasps"][i]
+                g = g[np.isfinite(g).all(axis=1)]
+                h1, hk = image_hits(g, dm.targets[idx], k=k, **self.rule)
+                hits.append((h1, hk))
+                best = g[0]
+                rows.append([dm.names[idx], fo.split.fold, int(h1), int(hk), f"{best[0]:.1f}", f"{best[1]:.1f}",
+                             f"{np.degrees(best[2]):.1f}", f"{best[3]:.1f}", f"{best[5]:.3f}"])
+            top1.append(float(np.mean([h[0] for h in hits])))
+            topk.append(float(np.mean([h[1] for h in hits])))
+        metrics = {"eval/folds": len(folds), "eval/images": int(sum(len(f.split.test) for f in folds)),
+                   "eval/top_k": k}
+        metrics["eval/acc_top1_mean"], metrics["eval/acc_top1_std"] = mean_std(top1)
+        metrics[f"eval/acc_top{k}_mean"], metrics[f"eval/acc_top{k}_std"] = mean_std(topk)
+        for f, (a, b) in enumerate(zip(top1, topk)):
+            metrics[f"eval/fold{f}_top1"], metrics[f"eval/fold{f}_top{k}"] = a, b
+        out.mkdir(parents=True, exist_ok=True)
+        with open(out / "per_image.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["image", "fold", "top1_hit", f"top{k}_hit", "x", "y", "angle_deg", "width_px", "quality"])
+            w.writerows(sorted(rows))
+        lines = [f"### {model_name}: per fold (image-wise, rectangle metric)", "",
+                 "| fold | test images | top-1 | top-%d |" % k, "|---|---|---|---|"]
+        lines += [f"| {f} | {len(fo.split.test)} | {a:.3f} | {b:.3f} |" for f, (fo, a, b) in enumerate(zip(folds, top1, topk))]
+        (out / "tables.md").write_text("\n".join(lines) + "\n")
+        if self.overlays:
+            self._overlays(folds, dm, out / "overlays")
+        return metrics
+
+    def _overlays(self, folds: list[SplitOutputs], dm, folder: Path) -> None:
+        """Up to `overlays` test images whose top grasp matched and as many that did not."""
+        done = {True: 0, False: 0}
+        for fo in folds:
+            for i, idx in enumerate(fo.split.test):
+                g = fo.outputs["grasps"][i]
+                g = g[np.isfinite(g).all(axis=1)]
+                hit = image_hits(g, dm.targets[idx], k=1, **self.rule)[0]
+                if done[hit] >= self.overlays:
+                    continue
+                done[hit] += 1
+                hits = [image_hits(gi[None], dm.targets[idx], k=1, **self.rule)[0] for gi in g]
+                draw_grasps(dm.samples[idx].rgb, g, dm.targets[idx], folder / f"{'hit' if hit else 'miss'}_{dm.names[idx]}.png", hits)
+
+    # ------------------------------------------------------------------ export
+    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
+        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
+        meta = {"task": TASK, "model": model.name, "label_names": ["grasp"], "settings": model_settings(cfg),
+                "image_height": dm.image_height, "crop": dm.crop, "width_norm": dm.width_norm,
+                "in_channels": dm.in_channels, "decode": dict(self.decode), "maps": ["quality", "cos2t", "sin2t", "width"],
+                "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
+        with ex.staged_dir(folder) as tmp:
+            est.fit(dm.inputs, dm.targets, quiet=False)
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images", "maps"))
+            ex.write_meta(tmp, meta)
+        return folder
+
+    def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
+        k = metrics["eval/top_k"]
+        table = results_table(f"Cornell grasps: {model_name} ({metrics['eval/folds']}-fold image-wise, "
+                              f"{metrics['eval/images']} images)")
+        for key, label in (("eval/acc_top1", "top-1 accuracy"), (f"eval/acc_top{k}", f"any of top-{k}")):
+            ref = paper.get(f"{key}_mean")
+            table.add_row(label, f"{metrics[f'{key}_mean']:.3f} ± {metrics[f'{key}_std']:.3f}",
+                          "" if ref is None else f"{ref:.3f} (published, full dataset)")
+        show(table, out, "per_image.csv, tables.md (per fold), overlays/")
+
+
+def readme_comparisons(jobs: list[dict]) -> list[str]:
+    """Per model: top-1 accuracy on each fold (the same folds for every model)."""
+    lines = []
+    for j in jobs:
+        folds = [job_metric(jobs, j["model"], f"eval/fold{f}_top1") for f in range(int(j["metrics"].get("eval/folds", 0)))]
+        if folds and None not in folds:
+            lines.append(f"- {j['model']}: top-1 per fold " + " / ".join(f"{v:.2f}" for v in folds) + ".")
+    if lines:
+        lines.append("- The paper columns are the published figures on the whole Cornell dataset (885 images, "
+                     "image-wise); ours are on folder 01 (100 images) with RGB only.")
+    return lines

@@ -1,0 +1,223 @@
+"""The grasp2d task: rectangle geometry and the Cornell metric on hand-computed cases, the
+Cornell reader, GG-CNN's training maps, a tiny train/export/predict run and bad inputs.
+(The model contract, for every grasp2d model config, is tests/test_contract.py.)"""
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from datamodules.cornell import GraspTrainingSet, load_cornell, read_pcd_depth, read_rectangles
+from datamodules.preprocessing import grasp_frame
+from evaluation.grasp2d import angle_difference, grasp_matches, image_hits, rect_iou
+from evaluation.protocols import ImageKFold
+from perception.errors import GraspkitError
+from perception.grasp2d import (decode_grasps, grasp_to_rect, grasps_through, invert_affine, rect_to_grasp,
+                                render_maps, transform_rects)
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+
+CORNELL = ROOT / "data" / "cornell"
+
+
+def square(cx=0.0, cy=0.0, side=2.0, angle=0.0):
+    return grasp_to_rect(cx, cy, angle, side, side)
+
+
+# ----------------------------------------------------------------------------- geometry, metric
+def test_rect_iou_hand_cases():
+    a = square()
+    assert rect_iou(a, a) == pytest.approx(1.0)
+    # shifted by half a side: intersection 2, union 6
+    assert rect_iou(a, square(cx=1.0)) == pytest.approx(1 / 3)
+    # a square and itself turned 45 degrees: the octagon over the union is 1/sqrt(2)
+    assert rect_iou(a, square(angle=np.pi / 4)) == pytest.approx(1 / np.sqrt(2), abs=1e-5)
+    # contained: 2x2 inside 4x4
+    assert rect_iou(a, square(side=4.0)) == pytest.approx(0.25)
+    assert rect_iou(a, square(cx=5.0)) == 0.0
+    # corner order (clockwise or not) does not matter
+    assert rect_iou(a[::-1], square(cx=1.0)) == pytest.approx(1 / 3)
+
+
+def test_angles_wrap_a_half_turn():
+    assert np.degrees(angle_difference(np.radians(80), np.radians(-80))) == pytest.approx(20)
+    assert angle_difference(0.1, 0.1 + np.pi) == pytest.approx(0, abs=1e-9)
+    # corner 0 -> 1 along +x is 0 degrees; along -y (up in the image) is +90, wrapped to -90
+    assert rect_to_grasp([[0, 0], [10, 0], [10, 4], [0, 4]])[2] == pytest.approx(0)
+    assert np.degrees(rect_to_grasp([[0, 0], [0, -10], [4, -10], [4, 0]])[2]) == pytest.approx(-90)
+    assert np.degrees(rect_to_grasp([[0, 0], [10, -10], [12, -8], [2, 2]])[2]) == pytest.approx(45)
+
+
+def test_rectangle_round_trip_and_similarity_maps():
+    g = (40.0, 30.0, np.radians(25), 20.0, 8.0)
+    cx, cy, a, length, jaw = rect_to_grasp(grasp_to_rect(*g))
+    assert (cx, cy, a, length, jaw) == pytest.approx(g)
+    # a mirror image flips the angle's sign; a scale of 2 doubles the opening and the jaw
+    mirror = np.array([[-1.0, 0, 100], [0, 1, 0]])
+    assert rect_to_grasp(transform_rects(grasp_to_rect(*g), mirror)[0])[2] == pytest.approx(-g[2])
+    moved = grasps_through(np.array([[*g, 0.9]]), np.array([[2.0, 0, 5], [0, 2.0, 7]]))[0]
+    assert moved[:5] == pytest.approx([85, 67, g[2], 40, 16])
+    assert moved[5] == 0.9
+
+
+def test_rectangle_metric():
+    truth = grasp_to_rect(50, 50, 0.0, 30, 10)[None]
+    assert grasp_matches([50, 50, 0.0, 30, 15], truth)
+    assert grasp_matches([50, 50, np.radians(29), 30, 15], truth)
+    assert not grasp_matches([50, 50, np.radians(35), 30, 15], truth)  # angle beyond 30 degrees
+    assert not grasp_matches([80, 50, 0.0, 30, 15], truth)  # no overlap
+    assert grasp_matches([50, 50, np.radians(179 - 180), 30, 15], truth)  # -1 degree is 179
+    # top-1 misses, the second of the top-5 matches
+    grasps = np.array([[10, 10, 0, 30, 15, 0.9], [50, 50, 0, 30, 15, 0.8]])
+    assert image_hits(grasps, truth, k=5) == (False, True)
+    assert image_hits(grasps[::-1], truth, k=5) == (True, True)
+
+
+# ----------------------------------------------------------------------------- data
+def test_reader_skips_nan_rectangles_on_real_files(tmp_path):
+    raw = (CORNELL / "01" / "pcd0165cpos.txt").read_text().splitlines()
+    assert sum("nan" in line.lower() for line in raw) == 2
+    rects = read_rectangles(CORNELL / "01" / "pcd0165cpos.txt")
+    assert len(rects) == len(raw) // 4 - 1 and np.isfinite(rects).all()
+    bad = tmp_path / "pcd0000cpos.txt"
+    bad.write_text("1 2\n3 4\n5 6\n")
+    with pytest.raises(GraspkitError, match="not a multiple of 4"):
+        read_rectangles(bad)
+    bad.write_text("1 2\n3 x\n5 6\n7 8\n")
+    with pytest.raises(GraspkitError, match=":2: expected 'x y'"):
+        read_rectangles(bad)
+
+
+def test_reader_on_the_vendored_folder_and_the_full_layout(tmp_path):
+    images = load_cornell(CORNELL)
+    assert len(images) == 100 and sum(len(i.positive) for i in images) == 473  # the NaN one skipped
+    assert images[0].name == "pcd0100" and images[0].rgb.shape == (240, 320, 3) and images[0].depth is None
+    # the full layout: a folder with a point cloud gets a depth image
+    folder = tmp_path / "02"
+    folder.mkdir()
+    rgb = np.full((12, 16, 3), 90, np.uint8)
+    cv2.imwrite(str(folder / "pcd0200r.png"), rgb)
+    (folder / "pcd0200cpos.txt").write_text("2 2\n8 2\n8 5\n2 5\n")
+    (folder / "pcd0200.txt").write_text("# .PCD v.7\nFIELDS x y z rgb index\nSIZE 4 4 4 4 4\nTYPE F F F F U\n"
+                                        "COUNT 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n"
+                                        "1.0 2.0 650.0 0 17\n1.0 2.0 700.0 0 191\n")
+    [one] = load_cornell(tmp_path, folders=[2])
+    assert one.depth.shape == (12, 16) and np.isfinite(one.depth).sum() == 2
+    assert one.depth[1, 1] == pytest.approx(0.65) and one.depth[11, 15] == pytest.approx(0.70)
+    with pytest.raises(GraspkitError, match="not a Cornell point cloud"):
+        (folder / "pcd0200.txt").write_text("garbage\n")
+        read_pcd_depth(folder / "pcd0200.txt", (12, 16))
+    with pytest.raises(GraspkitError, match="holds no Cornell folder"):
+        load_cornell(ROOT / "conf")
+
+
+def test_rendered_maps_decode_back_to_matching_grasps():
+    """GG-CNN's ground-truth maps, decoded as a prediction is, give grasps that the rectangle
+    metric accepts on every real image (the maps, frames and decoder agree)."""
+    for image in load_cornell(CORNELL, max_images=25):
+        M = grasp_frame(image.rgb.shape, 240, 176)
+        maps = render_maps(transform_rects(image.positive, M), (176, 176), 88.0)
+        assert maps[0].sum() > 0 and set(np.unique(maps[0])) <= {0.0, 1.0}
+        grasps = grasps_through(decode_grasps(maps, k=5, sigma=1.0, min_distance=10, threshold=0.1, width_norm=88.0),
+                                invert_affine(M))
+        assert image_hits(grasps, image.positive) == (True, True), image.name
+
+
+def test_augmented_samples_move_image_and_maps_together():
+    [image] = load_cornell(CORNELL, max_images=1)
+    plain = GraspTrainingSet([image.rgb], [image.positive], 240, 176, 88.0, 0.0, (1.0, 1.0), 0.0, False)
+    x, maps = plain[0]
+    M = grasp_frame(image.rgb.shape, 240, 176)
+    assert np.array_equal(maps.numpy(), render_maps(transform_rects(image.positive, M), (176, 176), 88.0))
+    import torch
+
+    torch.manual_seed(3)
+    turned = GraspTrainingSet([image.rgb], [image.positive], 240, 176, 88.0, 180.0, (0.9, 1.1), 0.1, True)
+    x2, maps2 = (t.numpy() for t in turned[0])
+    # the object (darker than the white background) stays under its grasp regions
+    on = maps2[0] > 0
+    assert on.any() and x2[:, on].mean() < x2.mean() - 0.05
+    assert maps2[0].sum() == pytest.approx(float(maps[0].sum()), rel=0.35)
+
+
+def test_image_kfold_tests_each_image_once():
+    folds = list(ImageKFold(5, seed=0).splits(np.zeros(23)))
+    tested = np.concatenate([f.test for f in folds])
+    assert len(folds) == 5 and sorted(tested) == list(range(23))
+    assert all(len(set(f.train) & set(f.test)) == 0 for f in folds)
+    with pytest.raises(ValueError, match="object-wise"):
+        list(ImageKFold(5, by_group=True).splits(np.zeros(10), groups=np.zeros(10)))
+
+
+# ----------------------------------------------------------------------------- a tiny run
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    from graspkit import registry
+    from graspkit.training import train
+
+    out = tmp_path_factory.mktemp("grasp2d")
+    train(compose_train(out, "task=grasp2d", "model=ggcnn2", *registry.get("grasp2d").smoke, "trainer.max_epochs=2",
+                        "logger=none"))
+    return out
+
+
+def test_tiny_run_writes_metrics_tables_and_overlays(tiny_run):
+    metrics = json.loads((tiny_run / "metrics.json").read_text())
+    assert metrics["eval/folds"] == 3 and metrics["eval/images"] == 12
+    for key in ("eval/acc_top1_mean", "eval/acc_top5_mean", "eval/fold2_top1"):
+        assert 0.0 <= metrics[key] <= 1.0
+    assert metrics["eval/acc_top5_mean"] >= metrics["eval/acc_top1_mean"]
+    rows = (tiny_run / "per_image.csv").read_text().splitlines()
+    assert len(rows) == 13 and rows[0].startswith("image,fold,top1_hit")
+    assert "| fold | test images |" in (tiny_run / "tables.md").read_text()
+    assert len(list((tiny_run / "overlays").glob("*.png"))) >= 2
+    meta = json.loads((tiny_run / "export" / "model.json").read_text())
+    assert meta["task"] == "grasp2d" and meta["crop"] == 64 and meta["decode"]["k"] == 5
+
+
+@pytest.mark.slow
+def test_predict_cli_grasps_pose_and_overlay(tiny_run, tmp_path):
+    image = CORNELL / "01" / "pcd0101r.png"
+    proc = run_cli("predict.py", tiny_run / "export", "--image", image, "--json", "--top-k", "3", "--out", tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    result = json.loads(proc.stdout)
+    assert 1 <= len(result["grasps"]) <= 3
+    g = result["grasps"][0]
+    assert 0 <= g["x"] < 320 and 0 <= g["y"] < 240 and -90 <= g["angle_deg"] < 90 and g["width_px"] > 0
+    assert (tmp_path / "pcd0101r_grasps.png").is_file()
+    # with a depth image and a camera: robot-frame poses
+    depth = np.full((240, 320), 0.6, np.float32)
+    np.save(tmp_path / "depth.npy", depth)
+    camera = tmp_path / "camera.json"
+    camera.write_text(json.dumps({"K": [[290, 0, 160], [0, 290, 120], [0, 0, 1]],
+                                  "T_base_camera": [[1, 0, 0, 0.5], [0, -1, 0, 0], [0, 0, -1, 0.8], [0, 0, 0, 1]]}))
+    proc = run_cli("predict.py", tiny_run / "export", "--image", image, "--depth", tmp_path / "depth.npy",
+                   "--camera", camera, "--json")
+    assert proc.returncode == 0, proc.stderr
+    pose = json.loads(proc.stdout)["grasps"][0]["robot_grasp"]
+    assert pose["depth_m"] == pytest.approx(0.6) and pose["position_m"][2] == pytest.approx(0.2, abs=1e-6)
+
+
+@pytest.mark.slow
+def test_predict_bad_inputs_are_one_line_errors(tiny_run, tmp_path):
+    export = tiny_run / "export"
+    image = CORNELL / "01" / "pcd0101r.png"
+    broken = tmp_path / "broken.png"
+    broken.write_bytes(image.read_bytes()[:200])
+    np.save(tmp_path / "small.npy", np.ones((10, 10), np.float32))
+    np.save(tmp_path / "nan.npy", np.full((240, 320), np.nan, np.float32))
+    camera = tmp_path / "camera.json"
+    camera.write_text(json.dumps({"K": [[290, 0, 160], [0, 290, 120], [0, 0, 1]]}))
+    cases = [
+        (["--image", tmp_path / "missing.png"], "image not found"),
+        (["--image", broken], "not a readable image"),
+        (["--image", image, "--depth", tmp_path / "small.npy", "--camera", camera], "depth is (10, 10)"),
+        (["--image", image, "--depth", tmp_path / "nan.npy", "--camera", camera], "no valid reading"),
+        (["--image", image, "--depth", tmp_path / "small.npy"], "takes RGB only"),
+        (["--image", image, "--top-k", "0"], "--top-k must be at least 1"),
+        (["--text", "a mug"], "--text needs a 'text' export"),
+    ]
+    for args, message in cases:
+        proc = run_cli("predict.py", export, *args)
+        assert_one_line_error(proc)
+        assert message in proc.stderr, (args, proc.stderr)
