@@ -6,7 +6,8 @@ LitServe (Lightning's serving library).
     POST /predict   the task's input; the response is what `predict.py --json` prints:
                     text:    JSON {"text": "..."} or {"object": "iron", "sense": "iron.n.04"}
                     images:  multipart form, field "image" (PNG/JPEG; scene also an RGB-D .npz),
-                             optional field "camera" (the camera JSON, scene task)
+                             optional field "camera" (the camera JSON, scene and grasp2d tasks);
+                             grasp2d also "depth" (.npy metres / 16-bit .png mm) and "top_k"
                     shape3d: multipart form, field "rgbd" (.npz), "mesh" (.ply/.obj/.stl) or
                              "points" (.ply/.pcd/.xyz)
 
@@ -112,6 +113,7 @@ class GraspkitAPI(ls.LitAPI):
 
         self.meta = read_meta(self.export_dir)
         self.inputs = get(self.meta["task"]).inputs
+        self.options = get(self.meta["task"]).options
         self.predictor = load_export(self.export_dir)
 
     def decode_request(self, request: Request):
@@ -156,10 +158,10 @@ class GraspkitAPI(ls.LitAPI):
         if suffix not in FILE_SUFFIXES[kind]:
             raise HTTPException(415, f"'{kind}' must be one of {', '.join(FILE_SUFFIXES[kind])} "
                                      f"(from the file name or its content type), not {suffix or 'unknown'}")
+        options = self._grasp_options(form)  # checked (and its depth written) before the other files
         fd, path = tempfile.mkstemp(suffix=suffix, prefix="graspkit-")
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
-        options = {}
         camera = form.get("camera")
         if camera:
             text = camera if isinstance(camera, str) else camera.file.read().decode("utf-8", "replace")
@@ -169,6 +171,31 @@ class GraspkitAPI(ls.LitAPI):
             options["camera"] = cam_path
         options["upload_name"] = upload.filename or kind
         return kind, path, options, path
+
+    def _grasp_options(self, form) -> dict:
+        """grasp2d: an optional "depth" upload (.npy metres or 16-bit .png millimetres) and "top_k"."""
+        options = {}
+        depth, top_k = form.get("depth"), form.get("top_k")
+        if (depth is not None or top_k is not None) and "depth" not in self.options:
+            raise HTTPException(400, f"'depth' and 'top_k' go with a grasp2d export, not a '{self.meta['task']}' export")
+        if top_k is not None:
+            try:
+                options["top_k"] = int(top_k)
+            except (TypeError, ValueError):
+                raise HTTPException(400, f"'top_k' must be a whole number, not {str(top_k)[:20]!r}") from None
+            if options["top_k"] < 1:
+                raise HTTPException(400, "'top_k' must be at least 1")
+        if depth is not None:
+            if isinstance(depth, str):
+                raise HTTPException(400, "field 'depth' must be a file upload (.npy or .png)")
+            suffix = Path(depth.filename or "").suffix.lower()
+            if suffix not in (".npy", ".png"):
+                raise HTTPException(415, f"'depth' must be .npy (metres) or .png (uint16 millimetres), not {suffix or 'unknown'}")
+            fd, depth_path = tempfile.mkstemp(suffix=suffix, prefix="graspkit-depth-")
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(depth.file.read())
+            options["depth"] = depth_path
+        return options
 
     def predict(self, x):
         from graspkit.results import public
@@ -180,7 +207,7 @@ class GraspkitAPI(ls.LitAPI):
             message = str(exc).replace(tmp, f"uploaded {options['upload_name']!r}") if tmp else str(exc)
             raise HTTPException(422, message) from None
         finally:
-            for path in (tmp, options.get("camera")):
+            for path in (tmp, options.get("camera"), options.get("depth")):
                 if path:
                     Path(path).unlink(missing_ok=True)
 

@@ -47,13 +47,15 @@ class Client:
     def post_json(self, payload: dict):
         return self.request("POST", "/predict", json.dumps(payload).encode(), "application/json")
 
-    def post_file(self, field: str, name: str, data: bytes, extra: dict | None = None):
-        """A multipart upload: the file under `field`, plus plain fields (e.g. camera JSON)."""
+    def post_file(self, field: str, name: str, data: bytes, extra: dict | None = None, files: dict | None = None):
+        """A multipart upload: the file under `field`, plus plain fields (e.g. camera JSON) and
+        other files (`files`: field -> (file name, bytes), e.g. a grasp2d depth image)."""
         boundary = "graspkitboundary7MA4YWxk"
         parts = [f'--{boundary}\r\nContent-Disposition: form-data; name="{k}"\r\n\r\n{v}\r\n'.encode()
                  for k, v in (extra or {}).items()]
-        parts.append(f'--{boundary}\r\nContent-Disposition: form-data; name="{field}"; filename="{name}"\r\n'
-                     f"Content-Type: application/octet-stream\r\n\r\n".encode() + data + b"\r\n")
+        for key, (fname, payload) in {field: (name, data), **(files or {})}.items():
+            parts.append(f'--{boundary}\r\nContent-Disposition: form-data; name="{key}"; filename="{fname}"\r\n'
+                         f"Content-Type: application/octet-stream\r\n\r\n".encode() + payload + b"\r\n")
         body = b"".join(parts) + f"--{boundary}--\r\n".encode()
         return self.request("POST", "/predict", body, f"multipart/form-data; boundary={boundary}")
 

@@ -49,10 +49,17 @@ class GGCNN2(nn.Module):
         self.up1 = nn.Sequential(nn.Conv2d(f3, f4, 3, padding=1), relu)
         self.up2 = nn.Sequential(nn.Conv2d(f4, f4, 3, padding=1), relu)
         self.head = nn.Conv2d(f4, 4, 1)
+        # He initialisation: with PyTorch's default one, this BatchNorm-free ReLU stack went dead
+        # (zero gradients below the dilated layers) within the first epochs on RGB (measured)
+        for m in self.modules():
+            if isinstance(m, nn.Conv2d) and m is not self.head:
+                nn.init.kaiming_normal_(m.weight, nonlinearity="relu")
+                nn.init.zeros_(m.bias)
 
     def forward(self, x):
         size = x.shape[-2:]
-        y = self.features(x)
+        # centred input, as GG-CNN centres its depth images: RGB in [0, 1] -> [-0.5, 0.5]
+        y = self.features(torch.cat([x[:, :3] - 0.5, x[:, 3:]], dim=1))
         y = self.up1(F.interpolate(y, scale_factor=2, mode="bilinear", align_corners=False))
         y = self.up2(F.interpolate(y, size=size, mode="bilinear", align_corners=False))
         return self.head(y)

@@ -170,6 +170,45 @@ print(json.dumps(result, indent=1))
 for png in sorted(tmp.glob('*.png')):
     display(Image(filename=str(png), width=420))"""),
     ],
+    "grasp2d": [
+        new_markdown_cell("# Planar grasps on Cornell\n\nGG-CNN2, a GR-ConvNet-style net and our pretrained-encoder U-Net on "
+                          "the same image-wise folds of Cornell folder 01, with the rectangle metric (angle within 30°, "
+                          "IoU > 0.25); overlays of hits and misses; a prediction.\n\n"
+                          "Full experiment: `python train.py -m experiment=paper_grasp2d hydra.sweep.dir=logs/paper_grasp2d_v1`."),
+        new_code_cell(SETUP + """
+SWEEP = paper_sweep('grasp2d', 'logs/paper_grasp2d_v1',
+                    ['experiment=paper_grasp2d', 'data.max_images=12', 'data.crop=64', 'data.image_height=96',
+                     'data.width_norm=32', 'task.protocol.n_splits=3', 'task.runner.overlays=2', 'trainer.max_epochs=1',
+                     'logger=none'])
+display(Markdown((SWEEP / 'summary.md').read_text()))"""),
+        new_markdown_cell("## Hits and misses\nGround truth in green; predicted grasps best first (the top one thickest), "
+                          "cyan where the rectangle metric accepts it, red where not; the jaws are the thick sides."),
+        new_code_cell("""import matplotlib.image as mpimg
+import matplotlib.pyplot as plt
+
+def overlay_grid(job, n=4):
+    files = sorted((job / 'overlays').glob('hit_*.png'))[:n] + sorted((job / 'overlays').glob('miss_*.png'))[:n]
+    fig, axes = plt.subplots(1, len(files), figsize=(2.6 * len(files), 2.4), squeeze=False)
+    for ax, f in zip(axes[0], files):
+        ax.imshow(mpimg.imread(f)[30:-30, 50:-50])
+        ax.set_title(f.stem, fontsize=7)
+        ax.axis('off')
+    fig.suptitle(job.name)
+    fig.tight_layout()
+    plt.show()
+
+for job in job_dirs(SWEEP, 'overlays'):
+    overlay_grid(job)"""),
+        new_markdown_cell("## Predict on one image\nThe export alone gives the top-k grasps (pixels, angle, opening, "
+                          "quality); with `--depth` and `--camera`, each grasp's gripper pose in the robot frame."),
+        new_code_cell("""import tempfile
+tmp = Path(tempfile.mkdtemp())
+export = next(SWEEP.glob('*_grasp_unet/export'))
+image = ROOT / 'data/cornell/01/pcd0123r.png'
+result = json.loads(predict(export, '--image', image, '--top-k', '3', '--out', tmp, '--json').stdout)
+print(json.dumps(result, indent=1))
+display(Image(filename=str(tmp / 'pcd0123r_grasps.png'), width=480))"""),
+    ],
 }
 
 

@@ -221,3 +221,28 @@ def test_predict_bad_inputs_are_one_line_errors(tiny_run, tmp_path):
         proc = run_cli("predict.py", export, *args)
         assert_one_line_error(proc)
         assert message in proc.stderr, (args, proc.stderr)
+
+
+@pytest.mark.slow
+def test_model_server_grasp2d(tiny_run, tmp_path):
+    """graspkit serve on a grasp2d export: an image with depth, camera and top_k; bad options as 4xx."""
+    import io
+
+    from graspkit.serve_client import LocalServer
+
+    png = (CORNELL / "01" / "pcd0101r.png").read_bytes()
+    buf = io.BytesIO()
+    np.save(buf, np.full((240, 320), 0.6, np.float32))
+    camera = json.dumps({"K": [[290, 0, 160], [0, 290, 120], [0, 0, 1]]})
+    with LocalServer(tiny_run / "export") as s:
+        status, body = s.post_file("image", "rgb.png", png, {"camera": camera, "top_k": "2"},
+                                   files={"depth": ("depth.npy", buf.getvalue())})
+        assert status == 200, body
+        grasps = body["result"]["grasps"]
+        assert 1 <= len(grasps) <= 2 and grasps[0]["robot_grasp"]["depth_m"] == pytest.approx(0.6)
+        bad = [s.post_file("image", "rgb.png", png, {"top_k": "many"}),
+               s.post_file("image", "rgb.png", png, files={"depth": ("depth.txt", b"1 2 3")}),
+               s.post_file("image", "rgb.png", png, files={"depth": ("depth.npy", b"not numpy")}),
+               s.post_json({"text": "a mug"})]
+        assert [b[0] for b in bad] == [400, 415, 422, 400], bad
+    assert s.returncode == 0 and "Traceback" not in s.log
