@@ -214,3 +214,21 @@ class ImageKFold(Protocol):
 
     def __len__(self) -> int:
         return self.n_splits
+
+
+class FirstSplits(Protocol):
+    """A protocol cut to its first `n` splits: a quick look at one fold (scripts/first_fold.py,
+    the contract test), never a reported figure."""
+
+    def __init__(self, protocol: Protocol, n: int = 1):
+        self.protocol, self.n = protocol, int(n)
+        self.n_repeats = 1
+
+    def splits(self, y, groups=None) -> Iterator[Split]:
+        for k, split in enumerate(self.protocol.splits(y, groups)):
+            if k >= self.n:
+                return
+            yield split
+
+    def __len__(self) -> int:
+        return self.n

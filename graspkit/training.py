@@ -101,7 +101,11 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     predictions = task.cross_validate(model, datamodule, protocol)
     metrics = task.evaluate(predictions, datamodule, output_dir, model.name)
     # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
-    timing = {"time/cv_seconds": round(time.perf_counter() - started, 3)}
+    seconds = time.perf_counter() - started
+    previous = output_dir / "timing.json"
+    if cfg.get("resume", False) and previous.is_file():  # a finished run resumed: its splits' time counts
+        seconds += float(json.loads(previous.read_text()).get("time/cv_seconds", 0.0))
+    timing = {"time/cv_seconds": round(seconds, 3)}
     name = cfg.get("optimized_metric")
     if name and name not in metrics:  # before anything is written: a sweep's metric typo fails clean
         raise GraspkitError(f"optimized_metric '{name}' is not among the metrics: {sorted(metrics)}")

@@ -25,7 +25,7 @@ from torch import nn
 
 from models import backbones
 from models.augment import colour_jitter
-from models.heatmap_cnn import _conv_bn
+from models.heatmap_cnn import decode_pyramid, pyramid_decoder
 from models.schedules import one_cycle
 
 ARCHS = ("ggcnn2", "grconvnet", "unet")
@@ -111,24 +111,13 @@ class GraspUNet(nn.Module):
         super().__init__()
         self.norm = backbones.normalizer(backbone)
         self.encoder = backbones.FeaturePyramid(backbone, in_channels, pretrained)
-        chans = self.encoder.channels
-        if len(decoder) != len(chans) - 1:
-            raise ValueError(f"decoder needs {len(chans) - 1} widths (strides 16 to 2), not {len(decoder)}")
-        blocks, cin = [], chans[-1]
-        for skip, width in zip(reversed(chans[:-1]), decoder):
-            blocks.append(_conv_bn(cin + skip, width))
-            cin = width
-        self.dec = nn.ModuleList(blocks)
+        self.dec, cin = pyramid_decoder(self.encoder.channels, tuple(decoder))
         self.dropout = nn.Dropout(dropout)
         self.head = nn.Conv2d(cin, 4, 1)
 
     def forward(self, x):
         size = x.shape[-2:]
-        feats = self.encoder(self.norm(x))
-        y = feats[-1]
-        for block, skip in zip(self.dec, reversed(feats[:-1])):
-            y = F.interpolate(y, size=skip.shape[-2:], mode="bilinear", align_corners=False)
-            y = block(torch.cat([y, skip], dim=1))
+        y = decode_pyramid(self.encoder(self.norm(x)), self.dec)
         return F.interpolate(self.head(self.dropout(y)), size=size, mode="bilinear", align_corners=False)
 
 

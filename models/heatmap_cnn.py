@@ -54,6 +54,27 @@ def _conv_bn(cin: int, cout: int) -> nn.Sequential:
     return nn.Sequential(nn.Conv2d(cin, cout, 3, padding=1, bias=False), nn.BatchNorm2d(cout), nn.ReLU(inplace=True))
 
 
+def pyramid_decoder(chans: tuple, decoder: tuple) -> tuple[nn.ModuleList, int]:
+    """U-Net decoder blocks over a feature pyramid's channels (strides 2-32): one 3x3 conv per
+    level on the upsampled features and the skip; returns the blocks and the last width."""
+    if len(decoder) != len(chans) - 1:
+        raise ValueError(f"decoder needs {len(chans) - 1} widths (strides 16 to 2), not {len(decoder)}")
+    blocks, cin = [], chans[-1]
+    for skip, width in zip(reversed(chans[:-1]), decoder):
+        blocks.append(_conv_bn(cin + skip, width))
+        cin = width
+    return nn.ModuleList(blocks), cin
+
+
+def decode_pyramid(feats: list, blocks: nn.ModuleList) -> torch.Tensor:
+    """The decoder's output at stride 2: upsample x2, concatenate the skip, conv, per level."""
+    y = feats[-1]
+    for block, skip in zip(blocks, reversed(feats[:-1])):
+        y = F.interpolate(y, size=skip.shape[-2:], mode="bilinear", align_corners=False)
+        y = block(torch.cat([y, skip], dim=1))
+    return y
+
+
 class EncoderUNet(nn.Module):
     """U-Net decoder on a pretrained feature pyramid (strides 2-32): at each level, upsample x2,
     concatenate the encoder's skip, one 3x3 conv; the maps come out at stride 2 and are
@@ -67,25 +88,15 @@ class EncoderUNet(nn.Module):
         self.norm = backbones.normalizer(backbone)
         self.encoder = backbones.FeaturePyramid(backbone, in_channels, pretrained)
         chans = self.encoder.channels  # strides 2, 4, 8, 16, 32
-        if len(decoder) != len(chans) - 1:
-            raise ValueError(f"decoder needs {len(chans) - 1} widths (strides 16 to 2), not {len(decoder)}")
-        ups, cin = [], chans[-1]
-        for skip, width in zip(reversed(chans[:-1]), decoder):
-            ups.append(_conv_bn(cin + skip, width))
-            cin = width
-        self.dec = nn.ModuleList(ups)
+        self.dec, cin = pyramid_decoder(chans, tuple(decoder))
         self.maps = nn.Conv2d(cin, num_purposes + num_regions, 1)
         self.purpose = nn.Sequential(nn.Dropout(dropout), nn.Linear(chans[-1], num_purposes))
 
     def forward(self, x):
         size = x.shape[-2:]
         feats = self.encoder(self.norm(x))
-        y = feats[-1]
-        purposes = self.purpose(y.mean(dim=(2, 3)))
-        for block, skip in zip(self.dec, reversed(feats[:-1])):
-            y = F.interpolate(y, size=skip.shape[-2:], mode="bilinear", align_corners=False)
-            y = block(torch.cat([y, skip], dim=1))
-        maps = F.interpolate(self.maps(y), size=size, mode="bilinear", align_corners=False)
+        purposes = self.purpose(feats[-1].mean(dim=(2, 3)))
+        maps = F.interpolate(self.maps(decode_pyramid(feats, self.dec)), size=size, mode="bilinear", align_corners=False)
         return purposes, maps[:, : self.num_purposes], maps[:, self.num_purposes:]
 
 

@@ -87,16 +87,18 @@ def save_cloud_outputs(cloud: np.ndarray, projected: np.ndarray, out: Path, stem
 def draw_grasps(rgb: np.ndarray, grasps: np.ndarray, truth: np.ndarray | None, path: Path,
                 hits: list[bool] | None = None) -> Path:
     """Planar grasp rectangles on the image: ground truth in green (thin), predicted grasps
-    best first (the top one thickest; blue, or with `hits` green-blue for a match and red for a
-    miss), the jaws drawn as the rectangle's two short sides."""
+    best first (the top one thickest; blue, or with `hits` cyan for a match and red for a
+    miss), the jaws drawn thicker than the opening sides."""
     from perception.grasp2d import grasp_to_rect
 
     canvas = cv2.cvtColor(np.ascontiguousarray(rgb[..., :3]).astype(np.uint8), cv2.COLOR_RGB2BGR)
-    t = max(1, round(max(rgb.shape[:2]) / 320))
+    zoom = max(1, round(640 / max(rgb.shape[:2])))  # small images are drawn 2x, so the rectangles show
+    canvas = cv2.resize(canvas, None, fx=zoom, fy=zoom, interpolation=cv2.INTER_LINEAR) if zoom > 1 else canvas
+    t = max(1, round(max(canvas.shape[:2]) / 320))
     for rect in ([] if truth is None else np.asarray(truth).reshape(-1, 4, 2)):
-        cv2.polylines(canvas, [np.round(rect).astype(np.int32)], True, (0, 200, 0), 1, cv2.LINE_AA)
+        cv2.polylines(canvas, [np.round(rect * zoom).astype(np.int32)], True, (0, 200, 0), 1, cv2.LINE_AA)
     for i, g in reversed(list(enumerate(np.asarray(grasps).reshape(-1, 6)))):
-        c = grasp_to_rect(*g[:5])
+        c = grasp_to_rect(*g[:5]) * zoom
         colour = (255, 128, 0) if hits is None else ((255, 255, 0) if hits[i] else (0, 0, 255))
         width = t + 1 if i == 0 else t
         pts = np.round(c).astype(np.int32)

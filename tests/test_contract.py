@@ -21,19 +21,8 @@ from graspkit.contracts import Predictor, TaskData, TaskRunner
 from graspkit.model_factory import build_model
 from graspkit.results import public
 from graspkit.training import check_pairing, instantiate_datamodule
+from evaluation.protocols import FirstSplits as FirstSplit
 from tests.helpers import ROOT, compose_train
-
-
-class FirstSplit:
-    """A protocol cut to its first split (one tiny fold)."""
-
-    n_repeats = 1
-
-    def __init__(self, protocol):
-        self.protocol = protocol
-
-    def splits(self, y, groups=None):
-        yield next(iter(self.protocol.splits(y, groups)))
 
 
 def model_configs():

@@ -173,6 +173,19 @@ def test_tiny_run_writes_metrics_tables_and_overlays(tiny_run):
     assert len(list((tiny_run / "overlays").glob("*.png"))) >= 2
     meta = json.loads((tiny_run / "export" / "model.json").read_text())
     assert meta["task"] == "grasp2d" and meta["crop"] == 64 and meta["decode"]["k"] == 5
+    # the predicted jaw is the training rectangles' median jaw / opening (the export: all 12 images)
+    g = np.array([rect_to_grasp(r) for i in load_cornell(CORNELL, max_images=12) for r in i.positive])
+    assert meta["decode"]["jaw_ratio"] == pytest.approx(np.median(g[:, 4] / g[:, 3]))
+    assert 0.4 < metrics["eval/jaw_ratio"] < 1.2
+
+
+def test_jaw_rule_fixed_or_from_training_rectangles():
+    from graspkit.tasks.grasp2d.runner import Grasp2DTask
+
+    rects = [np.array([grasp_to_rect(0, 0, 0, 20, 10), grasp_to_rect(0, 0, 1, 10, 10)]),
+             np.array([grasp_to_rect(5, 5, 0, 10, 8)])]
+    assert Grasp2DTask().jaw_ratio_of(rects) == pytest.approx(0.8)  # the median of 0.5, 1.0, 0.8
+    assert Grasp2DTask(jaw_ratio=0.5).jaw_ratio_of(rects) == 0.5
 
 
 @pytest.mark.slow
@@ -246,3 +259,12 @@ def test_model_server_grasp2d(tiny_run, tmp_path):
                s.post_json({"text": "a mug"})]
         assert [b[0] for b in bad] == [400, 415, 422, 400], bad
     assert s.returncode == 0 and "Traceback" not in s.log
+
+
+def test_first_fold_script_runs_one_split(capsys):
+    from graspkit import registry
+    from scripts.first_fold import main
+
+    main(["task=grasp2d", "model=ggcnn2", *registry.get("grasp2d").smoke, "trainer.max_epochs=1"])
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "eval/acc_top1_mean" in line and "on the first split" in line

@@ -6,7 +6,7 @@ runner:
   sigma: 1.0  # Gaussian filter on the quality and angle maps before the peaks (net-input pixels)
   min_distance: 10  # pixels between two listed grasps (net input)
   threshold: 0.1  # peaks below this quality are not listed (the best one always is)
-  jaw_ratio: 0.5  # a predicted rectangle's jaw size = its opening x this (as GG-CNN draws it)
+  jaw_ratio: null  # a predicted rectangle's jaw = its opening x this; null: the training rectangles' median ratio (GG-CNN draws 0.5)
   max_angle_deg: 30.0  # the rectangle metric: angle within 30 degrees (mod 180) ...
   min_iou: 0.25  # ... and Jaccard index above 0.25 with one ground-truth rectangle
   overlays: 8  # PNGs of this many hits and as many misses in overlays/ (0: none)

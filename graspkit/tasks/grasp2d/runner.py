@@ -17,7 +17,7 @@ from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
 from graspkit.report import job_metric, results_table, show
 from perception.draw import draw_grasps
-from perception.grasp2d import decode_grasps, grasps_through, invert_affine
+from perception.grasp2d import decode_grasps, grasps_through, invert_affine, rect_to_grasp
 
 TASK = "grasp2d"
 
@@ -26,11 +26,27 @@ class Grasp2DTask:
     name = TASK
 
     def __init__(self, top_k: int = 5, sigma: float = 1.0, min_distance: int = 10, threshold: float = 0.1,
-                 jaw_ratio: float = 0.5, max_angle_deg: float = 30.0, min_iou: float = 0.25, overlays: int = 8):
+                 jaw_ratio: float | None = None, max_angle_deg: float = 30.0, min_iou: float = 0.25, overlays: int = 8):
+        self.jaw_ratio = None if jaw_ratio is None else float(jaw_ratio)
         self.decode = {"k": int(top_k), "sigma": float(sigma), "min_distance": int(min_distance),
-                       "threshold": float(threshold), "jaw_ratio": float(jaw_ratio)}
+                       "threshold": float(threshold), "jaw_ratio": self.jaw_ratio or 0.5}
         self.rule = {"max_angle_deg": float(max_angle_deg), "min_iou": float(min_iou)}
         self.overlays = int(overlays)
+
+    def jaw_ratio_of(self, rects) -> float:
+        """The predicted rectangles' jaw / opening: the configured number, or the median over the
+        given (training) rectangles, since the nets predict the opening only."""
+        if self.jaw_ratio is not None:
+            return self.jaw_ratio
+        g = np.array([rect_to_grasp(r) for rs in rects for r in rs])
+        return float(np.median(g[:, 4] / np.maximum(g[:, 3], 1e-6)))
+
+    def scored(self, fo: SplitOutputs, dm) -> tuple[np.ndarray, float]:
+        """A fold's grasps (n, k, 6) with the jaw rule of its training rectangles applied."""
+        ratio = self.jaw_ratio_of(dm.targets[fo.split.train])
+        grasps = np.array(fo.outputs["grasps"], dtype=np.float64)
+        grasps[..., 4] = grasps[..., 3] * ratio
+        return grasps, ratio
 
     def grasps(self, maps: np.ndarray, frames: list[np.ndarray], width_norm: float) -> np.ndarray:
         """(N, 4, S, S) maps -> (N, k, 6) grasps in each image's own pixels (NaN rows: fewer peaks)."""
@@ -59,11 +75,13 @@ class Grasp2DTask:
     # ------------------------------------------------------------------ metrics
     def evaluate(self, folds: list[SplitOutputs], dm, out: Path, model_name: str) -> dict:
         k = self.decode["k"]
-        rows, top1, topk = [], [], []
+        rows, top1, topk, ratios = [], [], [], []
         for fo in folds:
             hits = []
+            grasps, ratio = self.scored(fo, dm)
+            ratios.append(ratio)
             for i, idx in enumerate(fo.split.test):
-                g = fo.outputs["grasps"][i]
+                g = grasps[i]
                 g = g[np.isfinite(g).all(axis=1)]
                 h1, hk = image_hits(g, dm.targets[idx], k=k, **self.rule)
                 hits.append((h1, hk))
@@ -73,7 +91,7 @@ class Grasp2DTask:
             top1.append(float(np.mean([h[0] for h in hits])))
             topk.append(float(np.mean([h[1] for h in hits])))
         metrics = {"eval/folds": len(folds), "eval/images": int(sum(len(f.split.test) for f in folds)),
-                   "eval/top_k": k}
+                   "eval/top_k": k, "eval/jaw_ratio": float(np.mean(ratios))}
         metrics["eval/acc_top1_mean"], metrics["eval/acc_top1_std"] = mean_std(top1)
         metrics[f"eval/acc_top{k}_mean"], metrics[f"eval/acc_top{k}_std"] = mean_std(topk)
         for f, (a, b) in enumerate(zip(top1, topk)):
@@ -95,8 +113,9 @@ class Grasp2DTask:
         """Up to `overlays` test images whose top grasp matched and as many that did not."""
         done = {True: 0, False: 0}
         for fo in folds:
+            grasps, _ = self.scored(fo, dm)
             for i, idx in enumerate(fo.split.test):
-                g = fo.outputs["grasps"][i]
+                g = grasps[i]
                 g = g[np.isfinite(g).all(axis=1)]
                 hit = image_hits(g, dm.targets[idx], k=1, **self.rule)[0]
                 if done[hit] >= self.overlays:
@@ -110,7 +129,7 @@ class Grasp2DTask:
         est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
         meta = {"task": TASK, "model": model.name, "label_names": ["grasp"], "settings": model_settings(cfg),
                 "image_height": dm.image_height, "crop": dm.crop, "width_norm": dm.width_norm,
-                "in_channels": dm.in_channels, "decode": dict(self.decode), "maps": ["quality", "cos2t", "sin2t", "width"],
+                "in_channels": dm.in_channels, "decode": {**self.decode, "jaw_ratio": self.jaw_ratio_of(dm.targets)}, "maps": ["quality", "cos2t", "sin2t", "width"],
                 "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
         with ex.staged_dir(folder) as tmp:
             est.fit(dm.inputs, dm.targets, quiet=False)
