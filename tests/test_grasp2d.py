@@ -218,6 +218,7 @@ def test_predict_bad_inputs_are_one_line_errors(tiny_run, tmp_path):
     broken = tmp_path / "broken.png"
     broken.write_bytes(image.read_bytes()[:200])
     np.save(tmp_path / "small.npy", np.ones((10, 10), np.float32))
+    np.save(tmp_path / "ok.npy", np.full((240, 320), 0.6, np.float32))
     np.save(tmp_path / "nan.npy", np.full((240, 320), np.nan, np.float32))
     camera = tmp_path / "camera.json"
     camera.write_text(json.dumps({"K": [[290, 0, 160], [0, 290, 120], [0, 0, 1]]}))
@@ -226,7 +227,7 @@ def test_predict_bad_inputs_are_one_line_errors(tiny_run, tmp_path):
         (["--image", broken], "not a readable image"),
         (["--image", image, "--depth", tmp_path / "small.npy", "--camera", camera], "depth is (10, 10)"),
         (["--image", image, "--depth", tmp_path / "nan.npy", "--camera", camera], "no valid reading"),
-        (["--image", image, "--depth", tmp_path / "small.npy"], "takes RGB only"),
+        (["--image", image, "--depth", tmp_path / "ok.npy"], "takes RGB only"),
         (["--image", image, "--top-k", "0"], "--top-k must be at least 1"),
         (["--text", "a mug"], "--text needs a 'text' export"),
     ]

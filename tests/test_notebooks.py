@@ -24,12 +24,9 @@ def test_notebook_is_stripped(path):
             assert cell.outputs == [] and cell.execution_count is None, f"{path.name}: outputs committed"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
-def test_notebook_executes(path, monkeypatch):
+def _execute(path):
     from nbclient import NotebookClient
 
-    monkeypatch.setenv("GRASPKIT_NOTEBOOK_QUICK", "1")
     nb = nbformat.read(path, as_version=4)
     NotebookClient(nb, timeout=1200, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
@@ -37,3 +34,19 @@ def test_notebook_executes(path, monkeypatch):
     # the paper table and at least one figure were displayed
     assert any("text/markdown" in o.get("data", {}) and "(ours)" in o["data"]["text/markdown"] for o in outputs)
     assert any("image/png" in o.get("data", {}) for o in outputs)
+
+
+def _notebook_test(path):
+    @pytest.mark.slow
+    def test_executes(self, monkeypatch):
+        monkeypatch.setenv("GRASPKIT_NOTEBOOK_QUICK", "1")
+        _execute(path)
+
+    return test_executes
+
+
+# One class per notebook: `--dist loadscope` then runs the notebooks on both workers (a module
+# is one scope, kept on one worker; each class is its own).
+for _path in NOTEBOOKS:
+    _name = f"TestNotebook{_path.stem.title().replace('_', '')}"
+    globals()[_name] = type(_name, (), {"test_executes": _notebook_test(_path)})

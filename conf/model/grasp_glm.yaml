@@ -3,6 +3,7 @@ task: purpose
 description: "the paper's 51-d Saxena cell features + one logistic regression per purpose (default)"  # one line for train.py --help
 optimized_metric: eval/grasp_fpfn_mean
 paper: {eval/grasp_fp_mean: 11.00, eval/grasp_fn_mean: 10.47}
+smoke: [task.runner.grid_cols=32]  # the contract test's tiny run: a 32 x 24 grid (tests/test_contract.py)
 # 51-d Saxena cell features -> one logistic regression per purpose on the 64 x 48 grid.
 estimator:
   _target_: models.purpose_classical.GraspGLM
