@@ -4,7 +4,7 @@
 
 Images are downscaled 2x (640x480 -> 320x240, area interpolation) and the rectangle corners
 halved, keeping Cornell's layout and file names (NaN rows are kept as they are: the reader
-skips them); point clouds are not copied. data/cornell/README.md holds the provenance.
+skips them); point clouds are not copied. data/cornell/PROVENANCE.md holds the provenance.
 """
 
 import sys

@@ -156,6 +156,5 @@ def readme_comparisons(jobs: list[dict]) -> list[str]:
         if folds and None not in folds:
             lines.append(f"- {j['model']}: top-1 per fold " + " / ".join(f"{v:.2f}" for v in folds) + ".")
     if lines:
-        lines.append("- The paper columns are the published figures on the whole Cornell dataset (885 images, "
-                     "image-wise); ours are on folder 01 (100 images) with RGB only.")
+        lines.append("- Paper: published, whole Cornell dataset (885 images); ours: folder 01, RGB only.")
     return lines
