@@ -8,3 +8,7 @@ hydra:
   sweeper:
     params:
       model: ggcnn2,grconvnet,grasp_unet
+
+# The same training budget for every model (30 epochs of 80 images): the models' own defaults differ.
+trainer:
+  max_epochs: 30

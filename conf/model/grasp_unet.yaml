@@ -2,7 +2,7 @@ name: grasp_unet
 task: grasp2d
 description: "ours: U-Net on EfficientNet-Lite0 (ImageNet weights) -> quality, angle, width maps (default)"  # one line for train.py --help
 paper: {}
-max_epochs: 30
+max_epochs: 60  # epochs of fresh augmented samples; experiment=paper_grasp2d pins 30 for every model
 module:
   _target_: models.grasp_maps.GraspMapModule
   _convert_: all
