@@ -44,7 +44,7 @@ print(r['synset'], [(a['synset'], a['score']) for a in r['alternatives']])"""),
                           "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v3`."),
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v3',
-                    ['experiment=paper_purpose', 'model=purpose_svm,grasp_glm,heatmap_cnn', 'task.protocol.n_rounds=1',
+                    ['experiment=paper_purpose', 'model=purpose_svm,heatmap_cnn', 'task.protocol.n_rounds=1',
                      'trainer.max_epochs=2', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""import matplotlib.pyplot as plt
@@ -177,8 +177,8 @@ for png in sorted(tmp.glob('*.png')):
                           "Full experiment: `python train.py -m experiment=paper_grasp2d hydra.sweep.dir=logs/paper_grasp2d_v1`."),
         new_code_cell(SETUP + """
 SWEEP = paper_sweep('grasp2d', 'logs/paper_grasp2d_v1',
-                    ['experiment=paper_grasp2d', 'data.max_images=12', 'data.crop=64', 'data.image_height=96',
-                     'data.width_norm=32', 'task.protocol.n_splits=3', 'task.runner.overlays=2', 'trainer.max_epochs=1',
+                    ['experiment=paper_grasp2d', 'data.max_images=8', 'data.crop=64', 'data.image_height=96',
+                     'data.width_norm=32', 'task.protocol.n_splits=2', 'task.runner.overlays=2', 'trainer.max_epochs=1',
                      'logger=none'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_markdown_cell("## Hits and misses\nGround truth in green; predicted grasps best first (the top one thickest), "
