@@ -4,10 +4,14 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.graspkit-installed
+# Every package the project installs, pinned with hashes (make lock writes it from pyproject.toml's ranges)
+LOCK := requirements.lock
+UV := uv==0.13.15
+UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs train test test-fast test-slow benchmark clean
+.PHONY: setup debs lock train test test-fast test-slow benchmark clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -20,11 +24,25 @@ debs:
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
 	fi
 
-$(STAMP): pyproject.toml
+# The environment is exactly the lock: every package pinned and hash-checked, nothing resolved here.
+# uv installs it (about 1 min from an empty cache, against 5 with pip); uv itself comes from the lock.
+# Bytecode is compiled at install: where PYTHONDONTWRITEBYTECODE is set, every process would
+# otherwise compile what it imports (import torch + lightning: 24 s instead of 10).
+$(STAMP): $(LOCK) pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e ".[test]"
+	awk '/^uv==/{on=1} on&&/^[a-z]/&&!/^uv==/{exit} on' $(LOCK) > $(VENV)/uv.lock.txt
+	$(PY) -m pip install -q --disable-pip-version-check --require-hashes --no-deps -r $(VENV)/uv.lock.txt
+	$(UVPIP) install --python $(PY) -q --require-hashes --no-deps --compile-bytecode -r $(LOCK)
+	$(UVPIP) install --python $(PY) -q --no-deps --no-build-isolation -e .
+	$(UVPIP) check --python $(PY)
 	@touch $(STAMP)
+
+# Re-resolve the newest releases that pyproject.toml's ranges admit, for this machine's Python
+# and platform; then `make test` and commit the lock with its result.
+lock:
+	@test -x $(VENV)/bin/uv || { test -x $(PY) || $(PYTHON) -m venv $(VENV); $(PY) -m pip install -q $(UV); }
+	printf 'setuptools>=68\n$(UV)\n' | $(UVPIP) compile --python $(PY) pyproject.toml - --extra test --upgrade \
+	  --generate-hashes --custom-compile-command "make lock" -o $(LOCK)
 
 $(WORDNET): | $(STAMP)
 	$(PY) -m datamodules.wordnet

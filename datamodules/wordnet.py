@@ -15,6 +15,7 @@ import sys
 import warnings
 from pathlib import Path
 
+from perception.cache import atomic_path, cache_lock, cached_file
 from perception.errors import GraspkitError
 
 DEBIAN_WORDNET = Path("/usr/share/wordnet")
@@ -44,7 +45,11 @@ def wordnet_dir(root: Path = NLTK_DATA) -> Path:
 def prepare_wordnet(root: Path = NLTK_DATA, source: Path = DEBIAN_WORDNET) -> Path:
     """Copy the Debian WordNet files into an NLTK data dir; idempotent. Returns the corpus dir."""
     target = wordnet_dir(root)
-    if (target / "lexnames").is_file() and all((target / f).is_file() for f in WORDNET_FILES):
+
+    def complete() -> bool:
+        return (target / "lexnames").is_file() and all((target / f).is_file() for f in WORDNET_FILES)
+
+    if complete():
         return target
     missing = [f for f in WORDNET_FILES if not (Path(source) / f).is_file()]
     if missing:
@@ -52,11 +57,15 @@ def prepare_wordnet(root: Path = NLTK_DATA, source: Path = DEBIAN_WORDNET) -> Pa
             f"WordNet files missing in {source} ({', '.join(missing[:3])}...): "
             "install the Debian packages wordnet-base and wordnet-sense-index (`make setup`)"
         )
-    target.mkdir(parents=True, exist_ok=True)
-    for name in WORDNET_FILES:
-        shutil.copyfile(Path(source) / name, target / name)
-    lines = [f"{i:02d}\t{entry.split()[0]}\t{entry.split()[1]}" for i, entry in enumerate(LEXNAMES)]
-    (target / "lexnames").write_text("\n".join(lines) + "\n")
+    with cache_lock(target / "lexnames"):  # one copy when several processes start at once
+        if complete():
+            return target
+        for name in WORDNET_FILES:
+            with atomic_path(target / name) as tmp:
+                shutil.copyfile(Path(source) / name, tmp)
+        lines = [f"{i:02d}\t{entry.split()[0]}\t{entry.split()[1]}" for i, entry in enumerate(LEXNAMES)]
+        with atomic_path(target / "lexnames") as tmp:  # last: its presence says the copy is complete
+            tmp.write_text("\n".join(lines) + "\n")
     return target
 
 
@@ -80,8 +89,8 @@ def load_wordnet():
 # ---------------------------------------------------------------- a fast noun index for inference
 # NLTK's reader reads every index file when it opens (~10 s): too slow for a predict call. The
 # nouns the lemmatizer and the object lookup need are copied once into an SQLite file beside the
-# corpus (built on first use, ~1 min; `make setup` builds it), which opens in milliseconds.
-NOUN_INDEX_VERSION = 2
+# corpus (built on first use, about 20 s; `make setup` builds it), which opens in milliseconds.
+NOUN_INDEX_VERSION = 3  # 3: hypernym lists sorted (deterministic)
 # WordNet's noun detachment rules (morphy(7WN)), in NLTK's order
 NOUN_SUFFIXES = [("s", ""), ("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
                  ("men", "man"), ("ies", "y")]
@@ -94,40 +103,59 @@ def noun_index_path(root: Path = NLTK_DATA) -> Path:
 def build_noun_index(root: Path = NLTK_DATA) -> Path:
     """Every noun lemma with its synsets in WordNet order and SemCor counts, every noun synset
     with lexname, gloss, examples, (instance) hypernyms and what it is a part of (part
-    holonyms), and the noun exception list."""
+    holonyms), and the noun exception list. Built once, under a file lock: a second process
+    that asks meanwhile waits for the first build and reuses it."""
+    return cached_file(noun_index_path(root), _write_noun_index)
+
+
+def _all_noun_synsets(wn):
+    """`wn.all_synsets("n")`: NLTK's own parse of each line of data.noun, read with plain file
+    reads (NLTK's seekable unicode stream took 12 s of a 30 s build), into NLTK's synset cache."""
+    cache = wn._synset_offset_cache["n"]
+    with open(wordnet_dir(NLTK_DATA) / "data.noun", encoding="utf-8") as f:
+        for line in f:
+            if line[0].isspace():  # the licence header
+                continue
+            offset = int(line.split(" ", 1)[0])
+            if offset not in cache:
+                cache[offset] = wn._synset_from_pos_and_line("n", line)
+            yield cache[offset]
+
+
+def _write_noun_index(tmp: Path) -> None:
     import sqlite3
 
-    path = noun_index_path(root)
-    if path.is_file():
-        return path
     wn = load_wordnet()
-    tmp = path.with_suffix(".partial")
-    tmp.unlink(missing_ok=True)
+    # SemCor counts by sense key, read once: NLTK's Lemma.count() binary-searches cntlist.rev
+    # on every call, 110 s of the build (same values: the file's keys are unique).
+    counts = {}
+    with open(wordnet_dir(NLTK_DATA) / "cntlist.rev", encoding="utf-8") as f:
+        for line in f:
+            key, _, count = line.rstrip("\n").rpartition(" ")
+            counts.setdefault(key.split(" ", 1)[0], int(count))
+    # (instance) hypernyms and holonyms sorted: NLTK keeps pointers in a set, whose order
+    # changes with the process's hash seed
+    synsets = [(s.name(), s.lexname(), s.definition(), json.dumps(s.examples()),
+                json.dumps(sorted(h.name() for h in s.hypernyms() + s.instance_hypernyms())),
+                json.dumps(s.lemma_names()), json.dumps(sorted(h.name() for h in s.part_holonyms())))
+               for s in _all_noun_synsets(wn)]
+    lemmas = [(lemma, rank, s.name(), sum(counts.get(l.key(), 0) for l in s.lemmas() if l.name().lower() == lemma))
+              for lemma in wn.all_lemma_names("n") for rank, s in enumerate(wn.synsets(lemma, "n"))]
+    exceptions = [(form, lemma) for form, lemmas_ in wn._exception_map["n"].items() for lemma in lemmas_]
     db = sqlite3.connect(tmp)
-    db.executescript("""
-        CREATE TABLE lemma (lemma TEXT, rank INTEGER, synset TEXT, count INTEGER);
-        CREATE TABLE synset (name TEXT PRIMARY KEY, lexname TEXT, definition TEXT, examples TEXT,
-                             hypernyms TEXT, lemmas TEXT, part_of TEXT);
-        CREATE TABLE exception (form TEXT, lemma TEXT);
-    """)
-    for s in wn.all_synsets("n"):
-        parents = [h.name() for h in s.hypernyms() + s.instance_hypernyms()]
-        db.execute("INSERT INTO synset VALUES (?, ?, ?, ?, ?, ?, ?)",
-                   (s.name(), s.lexname(), s.definition(), json.dumps(s.examples()), json.dumps(parents),
-                    json.dumps(s.lemma_names()), json.dumps([h.name() for h in s.part_holonyms()])))
-    for lemma in wn.all_lemma_names("n"):
-        for rank, s in enumerate(wn.synsets(lemma, "n")):
-            count = sum(l.count() for l in s.lemmas() if l.name().lower() == lemma)
-            db.execute("INSERT INTO lemma VALUES (?, ?, ?, ?)", (lemma, rank, s.name(), count))
-    for form, lemmas in wn._exception_map["n"].items():
-        for lemma in lemmas:
-            db.execute("INSERT INTO exception VALUES (?, ?)", (form, lemma))
-    db.execute("CREATE INDEX lemma_index ON lemma (lemma)")
-    db.execute("CREATE INDEX exception_index ON exception (form)")
-    db.commit()
+    with db:  # one transaction; the indexes after the inserts
+        db.executescript("""
+            CREATE TABLE lemma (lemma TEXT, rank INTEGER, synset TEXT, count INTEGER);
+            CREATE TABLE synset (name TEXT PRIMARY KEY, lexname TEXT, definition TEXT, examples TEXT,
+                                 hypernyms TEXT, lemmas TEXT, part_of TEXT);
+            CREATE TABLE exception (form TEXT, lemma TEXT);
+        """)
+        db.executemany("INSERT INTO synset VALUES (?, ?, ?, ?, ?, ?, ?)", synsets)
+        db.executemany("INSERT INTO lemma VALUES (?, ?, ?, ?)", lemmas)
+        db.executemany("INSERT INTO exception VALUES (?, ?)", exceptions)
+        db.execute("CREATE INDEX lemma_index ON lemma (lemma)")
+        db.execute("CREATE INDEX exception_index ON exception (form)")
     db.close()
-    tmp.replace(path)
-    return path
 
 
 @functools.lru_cache(maxsize=1)
@@ -137,7 +165,7 @@ def noun_index():
 
     path = noun_index_path()
     if not path.is_file():
-        print("building the WordNet noun index (once, about a minute)...", file=sys.stderr)
+        print("building the WordNet noun index (once, about 20 s)...", file=sys.stderr)
         build_noun_index()
     return sqlite3.connect(f"file:{path}?mode=ro", uri=True, check_same_thread=False)
 

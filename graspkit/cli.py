@@ -1,7 +1,7 @@
 """The `graspkit` command (also `python -m graspkit`):
 
     graspkit serve EXPORT [--host 127.0.0.1] [--port 8000] [--max-mb 20]
-    graspkit predict EXPORT ...      (predict.py's arguments)
+    graspkit predict EXPORT ...      (graspkit predict --help)
 """
 
 from __future__ import annotations
@@ -15,12 +15,9 @@ from graspkit.errors import GraspkitError, OneLineArgumentParser, run_cli
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["predict"]:
-        from graspkit import REPO_ROOT
+        from graspkit.predict import main as predict
 
-        sys.path.insert(0, str(REPO_ROOT))
-        import predict
-
-        return predict.main(argv[1:])
+        return predict(argv[1:], prog="graspkit predict")
     p = OneLineArgumentParser(prog="graspkit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("serve", help="serve an export over HTTP (LitServe)")
@@ -29,7 +26,7 @@ def main(argv=None):
     s.add_argument("--port", type=int, default=8000)
     s.add_argument("--max-mb", type=float, default=20.0, help="largest request body in MiB (larger: 413)")
     s.add_argument("--timeout", type=float, default=30.0, help="seconds a request may wait for the model")
-    sub.add_parser("predict", help="predict.py (python predict.py --help)")
+    sub.add_parser("predict", help="predict with an export (graspkit predict --help)")
     args = p.parse_args(argv)
     if args.command == "serve":
         if not 0 < args.port < 65536:

@@ -219,6 +219,19 @@ def test_predictor_api_imports_no_training_stack(svm_run):
     assert proc.stdout.strip() == "[]"
 
 
+def test_graspkit_predict_from_another_folder(svm_run, tmp_path):
+    """`graspkit predict` is the package's own command: it runs from any folder (no repository
+    on sys.path) and prints what the API returns."""
+    import graspkit
+
+    out, _ = svm_run
+    text = "a writing instrument with an ink cartridge and a nib"
+    proc = run_cli("-m", "graspkit", "predict", out / "export", "--text", text, "--json", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == graspkit.load_export(out / "export").predict_input("text", text)
+    assert_one_line_error(run_cli("-m", "graspkit", "predict", tmp_path / "missing", "--text", "a pen", cwd=tmp_path))
+
+
 @pytest.mark.slow
 def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path):
     out, _ = svm_run
