@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from common import ROOT
+from common import ROOT, reference_line
 
 EXPORTS = ROOT / "logs" / "benchmarks" / "exports"
 CAPTURE = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
@@ -121,7 +121,7 @@ def main() -> None:
               f"warm server {served[0]:.1f}/{served[1]:.1f} ms (p50/p95; goal {goal} ms)", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")
     lines = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
-             f"{args.cold} cold, {args.requests} warm calls):", "",
+             f"{args.cold} cold, {args.requests} warm calls; {reference_line()}):", "",
              "| task | model | input | cold CLI | warm API | warm server | goal (warm p50) |", "|---|---|---|---|---|---|---|"]
     for task, model, what, cold, api, served, goal in rows:
         lines.append(f"| {task} | {model} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "

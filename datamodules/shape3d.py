@@ -7,7 +7,6 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
-import os
 from dataclasses import asdict
 from pathlib import Path
 
@@ -19,6 +18,7 @@ from tqdm.auto import tqdm
 
 from datamodules.preprocessing import encode_clouds
 from datamodules.sampling import shuffled_loader
+from perception.cache import cached_file
 from perception.errors import GraspkitError
 from perception.cloud_segmentation import SegmentationConfig
 from perception.reconstruction import reconstruct
@@ -27,7 +27,7 @@ from perception.render import CaptureConfig, load_mesh
 
 
 # Part of every cache key: bump when the rendering / reconstruction code changes its output.
-PIPELINE_VERSION = 2
+PIPELINE_VERSION = 3  # 3: textures without float-jitter noise (perception.render._value_noise)
 
 
 def read_grasp_types(path: Path) -> dict[str, str]:
@@ -82,9 +82,10 @@ class Shape3DDataModule(L.LightningDataModule):
             if not mesh_path.is_file():
                 raise GraspkitError(f"mesh not found: {mesh_path} (data.mesh_dir={self.mesh_dir})")
             digests[obj] = hashlib.sha1(mesh_path.read_bytes()).hexdigest()
-        for obj, k in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)", unit="capture", disable=None):
-            path = self.cache_dir / f"{obj}_{self._key(obj, k, digests[obj])}.npz"
-            if not path.is_file():
+        paths = {(obj, k): self.cache_dir / f"{obj}_{self._key(obj, k, digests[obj])}.npz" for obj, k in jobs}
+
+        def write(obj: str, k: int):
+            def capture(tmp: Path) -> None:
                 mesh = load_mesh(self.mesh_dir / f"{obj}.ply")  # a bad mesh is an input error, not a capture outcome
                 try:
                     result = reconstruct(mesh, self.capture, self.registration,
@@ -93,11 +94,18 @@ class Shape3DDataModule(L.LightningDataModule):
                     # a capture whose views cannot be registered is a real outcome of the
                     # pipeline: recorded (and cached) as failed, reported, not trained on
                     result = {"failed": np.array(str(exc))}
-                # this process's own temporary file: parallel runs (sweeps, test workers) may fill
-                # the same cache entry at once, and the rename makes either one's result the entry
-                tmp = path.with_suffix(f".{os.getpid()}.partial.npz")
-                np.savez_compressed(tmp, **{k2: v for k2, v in result.items()})
-                tmp.replace(path)
+                np.savez_compressed(tmp, **result)
+            return capture
+
+        # Parallel runs (sweeps, test workers) share the cache: each entry is built by one
+        # process (perception/cache.py); entries another process is building are waited for last.
+        waiting = [job for job in tqdm(jobs, desc=f"captures ({self.capture.sweep_deg:g} deg, {self.capture.n_views} views)",
+                                       unit="capture", disable=None)
+                   if cached_file(paths[job], write(*job), blocking=False) is None]
+        for job in waiting:
+            cached_file(paths[job], write(*job))
+        for obj, k in jobs:
+            path = paths[obj, k]
             with np.load(path, allow_pickle=False) as data:
                 if "failed" in data.files:
                     self.failed.append(f"{obj}#{k}: {data['failed']}")

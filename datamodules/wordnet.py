@@ -125,6 +125,7 @@ def _all_noun_synsets(wn):
 def _write_noun_index(tmp: Path) -> None:
     import sqlite3
 
+    print("building the WordNet noun index (once, about 20 s)...", file=sys.stderr)
     wn = load_wordnet()
     # SemCor counts by sense key, read once: NLTK's Lemma.count() binary-searches cntlist.rev
     # on every call, 110 s of the build (same values: the file's keys are unique).
@@ -165,7 +166,6 @@ def noun_index():
 
     path = noun_index_path()
     if not path.is_file():
-        print("building the WordNet noun index (once, about 20 s)...", file=sys.stderr)
         build_noun_index()
     return sqlite3.connect(f"file:{path}?mode=ro", uri=True, check_same_thread=False)
 

@@ -32,6 +32,7 @@ def collect_jobs(sweep_dir: Path) -> list[dict]:
             "model": model.get("name", job_dir.name),
             "data": ((cfg or {}).get("data") or {}).get("name"),
             "metrics": {**json.loads(metrics_file.read_text()), **_timing(job_dir)},
+            "environment": _read_json(job_dir / "environment.json"),
             "paper": model.get("paper") or {},
         })
     return jobs
@@ -97,8 +98,11 @@ def sweep_plot(jobs: list[dict], path: Path) -> Path | None:
 
 
 def _timing(job_dir: Path) -> dict:
-    path = job_dir / "timing.json"
-    return json.loads(path.read_text()) if path.is_file() else {}
+    return _read_json(job_dir / "timing.json") or {}
+
+
+def _read_json(path: Path):
+    return json.loads(path.read_text()) if path.is_file() else None
 
 
 def job_number(path: Path) -> int:

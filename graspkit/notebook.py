@@ -48,11 +48,22 @@ def paper_run(name: str, full: str, quick: list[str]) -> Path:
 
 
 def predict(*args) -> subprocess.CompletedProcess:
-    """predict.py as a user runs it (exports need nothing from the training code's data)."""
-    proc = subprocess.run([sys.executable, "predict.py", *map(str, args)], cwd=REPO_ROOT, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(proc.stderr.strip())
-    return proc
+    """`predict.py ARGS` as a user runs it, in this kernel (graspkit.predict.main: the same
+    code without a new process, so a notebook does not import torch once per call); a
+    CompletedProcess with its stdout, as from the command."""
+    import contextlib
+    import io
+
+    from graspkit.errors import GraspkitError
+    from graspkit.predict import main
+
+    argv, out = [str(a) for a in args], io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            main(argv, prog="predict.py")
+    except (GraspkitError, SystemExit) as exc:
+        raise RuntimeError(f"predict.py {' '.join(argv)}: {exc}") from None
+    return subprocess.CompletedProcess(["predict.py", *argv], 0, out.getvalue(), "")
 
 
 def job_dirs(sweep: Path, file: str) -> list[Path]:

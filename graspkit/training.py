@@ -13,6 +13,7 @@ from hydra.utils import instantiate
 from omegaconf import DictConfig, OmegaConf
 
 import graspkit.config  # noqa: F401  (config resolvers, for composed configs)
+from graspkit.environment import environment
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import build_model
 from graspkit.resume import global_rank
@@ -114,6 +115,7 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
         task.fit_and_export(model, datamodule, output_dir / "export", cfg)
 
     write_json_atomic(output_dir / "timing.json", timing)
+    write_json_atomic(output_dir / "environment.json", environment())
     write_json_atomic(output_dir / "metrics.json", metrics)
     if rank == 0:
         task.print_report(metrics, model.name, cfg.model.get("paper") or {}, output_dir)

@@ -86,10 +86,15 @@ def look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 0.0, 1.0)) -> np.ndarr
 
 
 def _value_noise(p: np.ndarray, scale: float, seed: int) -> np.ndarray:
-    """Deterministic texture in [0, 1] from 3D points: hashed lattice values, two octaves."""
+    """Deterministic texture in [0, 1] from 3D points: hashed lattice values, two octaves.
+
+    Ray-cast hit points carry float32 jitter (±6e-8 m), and which way it goes depends on the
+    CPU's code path. A surface on a lattice plane (the table top at z = 0, the floor) would get
+    salt-and-pepper texture that changes between machines, and with it the SIFT matches of a
+    capture; coordinates are rounded to 1e-4 cell before the floor, which absorbs the jitter."""
     out = np.zeros(len(p))
     for octave, weight in ((1.0, 0.65), (3.1, 0.35)):
-        cell = np.floor(p * scale * octave).astype(np.int64)
+        cell = np.floor(np.round(p * scale * octave, 4)).astype(np.int64)
         h = (cell[:, 0] * 73856093) ^ (cell[:, 1] * 19349663) ^ (cell[:, 2] * 83492791) ^ (seed * 2654435761)
         out += weight * ((h % 1000003) / 1000003.0)
     return out

@@ -42,29 +42,67 @@ def single_run(name: str, run: Path, readme: Path | None = None) -> None:
     print(f"README.md: {name} results from {run}")
 
 
+def table(task: str, jobs: list[dict]) -> str:
+    """The task's README table (its runner's README_COLUMNS; every metric of every job without)."""
+    from graspkit.hydra_callbacks import summary_markdown
+    from graspkit.report import readme_table
+
+    module = importlib.import_module(registry.get(task).runner)
+    columns = getattr(module, "README_COLUMNS", None)
+    if not columns:
+        return summary_markdown(jobs)
+    variant, label = getattr(module, "README_VARIANT", (None, "{}"))
+    return readme_table(jobs, columns, variant, label)
+
+
+def lock_caption(jobs: list[dict]) -> str:
+    from graspkit.environment import describe
+
+    envs = {json.dumps(j.get("environment"), sort_keys=True) for j in jobs}
+    return describe(jobs[0].get("environment")) if len(envs) == 1 else "several environments (see summary.json)"
+
+
 def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
     if task in SINGLE_RUNS:
         return single_run(task, sweep)
     if not (sweep / "summary.json").is_file():
         sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
-    from graspkit.hydra_callbacks import summary_markdown
-
     jobs = json.loads((sweep / "summary.json").read_text())
-    summary = summary_markdown(jobs)
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
     extra = comparisons(task, jobs)
+    command = f"python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}"
     block = (
         f"<!-- results:{task}:start -->\n"
-        f"Produced by `python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}` "
+        f"Produced by `{command}` "
         f"(written here by `python scripts/readme_results.py {task} logs/{sweep.name}`; "
-        f"{registry.get(task).protocol}; protocol time {seconds / 60:.1f} min on this machine).\n\n"
+        f"{registry.get(task).protocol}; protocol time {seconds / 60:.1f} min; {lock_caption(jobs)}). "
+        f"Every job's figures: the sweep's summary.md.\n\n"
         + ("\n".join(extra) + "\n\n" if extra else "")
-        + f"{summary}"
-        f"<!-- results:{task}:end -->"
+        + table(task, jobs)
+        + f"<!-- results:{task}:end -->"
     )
     replace_block(task, block)
+    record_environment(task, command, jobs)
     print(f"README.md: {task} results from {sweep}")
+
+
+def record_environment(task: str, command: str, jobs: list[dict], doc: Path | None = None) -> None:
+    """docs/environment.md: one line per README table, the lock and versions it ran on."""
+    from graspkit.environment import describe
+
+    doc = doc or ROOT / "docs" / "environment.md"
+    env = jobs[0].get("environment") or {}
+    row = (f"| {task} | `{command}` | {env.get('lock') or '—'} | " + describe(env or None) + " |")
+    text = doc.read_text() if doc.is_file() else ""
+    start, end = "<!-- tables:start -->", "<!-- tables:end -->"
+    if start not in text:
+        sys.exit(f"error: {doc} has no {start} ... {end} block")
+    head, rest = text.split(start, 1)
+    body, tail = rest.split(end, 1)
+    rows = [r for r in body.strip().splitlines()[2:] if not r.startswith(f"| {task} |")]
+    lines = ["| table | command | lock | environment |", "|---|---|---|---|"] + sorted(rows + [row])
+    doc.write_text(head + start + "\n" + "\n".join(lines) + "\n" + end + tail)
 
 
 def replace_block(name: str, block: str, readme: Path | None = None) -> None:

@@ -31,3 +31,12 @@ def text_dataset():
 def texts_labels(text_dataset):
     texts = np.array([text_dataset.text(i) for i in range(len(text_dataset.objects))], dtype=object)
     return texts, text_dataset.labels
+
+
+def pytest_report_header(config):
+    """The machine's reference figure beside the suite's time: machines of one kind differ 2-3x."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        return None
+    from benchmarks.common import reference_line
+
+    return reference_line()

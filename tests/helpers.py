@@ -37,3 +37,29 @@ def compose_train(tmp_path, *overrides):
         cfg.paths.output_dir = str(tmp_path)
     return cfg
 
+
+
+def one_line_error_in_process(main, *args) -> str:
+    """A CLI's `main(argv)` run in this process through graspkit's run_cli, as the command runs
+    it: it must end in one `error: ...` line on stderr and exit code 2, printing nothing else;
+    returns the line. Each CLI is also run as a real process by at least one test; the rest of
+    its bad-input cases come here (a process costs ~10 s of imports on a 2-core machine)."""
+    import contextlib
+    import io
+
+    from graspkit.errors import run_cli as cli
+
+    err, out, code = io.StringIO(), io.StringIO(), 0
+    debug = os.environ.pop("GRASPKIT_DEBUG", None)
+    try:
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+            cli(lambda: main([str(a) for a in args]))
+    except SystemExit as exc:
+        code = exc.code
+    finally:
+        if debug is not None:
+            os.environ["GRASPKIT_DEBUG"] = debug
+    lines = [line for line in err.getvalue().splitlines() if line.strip()]
+    assert code == 2, (code, out.getvalue()[-1000:], err.getvalue()[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in lines[0], err.getvalue()
+    return lines[0]

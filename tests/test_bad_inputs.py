@@ -7,7 +7,8 @@ import shutil
 import numpy as np
 import pytest
 
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 REAL_IMAGE = sorted((ROOT / "data" / "caltech101_subset" / "cup").iterdir())[0]
 MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
@@ -76,7 +77,10 @@ def test_predict_bad_input_table(cnn_export, tmp_path, how, args):
         np.savetxt(cloud, np.random.default_rng(0).normal(size=(200, 3)))
         args = [str(cloud) if a == "__CLOUD__" else a for a in args]
     out = tmp_path / "out"
-    assert_one_line_error(run_cli(ROOT / "predict.py", export, *args, "--out", out, "--json"))
+    if (how, args) == PREDICT_CASES[0]:  # the first case as a real process, the rest in this one
+        assert_one_line_error(run_cli(ROOT / "predict.py", export, *args, "--out", out, "--json"))
+    else:
+        one_line_error_in_process(predict_main, export, *args, "--out", out, "--json")
     assert not out.exists()
 
 
@@ -121,8 +125,7 @@ def shape3d_export(tmp_path_factory):
 @pytest.mark.slow
 def test_rgbd_capture_bad_arrays(shape3d_export, tmp_path):
     for name, path in _bad_arrays(tmp_path).items():
-        proc = run_cli(ROOT / "predict.py", shape3d_export, "--rgbd", path, "--out", tmp_path / f"out_{name}")
-        assert_one_line_error(proc)
+        one_line_error_in_process(predict_main, shape3d_export, "--rgbd", path, "--out", tmp_path / f"out_{name}")
         assert not (tmp_path / f"out_{name}").exists(), name
 
 
@@ -137,7 +140,7 @@ def test_point_files_nan_inf_and_wrong_columns(shape3d_export, tmp_path):
     }
     for name, text in files.items():
         (tmp_path / name).write_text(text)
-        assert_one_line_error(run_cli(ROOT / "predict.py", shape3d_export, "--points", tmp_path / name))
+        one_line_error_in_process(predict_main, shape3d_export, "--points", tmp_path / name)
 
 
 TRAIN_CASES = [
@@ -163,11 +166,33 @@ TRAIN_CASES = [
 ]
 
 
+# train.py as a user runs it (its own process, Hydra's main, the exit code) for a mistake of each
+# kind: Hydra's (an unknown key), a datamodule's, a model constructor's. The whole table runs the
+# same train() through the same run_cli in this process (no 10 s of imports per case).
+CLI_CASES = [["no_such_key=1"], ["task=scene", "data.root=/nonexistent/images"], ["model=text_cnn", "model.module.members=0"]]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("overrides", TRAIN_CASES, ids=[" ".join(o) for o in TRAIN_CASES])
-def test_train_bad_input_table(tmp_path, overrides):
+@pytest.mark.parametrize("overrides", CLI_CASES, ids=[" ".join(o) for o in CLI_CASES])
+def test_train_cli_bad_input(tmp_path, overrides):
     run = tmp_path / "run"
     assert_one_line_error(run_cli(ROOT / "train.py", *overrides, f"hydra.run.dir={run}"))
+    assert not (run / "metrics.json").exists() and not (run / "export").exists()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("overrides", TRAIN_CASES, ids=[" ".join(o) for o in TRAIN_CASES])
+def test_train_bad_input_table(tmp_path, overrides, capsys, monkeypatch):
+    from graspkit.errors import run_cli as cli
+    from graspkit.training import train
+
+    monkeypatch.delenv("GRASPKIT_DEBUG", raising=False)
+    run = tmp_path / "run"
+    with pytest.raises(SystemExit) as exit_:
+        cli(lambda: train(compose_train(run, *overrides)))
+    assert exit_.value.code == 2
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
     assert not (run / "metrics.json").exists() and not (run / "export").exists()
 
 

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import assert_one_line_error, run_cli
+from tests.helpers import assert_one_line_error, one_line_error_in_process, run_cli
 
 TEXT = "a round fruit with a thick peel"
 
@@ -65,28 +65,28 @@ def _copy_run(run, tmp_path):
 
 @pytest.mark.slow
 def test_bad_runs_and_checkpoints(cnn_run, crop_run, tmp_path):
+    import export
+
     out = tmp_path / "deploy"
-    assert_one_line_error(run_cli("export.py", tmp_path / "missing", "--out", out))
+    assert_one_line_error(run_cli("export.py", tmp_path / "missing", "--out", out))  # as a real process
     (tmp_path / "empty").mkdir()
-    assert_one_line_error(run_cli("export.py", tmp_path / "empty", "--out", out))
+    one_line_error_in_process(export.main, tmp_path / "empty", "--out", out)  # the rest in this one
 
     broken_cfg = _copy_run(cnn_run, tmp_path / "a")
     (broken_cfg / ".hydra" / "config.yaml").write_text("task: [unclosed\n")
-    assert_one_line_error(run_cli("export.py", broken_cfg, "--out", out))
+    one_line_error_in_process(export.main, broken_cfg, "--out", out)
 
     no_ckpt = _copy_run(cnn_run, tmp_path / "b")
     shutil.rmtree(no_ckpt / "checkpoints")
-    proc = run_cli("export.py", no_ckpt, "--out", out)
-    assert_one_line_error(proc)
-    assert "last.ckpt" in proc.stderr
+    assert "last.ckpt" in one_line_error_in_process(export.main, no_ckpt, "--out", out)
 
     truncated = _copy_run(cnn_run, tmp_path / "c")
     ckpt = truncated / "checkpoints" / "last.ckpt"
     ckpt.write_bytes(ckpt.read_bytes()[:2000])
-    assert_one_line_error(run_cli("export.py", truncated, "--out", out))
+    one_line_error_in_process(export.main, truncated, "--out", out)
 
     foreign = _copy_run(cnn_run, tmp_path / "d")  # a scene checkpoint in a text run
     shutil.copy(crop_run / "checkpoints" / "last.ckpt", foreign / "checkpoints" / "last.ckpt")
-    assert_one_line_error(run_cli("export.py", foreign, "--out", out))
+    one_line_error_in_process(export.main, foreign, "--out", out)
 
     assert not out.exists() and not list(tmp_path.glob("**/deploy.partial"))

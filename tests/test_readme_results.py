@@ -56,3 +56,56 @@ def test_single_run_table_goes_between_its_markers(tmp_path):
     assert "old" not in text and text.startswith("before\n") and text.endswith("after\n")
     assert "`python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v9`" in text
     assert "| overlap P / R / F | 0.900 / 0.800 / 0.847 | F ≥ 0.9 |" in text and "40 scenes of 13 held-out" in text
+
+
+def _sweep_job(model, sweep, seen, unseen, paper=None, seconds=120.0):
+    return {"model": model, "data": "ycb_rendered", "paper": paper or {},
+            "overrides": [f"data.capture.sweep_deg={sweep}", f"model={model}", "experiment=paper_shape3d"],
+            "metrics": {"eval/acc_seen_mean": seen, "eval/acc_seen_std": 0.01, "eval/acc_unseen_mean": unseen,
+                        "time/cv_seconds": seconds}}
+
+
+def test_readme_table_one_row_per_model_paper_beside_ours():
+    """Headers in words, the paper's figure right after ours (once when it is the same for every
+    variant), the sweep as columns, no overrides column when only the sweep differs, minutes."""
+    from graspkit.report import Column, readme_table
+
+    paper = {"eval/acc_seen_mean": 0.891}
+    jobs = [_sweep_job("eigenshape_euclid", 90, 0.775, 0.529, paper), _sweep_job("pointnet", 90, 0.908, 0.783),
+            _sweep_job("eigenshape_euclid", 180, 0.650, 0.484, paper), _sweep_job("pointnet", 180, 0.883, 0.741, seconds=60)]
+    cols = [Column("eval/acc_seen", "accuracy, seen objects"), Column("eval/acc_unseen", "accuracy, unseen objects")]
+    lines = readme_table(jobs, cols, "data.capture.sweep_deg", "{}°").splitlines()
+    assert lines[0] == ("| model | accuracy, seen objects (90°) | accuracy, seen objects (180°) | paper | "
+                        "accuracy, unseen objects (90°) | accuracy, unseen objects (180°) | time (min) |")
+    assert lines[2] == "| eigenshape_euclid | 0.775 ± 0.010 | 0.650 ± 0.010 | 0.891 | 0.529 | 0.484 | 4.0 |"
+    assert lines[3] == "| pointnet | 0.908 ± 0.010 | 0.883 ± 0.010 | — | 0.783 | 0.741 | 3.0 |"
+    assert len(lines) == 4
+
+
+def test_readme_table_shows_the_overrides_that_differ():
+    from graspkit.report import Column, readme_table
+
+    jobs = [{"model": "bovw_svm", "data": d, "overrides": [f"data={d}", "model=bovw_svm"], "paper": {"eval/acc_mean": 0.87},
+             "metrics": {"eval/acc_mean": a, "time/cv_seconds": 30.0}} for d, a in (("caltech", 0.9), ("trashnet", 0.6))]
+    lines = readme_table(jobs, [Column("eval/acc", "accuracy %", 100, 1)]).splitlines()
+    assert lines[0] == "| model | data | accuracy % | paper | time (min) |"
+    assert lines[2:] == ["| bovw_svm | caltech | 90.0 | 87.0 | 0.5 |", "| bovw_svm | trashnet | 60.0 | 87.0 | 0.5 |"]
+
+
+def test_environment_caption_names_the_lock(tmp_path):
+    from graspkit.environment import describe, environment
+    from scripts.readme_results import record_environment
+
+    env = environment()
+    assert env["lock"] and len(env["lock"]) == 12 and env["versions"]["torch"]
+    assert describe(None) == "before the lock (versions not recorded)"
+    on = describe({**env, "on_lock": True})
+    assert on.startswith(f"requirements.lock {env['lock']} (torch ") and "numpy" in on
+    assert describe({**env, "on_lock": False}).startswith("packages off the lock (")
+    doc = tmp_path / "environment.md"
+    doc.write_text("# x\n<!-- tables:start -->\n| table | command | lock | environment |\n|---|---|---|---|\n"
+                   "| text | `old` | — | before the lock (versions not recorded) |\n<!-- tables:end -->\nafter\n")
+    record_environment("text", "python train.py -m experiment=paper_text", [{"environment": {**env, "on_lock": True}}], doc)
+    text = doc.read_text()
+    assert "`old`" not in text and f"| text | `python train.py -m experiment=paper_text` | {env['lock']} |" in text
+    assert text.endswith("<!-- tables:end -->\nafter\n")

@@ -10,7 +10,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TINY = ["task=scene", "task.protocol.n_repeats=1"]
 TRASH = ROOT / "data" / "trashnet_subset"
@@ -201,9 +201,14 @@ def _bad_images(tmp_path):
 @pytest.mark.slow
 def test_bad_images_give_one_line_errors(bovw_run, tmp_path):
     out, _ = bovw_run
-    for name, path in _bad_images(tmp_path).items():
-        proc = run_cli("predict.py", out / "export", "--image", path, "--out", tmp_path / "pics", "--json")
-        assert_one_line_error(proc)
+    from graspkit.predict import main
+
+    for i, (name, path) in enumerate(_bad_images(tmp_path).items()):
+        args = (out / "export", "--image", path, "--out", tmp_path / "pics", "--json")
+        if i == 0:  # one as a real process, the rest through the same code in this one
+            assert_one_line_error(run_cli("predict.py", *args))
+        else:
+            one_line_error_in_process(main, *args)
         assert not (tmp_path / "pics").exists() or not any((tmp_path / "pics").iterdir()), name
 
 

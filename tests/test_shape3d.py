@@ -133,3 +133,16 @@ def test_pointnet_forward_backward_and_onnx(tmp_path, clouds):
                          {"points": {0: "batch"}, "probabilities": {0: "batch"}})
         onnx = onnx_session(tmp_path, name).run(None, {"points": x.numpy()})[0]
         assert np.abs(onnx - eager).max() < 1e-5
+
+
+def test_texture_ignores_ray_cast_jitter():
+    """Hit points on the table (z = 0) come back from the ray caster with float32 jitter whose
+    sign depends on the CPU; the texture must not (it decides the SIFT matches of a capture)."""
+    from perception.render import _value_noise
+
+    rng = np.random.default_rng(0)
+    table = np.column_stack([rng.uniform(-0.3, 0.3, 5000), rng.uniform(-0.3, 0.3, 5000), np.zeros(5000)])
+    jitter = table + rng.choice([-6e-8, 0.0, 6e-8], size=table.shape)
+    assert np.array_equal(_value_noise(jitter, 40.0, 1), _value_noise(table, 40.0, 1))
+    floor = table - [0, 0, 0.75]  # another lattice plane (z * 40 = -30)
+    assert np.array_equal(_value_noise(floor + (jitter - table), 40.0, 1), _value_noise(floor, 40.0, 1))

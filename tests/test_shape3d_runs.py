@@ -9,7 +9,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 OBJECTS = "[003_cracker_box,025_mug,056_tennis_ball,030_fork,006_mustard_bottle,013_apple]"
 TINY = ["task=shape3d", f"data.objects={OBJECTS}", "data.capture.n_views=2", "data.capture.sweep_deg=30",
@@ -91,7 +91,12 @@ def test_bad_3d_inputs(euclid_run, tmp_path):
     faceless = tmp_path / "faceless.ply"
     o3d.io.write_point_cloud(str(faceless), o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.random.rand(50, 3))))
     cases = [("--points", empty), ("--rgbd", nan), ("--rgbd", wrong), ("--mesh", faceless), ("--mesh", tmp_path / "nope.ply")]
-    for flag, path in cases:
-        proc = run_cli("predict.py", out / "export", flag, path, "--out", tmp_path / "o")
-        assert_one_line_error(proc)
+    from graspkit.predict import main
+
+    for i, (flag, path) in enumerate(cases):
+        args = (out / "export", flag, path, "--out", tmp_path / "o")
+        if i == 0:  # one as a real process, the rest through the same code in this one
+            assert_one_line_error(run_cli("predict.py", *args))
+        else:
+            one_line_error_in_process(main, *args)
         assert not (tmp_path / "o").exists(), (flag, path)

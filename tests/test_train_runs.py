@@ -9,7 +9,7 @@ from hydra import compose, initialize_config_dir
 
 import graspkit.config  # noqa: F401  (registers the config resolvers)
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TINY = ["task.protocol.n_repeats=1", "task.protocol.n_splits=3"]
 
@@ -91,17 +91,20 @@ def test_predict_end_to_end(which, request):
 def test_predict_bad_inputs(svm_run, tmp_path):
     out, _ = svm_run
     export = out / "export"
-    for args in (["--text", ""], ["--text", "the of and"], ["--text", "qwxz blorfy"], ["--object", "xyzzyq"]):
-        assert_one_line_error(run_cli(ROOT / "predict.py", export, *args))
-    assert_one_line_error(run_cli(ROOT / "predict.py", tmp_path / "missing", "--text", "a pen"))
-    assert_one_line_error(run_cli(ROOT / "predict.py", export))  # neither --text nor --object
+    from graspkit.predict import main
+
+    assert_one_line_error(run_cli(ROOT / "predict.py", export, "--text", ""))  # as a real process
+    for args in (["--text", "the of and"], ["--text", "qwxz blorfy"], ["--object", "xyzzyq"]):
+        one_line_error_in_process(main, export, *args)
+    one_line_error_in_process(main, tmp_path / "missing", "--text", "a pen")
+    one_line_error_in_process(main, export)  # neither --text nor --object
     broken = tmp_path / "broken"
     broken.mkdir()
     (broken / "model.json").write_text("{not json")
-    assert_one_line_error(run_cli(ROOT / "predict.py", broken, "--text", "a pen"))
+    one_line_error_in_process(main, broken, "--text", "a pen")
     (broken / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.skops", "format": "skops", "label_names": ["a"]}))
     (broken / "model.skops").write_bytes(b"PK\x03\x04 truncated")
-    assert_one_line_error(run_cli(ROOT / "predict.py", broken, "--text", "a pen"))
+    one_line_error_in_process(main, broken, "--text", "a pen")
 
 
 @pytest.mark.slow

@@ -15,11 +15,15 @@ from graspkit import export as ex
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
-from graspkit.report import job_metric, results_table, show
+from graspkit.report import Column, job_metric, results_table, show
 from perception.draw import draw_grasps
 from perception.grasp2d import decode_grasps, grasps_through, invert_affine, rect_to_grasp
 
 TASK = "grasp2d"
+
+
+# The README's table (scripts/readme_results.py): one row per model
+README_COLUMNS = [Column("eval/acc_top1", "top-1 rectangle accuracy"), Column("eval/acc_top5", "any of the top 5")]
 
 
 class Grasp2DTask:

@@ -16,12 +16,20 @@ from evaluation.purpose import (balanced_threshold, f1_binary, map_average_preci
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
-from graspkit.report import job_metric, results_table, show
+from graspkit.report import Column, job_metric, results_table, show
 from perception.draw import overlay_png
 from perception.texture_features import cell_labels
 
 TASK = "purpose"
 PAPER_TABLES = {"eval/purpose_error_mean": 13.83, "eval/grasp_fp_mean": 11.00, "eval/grasp_fn_mean": 10.47}
+
+
+# The README's table (scripts/readme_results.py): rates in %, one row per model
+README_COLUMNS = [Column("eval/purpose_error", "purpose error %", 1, 1),
+                  Column("eval/grasp_fp", "grasp FP % at 0.5", 1, 1), Column("eval/grasp_fn", "grasp FN % at 0.5", 1, 1),
+                  Column("eval/grasp_fp_tuned", "FP % at the balanced threshold", 1, 1),
+                  Column("eval/grasp_fn_tuned", "FN % at the balanced threshold", 1, 1),
+                  Column("eval/grasp_ap", "cell AP %", 1, 1)]
 
 
 def model_outputs(est, kind: str) -> tuple[str, ...]:

@@ -15,9 +15,13 @@ from evaluation.classification import confusion, mean_std, per_class_precision_r
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, class_predictions, classify, run_protocol
-from graspkit.report import job_metric, results_table, show
+from graspkit.report import Column, job_metric, results_table, show
 
 TASK = "scene"
+
+
+# The README's table (scripts/readme_results.py): one row per model and dataset
+README_COLUMNS = [Column("eval/acc", "accuracy, held-out 30 %")]
 
 
 def _plain(d) -> dict:

@@ -14,9 +14,14 @@ from evaluation.classification import confusion, mean_std, per_class_precision_r
 from graspkit import export as ex
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import class_predictions, run_protocol
-from graspkit.report import results_table, show
+from graspkit.report import Column, results_table, show
 
 TASK = "shape3d"
+
+
+# The README's table (scripts/readme_results.py): one row per model, a column per capture sweep
+README_COLUMNS = [Column("eval/acc_seen", "accuracy, seen objects"), Column("eval/acc_unseen", "accuracy, unseen objects")]
+README_VARIANT = ("data.capture.sweep_deg", "{}°")
 
 
 class Shape3DTask:
@@ -81,3 +86,16 @@ class Shape3DTask:
         table.add_row("registration error (mean)", f"{metrics['registration/rot_err_deg_mean']:.2f} deg, "
                       f"{metrics['registration/trans_err_mm_mean']:.2f} mm", "")
         show(table, out)
+
+
+def readme_comparisons(jobs: list[dict]) -> list[str]:
+    """The line under the README's table: the registration error of consecutive views against
+    the renderer's ground truth, per capture sweep (the same captures feed every model)."""
+    parts = {}
+    for j in jobs:
+        sweep = dict(o.split("=", 1) for o in j.get("overrides", []) if "=" in o).get("data.capture.sweep_deg")
+        m = j["metrics"]
+        if sweep not in parts and "registration/rot_err_deg_mean" in m:
+            parts[sweep] = f"{m['registration/rot_err_deg_mean']:.2f}° / {m['registration/trans_err_mm_mean']:.2f} mm at {sweep}°"
+    return [f"- Registration error of consecutive views (against the renderer's ground truth): {', '.join(parts.values())}."] if parts else []
+

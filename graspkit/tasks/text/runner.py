@@ -21,9 +21,14 @@ from graspkit import export as ex
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import ProtocolPredictions, class_predictions, run_protocol
-from graspkit.report import results_table, show
+from graspkit.report import Column, results_table, show
 
 TASK = "text"
+
+
+# The README's table (scripts/readme_results.py): one row per model
+README_COLUMNS = [Column("cv/acc_lenient", "lenient accuracy"), Column("cv/acc_strict", "strict accuracy"),
+                  Column("cv/acc_lenient_no_majority", "lenient, objects without a majority grasp")]
 
 
 class TextTask:
