@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock train test test-fast test-slow benchmark clean
+.PHONY: setup debs lock train test test-fast test-slow test-newest benchmark clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -63,6 +63,15 @@ test-fast: setup
 
 test-slow: setup
 	$(PYTEST) -m slow
+
+# The suite on today's newest releases that pyproject.toml admits, in a second venv beside the
+# locked one (what `make lock` would move to): run it before upgrading the lock.
+NEWEST := .venv-newest
+test-newest: debs
+	rm -rf $(NEWEST) && $(PYTHON) -m venv $(NEWEST)
+	$(NEWEST)/bin/python -m pip install -q $(UV)
+	$(NEWEST)/bin/uv pip install --python $(NEWEST)/bin/python -q --compile-bytecode -e ".[test]"
+	$(NEWEST)/bin/python -m pytest -q -n 2 --dist loadscope --durations=15
 
 # A paper's table: make paper-text | paper-purpose | paper-scene | paper-shape3d
 paper-%: setup

@@ -50,20 +50,16 @@ def paper_run(name: str, full: str, quick: list[str]) -> Path:
 def predict(*args) -> subprocess.CompletedProcess:
     """`predict.py ARGS` as a user runs it, in this kernel (graspkit.predict.main: the same
     code without a new process, so a notebook does not import torch once per call); a
-    CompletedProcess with its stdout, as from the command."""
-    import contextlib
-    import io
-
+    CompletedProcess with what the command prints as its stdout."""
     from graspkit.errors import GraspkitError
     from graspkit.predict import main
 
-    argv, out = [str(a) for a in args], io.StringIO()
+    argv, lines = [str(a) for a in args], []
     try:
-        with contextlib.redirect_stdout(out):
-            main(argv, prog="predict.py")
+        main(argv, prog="predict.py", emit=lines.append)
     except (GraspkitError, SystemExit) as exc:
         raise RuntimeError(f"predict.py {' '.join(argv)}: {exc}") from None
-    return subprocess.CompletedProcess(["predict.py", *argv], 0, out.getvalue(), "")
+    return subprocess.CompletedProcess(["predict.py", *argv], 0, "".join(line + "\n" for line in lines), "")
 
 
 def job_dirs(sweep: Path, file: str) -> list[Path]:

@@ -103,7 +103,9 @@ def error_text(exc: Exception) -> str:
     return str(exc) if isinstance(exc, GraspkitError) else f"{type(exc).__name__}: {exc}"
 
 
-def main(argv=None, prog: str | None = None):
+def main(argv=None, prog: str | None = None, emit=None):
+    """The command; `emit(line)` receives what it prints (default: standard output)."""
+    emit = emit or (lambda line: print(line, flush=True))
     args = parse_args(argv, prog)
     from graspkit import registry
     from graspkit.export import read_meta
@@ -133,7 +135,7 @@ def main(argv=None, prog: str | None = None):
         result = predictor.predict_input(kind, values[0], options)
         if args.out:
             predictor.save(result, Path(args.out), stem(values[0], 0))
-        print(json.dumps(public(result), ensure_ascii=False) if args.json else predictor.describe(result))
+        emit(json.dumps(public(result), ensure_ascii=False) if args.json else predictor.describe(result))
         return public(result)
 
     failed = 0
@@ -146,7 +148,7 @@ def main(argv=None, prog: str | None = None):
         except Exception as exc:  # one bad item is its own record; the rest go on
             failed += 1
             record = {"input": value, "error": error_text(exc)}
-        print(json.dumps(record, ensure_ascii=False), flush=True)
+        emit(json.dumps(record, ensure_ascii=False))
     if failed:
         print(f"error: {failed} of {len(values)} inputs failed (their records hold the reasons)", file=sys.stderr)
         sys.exit(1)

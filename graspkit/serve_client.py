@@ -35,7 +35,8 @@ class Client:
             with urllib.request.urlopen(req, timeout=timeout) as resp:
                 status, text = resp.status, resp.read().decode()
         except urllib.error.HTTPError as err:
-            status, text = err.code, err.read().decode()
+            with err:  # closes the connection now, not when the error is collected
+                status, text = err.code, err.read().decode()
         try:
             return status, json.loads(text)
         except ValueError:
@@ -89,12 +90,17 @@ class LocalServer(Client):
         self.proc.kill()
         raise RuntimeError("server did not become healthy")
 
+    # LitServe's own shutdown may take its uvicorn graceful timeout (30 s) plus 5 s per worker
+    SHUTDOWN_S = 60
+
     def __exit__(self, *exc):
         self.proc.send_signal(signal.SIGINT)
         try:
-            self.returncode = self.proc.wait(timeout=30)
+            self.returncode = self.proc.wait(timeout=self.SHUTDOWN_S)
         except subprocess.TimeoutExpired:
             self.proc.kill()
-            raise RuntimeError("server did not shut down within 30 s") from None
+            log = self.proc.communicate(timeout=10)[0] or ""
+            raise RuntimeError(f"server did not shut down within {self.SHUTDOWN_S} s; its log ends: "
+                               f"{log[-1500:]!r}") from None
         self.log = self.proc.stdout.read()
         return False
