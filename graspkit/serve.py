@@ -215,12 +215,25 @@ class GraspkitAPI(ls.LitAPI):
         return {"result": output}
 
 
+def _stoppable() -> None:
+    """Ctrl-C / SIGINT stops the server even when its parent ignored or blocked SIGINT: a
+    process inherits an ignored signal (a parent that ran Lightning's interrupt handling, a
+    shell's background job), and LitServe then never sees the KeyboardInterrupt it shuts down on."""
+    import signal
+
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    if signal.getsignal(signal.SIGTERM) == signal.SIG_IGN:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
 def serve(export_dir: str, host: str = "127.0.0.1", port: int = 8000, max_mb: float = 20.0,
           timeout: float = 30.0) -> None:
     from graspkit.export import read_meta, versions
     from graspkit.registry import get
 
     meta = read_meta(export_dir)  # a bad export fails here, before any worker starts
+    _stoppable()
     spec = get(meta["task"])
     metadata = {"task": meta["task"], "model": meta.get("model"), "inputs": list(spec.inputs),
                 "labels": meta.get("label_names"), "export": str(Path(export_dir).resolve()),

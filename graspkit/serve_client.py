@@ -75,8 +75,10 @@ class LocalServer(Client):
 
     def __enter__(self):
         env = {k: v for k, v in os.environ.items() if k != "GRASPKIT_DEBUG"}
+        # its own process group: a server that does not stop is killed with its workers
         self.proc = subprocess.Popen([sys.executable, "-m", "graspkit", "serve", str(self.export), "--port", str(self.port)],
-                                     cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                                     cwd=REPO_ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                     start_new_session=True)
         deadline = time.monotonic() + self.timeout
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
@@ -87,7 +89,7 @@ class LocalServer(Client):
             except OSError:
                 pass
             time.sleep(0.25)
-        self.proc.kill()
+        os.killpg(self.proc.pid, signal.SIGKILL)
         raise RuntimeError("server did not become healthy")
 
     # LitServe's own shutdown may take its uvicorn graceful timeout (30 s) plus 5 s per worker
@@ -98,7 +100,7 @@ class LocalServer(Client):
         try:
             self.returncode = self.proc.wait(timeout=self.SHUTDOWN_S)
         except subprocess.TimeoutExpired:
-            self.proc.kill()
+            os.killpg(self.proc.pid, signal.SIGKILL)
             log = self.proc.communicate(timeout=10)[0] or ""
             raise RuntimeError(f"server did not shut down within {self.SHUTDOWN_S} s; its log ends: "
                                f"{log[-1500:]!r}") from None

@@ -222,6 +222,24 @@ def test_predictor_api_imports_no_training_stack(svm_run):
     assert proc.stdout.strip() == "[]"
 
 
+@pytest.mark.slow
+def test_server_stops_on_sigint_when_its_parent_ignored_it(svm_run):
+    """A process inherits an ignored SIGINT (here: this one's, as after Lightning's interrupt
+    handling); `graspkit serve` still stops on Ctrl-C, with its workers."""
+    import signal
+
+    from graspkit.serve_client import LocalServer
+
+    out, _ = svm_run
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with LocalServer(out / "export") as s:
+            assert s.get("/health")[0] == 200
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    assert s.returncode == 0 and "Traceback" not in s.log
+
+
 def test_graspkit_predict_from_another_folder(svm_run, tmp_path):
     """`graspkit predict` is the package's own command: it runs from any folder (no repository
     on sys.path) and prints what the API returns."""
