@@ -101,6 +101,6 @@ def readme_table(jobs: list[dict], columns: list[Column], variant: str | None = 
             if modes[col.metric] is not None:
                 cells += ["—" if f is None else f"{f * col.scale:.{col.digits}f}" for f in figures]
         minutes = sum(j["metrics"].get("time/cv_seconds", 0.0) for j in by.values()) / 60
-        cells.append(f"{minutes:.1f}")
+        cells.append(f"{minutes:.1f}" if minutes >= 0.05 else "< 0.1")
         lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines) + "\n"

@@ -2,6 +2,7 @@
 
     python scripts/readme_results.py text logs/paper_text
     python scripts/readme_results.py scene_clutter logs/scene_clutter_v1   (a single run's table)
+    python scripts/readme_results.py shape3d docs/results/shape3d.json     (again, from the saved record)
 replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
 sweep's summary table (ours beside the paper's, from its summary.json), a line naming the
 command, and the task's comparison lines (its runner's `readme_comparisons`). Per-category
@@ -17,6 +18,7 @@ from graspkit import registry
 
 
 ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "docs" / "results"  # each README table's jobs, so a table can be rewritten without its logs
 
 
 def comparisons(task: str, jobs: list[dict]) -> list[str]:
@@ -66,9 +68,16 @@ def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
     if task in SINGLE_RUNS:
         return single_run(task, sweep)
-    if not (sweep / "summary.json").is_file():
+    record = RESULTS / f"{task}.json"
+    if sweep.suffix == ".json":  # the table again from its committed record (docs/results/)
+        saved = json.loads(sweep.read_text())
+        jobs, sweep = saved["jobs"], Path(saved["sweep"])
+    elif (sweep / "summary.json").is_file():
+        jobs = json.loads((sweep / "summary.json").read_text())
+        record.parent.mkdir(parents=True, exist_ok=True)
+        record.write_text(json.dumps({"sweep": f"logs/{sweep.name}", "jobs": jobs}, indent=1, ensure_ascii=False) + "\n")
+    else:
         sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
-    jobs = json.loads((sweep / "summary.json").read_text())
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
     extra = comparisons(task, jobs)
     command = f"python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}"
