@@ -89,7 +89,7 @@ def load_wordnet():
 # ---------------------------------------------------------------- a fast noun index for inference
 # NLTK's reader reads every index file when it opens (~10 s): too slow for a predict call. The
 # nouns the lemmatizer and the object lookup need are copied once into an SQLite file beside the
-# corpus (built on first use, about 20 s; `make setup` builds it), which opens in milliseconds.
+# corpus (built on first use, about 25 s; `make setup` builds it), which opens in milliseconds.
 NOUN_INDEX_VERSION = 3  # 3: hypernym lists sorted (deterministic)
 # WordNet's noun detachment rules (morphy(7WN)), in NLTK's order
 NOUN_SUFFIXES = [("s", ""), ("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
@@ -125,7 +125,7 @@ def _all_noun_synsets(wn):
 def _write_noun_index(tmp: Path) -> None:
     import sqlite3
 
-    print("building the WordNet noun index (once, about 20 s)...", file=sys.stderr)
+    print("building the WordNet noun index (once, about 25 s)...", file=sys.stderr)
     wn = load_wordnet()
     # SemCor counts by sense key, read once: NLTK's Lemma.count() binary-searches cntlist.rev
     # on every call, 110 s of the build (same values: the file's keys are unique).
