@@ -11,8 +11,7 @@ from importlib import metadata
 from graspkit import REPO_ROOT
 
 LOCK = REPO_ROOT / "requirements.lock"
-# the packages whose releases can move a figure (the registration result of issue "fresh machine"
-# moved with the machine, not these, but they are what a reader checks first)
+# the packages whose releases can move a figure: what a reader checks first
 KEY_PACKAGES = ("torch", "numpy", "open3d", "opencv-python-headless", "scikit-learn", "scikit-image", "scipy",
                 "onnxruntime", "lightning", "timm")
 

@@ -12,7 +12,6 @@ import platform
 import shutil
 import warnings
 from contextlib import contextmanager
-from importlib import metadata
 from pathlib import Path
 
 from graspkit.errors import GraspkitError
@@ -22,12 +21,12 @@ SKOPS_FILE, ONNX_FILE, META_FILE = "model.skops", "model.onnx", "model.json"
 
 
 def versions() -> dict:
+    from graspkit.environment import installed
+
     out = {"python": platform.python_version(), "graspkit": "0.1.0"}
     for pkg in ("torch", "lightning", "scikit-learn", "skops", "onnx", "onnxruntime", "numpy"):
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            pass
+        if installed(pkg) is not None:
+            out[pkg] = installed(pkg)
     return out
 
 
