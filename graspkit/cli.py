@@ -2,6 +2,7 @@
 
     graspkit serve EXPORT [--host 127.0.0.1] [--port 8000] [--max-mb 20]
     graspkit predict EXPORT ...      (graspkit predict --help)
+    graspkit sim PLANNER ...         (graspkit sim --help: the physics benchmark)
 """
 
 from __future__ import annotations
@@ -18,6 +19,10 @@ def main(argv=None):
         from graspkit.predict import main as predict
 
         return predict(argv[1:], prog="graspkit predict")
+    if argv[:1] == ["sim"]:  # the task layer's benchmark, found by name as predict finds the tasks
+        import importlib
+
+        return importlib.import_module("graspkit.tasks.sim.bench").main(argv[1:])
     p = OneLineArgumentParser(prog="graspkit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("serve", help="serve an export over HTTP (LitServe)")
@@ -27,6 +32,7 @@ def main(argv=None):
     s.add_argument("--max-mb", type=float, default=20.0, help="largest request body in MiB (larger: 413)")
     s.add_argument("--timeout", type=float, default=30.0, help="seconds a request may wait for the model")
     sub.add_parser("predict", help="predict with an export (graspkit predict --help)")
+    sub.add_parser("sim", help="run grasp planners through simulated clutter removal (graspkit sim --help)")
     args = p.parse_args(argv)
     if args.command == "serve":
         if not 0 < args.port < 65536:

@@ -30,6 +30,7 @@ class CameraConfig:
     T_base_camera: np.ndarray
     table_depth: float | None = None  # metres along the optical axis, used without a depth image
     workspace_box: np.ndarray | None = None  # 2x3 [[x0, y0, z0], [x1, y1, z1]] in the base frame (m)
+    arm: str | None = None  # "puma560": each gripper pose gets the PUMA560's joints (base frame = T_base_camera's)
 
     @classmethod
     def from_dict(cls, d: dict) -> "CameraConfig":
@@ -52,7 +53,10 @@ class CameraConfig:
             if box.shape != (2, 3) or not np.isfinite(box).all() or (box[0] > box[1]).any():
                 raise GraspkitError("camera workspace_box must be [[x0, y0, z0], [x1, y1, z1]] (metres, base frame, "
                                     "x0 <= x1, y0 <= y1, z0 <= z1)")
-        return cls(K, T, None if depth is None else float(depth), box)
+        arm = d.get("arm")
+        if arm is not None and arm != "puma560":
+            raise GraspkitError(f"camera arm must be puma560 (or absent), not {arm!r}")
+        return cls(K, T, None if depth is None else float(depth), box, arm)
 
 
 def read_camera_file(path) -> dict:
@@ -103,7 +107,7 @@ def robot_grasp(grasp: dict, z: float, camera: CameraConfig) -> dict:
     R_cam = np.column_stack([closing, np.cross(approach, closing), approach])
     T_base_grasp = camera.T_base_camera @ make_transform(R_cam, centre)
     R = T_base_grasp[:3, :3]
-    return {
+    out = {
         "position_m": T_base_grasp[:3, 3].tolist(),
         "quaternion_xyzw": rotation_to_quaternion(R).tolist(),
         "rotation": R.tolist(),
@@ -111,6 +115,11 @@ def robot_grasp(grasp: dict, z: float, camera: CameraConfig) -> dict:
         "depth_m": float(z),
         "T_base_grasp": T_base_grasp.tolist(),
     }
+    if camera.arm == "puma560":  # joint angles and a reachability flag (analytic IK, joint limits)
+        from perception.puma560 import solve
+
+        out["puma560"] = solve(T_base_grasp)
+    return out
 
 
 def rotation_to_quaternion(R: np.ndarray) -> np.ndarray:

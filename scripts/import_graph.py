@@ -2,7 +2,7 @@
 
     python scripts/import_graph.py [ROOT]        # edges, cycles, and arrows that point outward
 
-Layers, inner to outer: perception, evaluation | datamodules | models, graspkit (plumbing),
+Layers, inner to outer: perception, evaluation | datamodules | sim | models, graspkit (plumbing),
 graspkit.tasks, CLIs (train.py, predict.py, export.py, scripts/, benchmarks/). An arrow may point
 only inward (to a lower layer or within the same package). Exit code 1 when a cycle or an
 outward arrow exists. tests/test_layers.py runs it.
@@ -15,8 +15,8 @@ import sys
 from collections import Counter, defaultdict
 from pathlib import Path
 
-PACKAGES = ("perception", "evaluation", "datamodules", "models", "graspkit")
-LAYER = {"perception": 0, "evaluation": 1, "datamodules": 1, "models": 2, "graspkit": 3, "graspkit.tasks": 4, "cli": 5}
+PACKAGES = ("perception", "evaluation", "datamodules", "sim", "models", "graspkit")
+LAYER = {"perception": 0, "evaluation": 1, "datamodules": 1, "sim": 1, "models": 2, "graspkit": 3, "graspkit.tasks": 4, "cli": 5}
 
 
 def node_of(path: Path, root: Path) -> str | None:

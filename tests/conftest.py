@@ -33,6 +33,20 @@ def texts_labels(text_dataset):
     return texts, text_dataset.labels
 
 
+@pytest.fixture(scope="session")
+def sim_boxes(tmp_path_factory):
+    """(mesh folder, assets) of the two test boxes (tests.helpers.write_box_meshes), with their
+    convex decompositions in the project's cache."""
+    from graspkit.tasks.sim.bench import CACHE
+    from sim.config import ObjectConfig
+    from sim.objects import load_assets
+    from tests.helpers import write_box_meshes
+
+    folder = write_box_meshes(tmp_path_factory.mktemp("sim_meshes"))
+    names = sorted(p.stem for p in folder.glob("*.ply"))
+    return folder, load_assets(folder, names, ObjectConfig(), CACHE)
+
+
 def pytest_report_header(config):
     """The machine's reference figure beside the suite's time: machines of one kind differ 2-3x."""
     if os.environ.get("PYTEST_XDIST_WORKER"):

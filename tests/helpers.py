@@ -63,3 +63,29 @@ def one_line_error_in_process(main, *args) -> str:
     assert code == 2, (code, out.getvalue()[-1000:], err.getvalue()[-2000:])
     assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in lines[0], err.getvalue()
     return lines[0]
+
+
+def write_box_meshes(folder) -> Path:
+    """Two boxes as physics-benchmark meshes (metres, standing on z = 0, centred in x, y):
+    001_tall_box 5 x 5 x 10 cm and 002_flat_box 4 x 8 x 4 cm."""
+    import open3d as o3d
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, (x, y, z) in (("001_tall_box", (0.05, 0.05, 0.10)), ("002_flat_box", (0.04, 0.08, 0.04))):
+        box = o3d.geometry.TriangleMesh.create_box(x, y, z)
+        box.translate((-x / 2, -y / 2, 0))
+        o3d.io.write_triangle_mesh(str(folder / f"{name}.ply"), box)
+    return folder
+
+
+def top_down_grasp(x, y, z, yaw=0.0):
+    """A world-frame grasp pose: approach straight down, closing along (cos yaw, sin yaw, 0)."""
+    import numpy as np
+
+    T = np.eye(4)
+    T[:3, 0] = [np.cos(yaw), np.sin(yaw), 0]
+    T[:3, 2] = [0, 0, -1]
+    T[:3, 1] = np.cross(T[:3, 2], T[:3, 0])
+    T[:3, 3] = [x, y, z]
+    return T

@@ -126,6 +126,10 @@ class Grasp2DPredictor:
                 p = g["robot_grasp"]["position_m"]
                 line += f"; robot frame ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
             lines.append(line)
+            if "puma560" in g.get("robot_grasp", {}):
+                from perception.puma560 import describe
+
+                lines.append("     " + describe(g["robot_grasp"]["puma560"]))
         return "\n".join(lines)
 
     def save(self, result: dict, out: Path, stem: str) -> list[Path]:

@@ -132,6 +132,10 @@ class ScenePredictor:
             if "robot_grasp" in o:
                 pos = ", ".join(f"{v:.3f}" for v in o["robot_grasp"]["position_m"])
                 lines.append(f"     gripper at ({pos}) m, opening {o['robot_grasp']['width_m'] * 1000:.0f} mm")
+                if "puma560" in o["robot_grasp"]:
+                    from perception.puma560 import describe
+
+                    lines.append("     " + describe(o["robot_grasp"]["puma560"]))
         return "\n".join(lines)
 
     @staticmethod

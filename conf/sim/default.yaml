@@ -1,0 +1,45 @@
+# The physics benchmark's world (sim/config.py reads every key; an unknown key is an error).
+world:
+  time_step: 0.004166666666666667  # s (1/240, as VGN)
+  solver_iterations: 150  # as VGN
+  workspace: 0.30  # m: the square workspace's side on the table; five true-size YCB objects fit
+  table_friction: 0.6
+  box_side: 0.20  # pile scenes: the drop box's inner side (m), removed once the objects rest
+  drop_height: 0.20  # pile scenes: drop height above the table (m)
+  settle_s: 3.0  # sim seconds at most to wait for a scene to come to rest
+  rest_speed: 0.01  # m/s below which an object is at rest
+objects:
+  density: 400.0  # kg/m^3 of the convex decomposition's volume ...
+  min_mass: 0.02  # ... clipped to [min_mass, max_mass] kg
+  max_mass: 0.8
+  lateral_friction: 0.8
+  spinning_friction: 0.002
+  rolling_friction: 0.0005
+  vhacd_resolution: 100000  # voxels of PyBullet's V-HACD convex decomposition (cached in .cache/sim)
+gripper:  # a floating parallel-jaw hand with the Franka hand's geometry (sim/assets/parallel_jaw.urdf)
+  max_opening: 0.08  # m; meshes no such opening can hold in any direction are left out
+  finger_length: 0.05  # m
+  tcp_offset: 0.0834  # m from the flange to the middle of the finger pads (the grasp point)
+  finger_force: 20.0  # N per finger when closing
+  finger_friction: 1.0
+  move_force: 300.0  # N of the constraint that moves the hand
+  speed: 0.1  # m/s for the approach and the lift
+camera:
+  width: 640
+  height: 480
+  fx: 540.0  # VGN's intrinsics
+  fy: 540.0
+  overhead_height: 0.6  # m above the table, straight down at the workspace centre (top-down planners)
+  side_theta_deg: 60.0  # GIGA's side view: pi/3 from the vertical ...
+  side_radius: 0.6  # ... on a sphere of this radius (m) around the workspace centre, random azimuth
+  noise: calibrated  # calibrated (perception/render.py, measured on rgbd_tabletop) | dex (GIGA's) | none
+execution:  # VGN's open-loop grasp
+  pregrasp: 0.05  # m back along the approach; contact there is a failure
+  lift: 0.10  # m
+  success_opening: 0.1  # held: the fingers stay open more than this share of max_opening
+  max_failures: 2  # a round ends after this many failures in a row
+  max_attempts: 20  # ... or this many attempts
+arm:  # the scene paper's PUMA560 (the reach filter, simulate.py puma560=true)
+  base_xyz: [-0.55, 0.0, -0.35]  # m: the arm's base in the world (table top z = 0, workspace centre at 0)
+  base_yaw_deg: 0.0
+  flange_offset: 0.05625  # m: wrist centre to tool flange

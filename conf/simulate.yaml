@@ -1,0 +1,27 @@
+# The physics benchmark, one job: python simulate.py planner=highest scene=pile rounds=10 seed=0
+# The README's table: python simulate.py -m experiment=sim_grasp
+defaults:
+  - _self_
+  - sim: default
+  - paths: default
+  - hydra: sim
+  - experiment: null
+
+planner: highest  # highest | random | a key of `planners` | an export folder (scene or grasp2d)
+# the exports the table runs (make sim-exports trains them)
+planners:
+  scene: ${paths.log_dir}/sim_exports/scene_bovw/export
+  ggcnn2: ${paths.log_dir}/sim_exports/ggcnn2/export
+  grconvnet: ${paths.log_dir}/sim_exports/grconvnet/export
+  grasp_unet: ${paths.log_dir}/sim_exports/grasp_unet/export
+scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
+rounds: 10  # rounds of clutter removal (pile, packed)
+objects: 5  # objects per round
+poses: 20  # single: random poses per mesh
+seed: 0  # round r of seed s is scene s * 100000 + r
+meshes: test  # test: the held-out YCB families (the reported tables); train: anything tuned
+meshes_dir: ${paths.data_dir}/ycb_meshes
+test_every: 4  # every 4th YCB family is a test family (perception.clutter.mesh_split)
+view: null  # camera placement: null = the planner's (overhead) | overhead | side
+puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach
+pictures: true  # a JPEG of each observation with the chosen grasp (attempts/)

@@ -1,0 +1,292 @@
+"""The physics benchmark's commands: run planners (exports or trivial baselines) through the
+clutter-removal protocol (sim/protocol.py) and tabulate them.
+
+    graspkit sim highest logs/sim_exports/ggcnn2/export --scenes pile packed single --rounds 10 --seeds 0 1
+    python simulate.py planner=random scene=packed rounds=5          (one Hydra job)
+    python simulate.py -m experiment=sim_grasp                        (the README's table)
+
+A job is one planner on one scene type with one seed: `rounds` rounds of clutter removal (or,
+for `single`, each mesh alone in `poses` random poses, one attempt each). It writes
+`attempts.jsonl` (one line per attempt), `rounds.csv`, `metrics.json` and, with pictures, a
+JPEG per attempt under `attempts/`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from graspkit import REPO_ROOT
+from graspkit.errors import GraspkitError, OneLineArgumentParser
+from sim.config import SimConfig
+
+SCENES = ("pile", "packed", "single")
+DEFAULT_CONFIG = REPO_ROOT / "conf" / "sim" / "default.yaml"
+CACHE = REPO_ROOT / ".cache" / "sim"
+
+# GIGA (Jiang et al., RSS 2021) Table I: their planners, their objects, one side view with
+# depth noise; GSR / DR in %. Not comparable object for object: printed beside ours as theirs.
+PUBLISHED = {
+    "GPD": {"packed": (35.4, 30.7), "pile": (17.7, 9.2)},
+    "VGN": {"packed": (74.5, 79.2), "pile": (60.7, 44.0)},
+    "GIGA": {"packed": (83.5, 84.3), "pile": (69.3, 49.8)},
+    "GIGA (HR)": {"packed": (87.9, 86.0), "pile": (69.8, 51.1)},
+}
+
+
+def read_sim_config(path: Path | None = None, overrides: dict | None = None) -> SimConfig:
+    import yaml
+
+    path = Path(path or DEFAULT_CONFIG)
+    if not path.is_file():
+        raise GraspkitError(f"sim config not found: {path}")
+    body = yaml.safe_load(path.read_text()) or {}
+    for section, values in (overrides or {}).items():
+        body.setdefault(section, {}).update(values)
+    return SimConfig.from_dict(body)
+
+
+def mesh_set(cfg: SimConfig, meshes_dir: Path, which: str = "test", test_every: int = 4,
+             names: list[str] | None = None) -> tuple[dict, list[str]]:
+    """(the graspable assets of the train or test YCB families, the names left out as too wide)."""
+    from perception.clutter import mesh_split
+    from sim.objects import graspable, load_assets
+
+    meshes_dir = Path(meshes_dir)
+    found = sorted(p.stem for p in meshes_dir.glob("*.ply"))
+    if not found:
+        raise GraspkitError(f"no .ply meshes in {meshes_dir}")
+    if names is None:
+        if which not in ("train", "test"):
+            raise GraspkitError(f"meshes must be train or test, not '{which}'")
+        names = mesh_split(found, test_every)[which]
+    assets = load_assets(meshes_dir, list(names), cfg.objects, CACHE)
+    return graspable(assets, cfg.gripper.max_opening)
+
+
+def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: Path | None, rounds: int = 10,
+            n_objects: int = 5, poses: int = 20, pictures: bool = True, reach=None, progress: bool = True) -> dict:
+    """One planner on one scene type with one seed; returns its metrics (and writes them)."""
+    from sim.protocol import Recorder, round_seed, run_round, summarize
+
+    if scene not in SCENES:
+        raise GraspkitError(f"unknown scene type '{scene}' ({', '.join(SCENES)})")
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "attempts.jsonl").unlink(missing_ok=True)
+    recorder = Recorder(None if out is None else out / "attempts.jsonl",
+                        (out / "attempts") if (out is not None and pictures) else None)
+    if scene == "single":
+        plan = [(name, round_seed(seed, i * 1000 + j)) for i, name in enumerate(sorted(assets)) for j in range(poses)]
+    else:
+        plan = [(None, round_seed(seed, r)) for r in range(rounds)]
+    summaries = []
+    started = time.perf_counter()
+    for name, s in tqdm(plan, desc=f"{planner.name} {scene} seed {seed}", unit="round", leave=False,
+                        disable=None if progress else True):
+        chosen = {name: assets[name]} if name is not None else assets
+        summaries.append(run_round(chosen, planner, cfg, scene, s, 1 if scene == "single" else n_objects, recorder,
+                                   reach=reach))
+    seconds = time.perf_counter() - started
+    metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), **summarize(recorder.rows),
+               "seconds": round(seconds, 1)}
+    executed = [r for r in recorder.rows if r.get("executed")]
+    if executed:
+        metrics["exec_ms_median"] = float(np.median([r["exec_ms"] for r in executed]))
+        metrics["plan_ms_median"] = float(np.median([r["plan_ms"] for r in recorder.rows]))
+    if out is not None:
+        with open(out / "rounds.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=["planner", "scene", "round_seed", "objects", "attempts", "successes",
+                                                    "end", "left_out_of_workspace"])
+            writer.writeheader()
+            for row in summaries:
+                writer.writerow({**row, "left_out_of_workspace": " ".join(row["left_out_of_workspace"])})
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+    return metrics
+
+
+def load_reach(cfg: SimConfig):
+    from perception.puma560 import Puma560Reach
+
+    return Puma560Reach(cfg.arm.T_world_base(), cfg.arm.flange_offset, cfg.gripper.tcp_offset)
+
+
+def top_down(cfg: SimConfig):
+    from graspkit.tasks.sim.planners import TopDown
+
+    return TopDown(finger_length=cfg.gripper.finger_length, max_opening=cfg.gripper.max_opening,
+                   workspace=cfg.world.workspace)
+
+
+# ---------------------------------------------------------------------- the table
+def _pct(values: list[float]) -> str:
+    a = 100 * np.asarray(values, float)
+    return f"{a.mean():.1f} ± {a.std():.1f}" if len(a) > 1 else f"{a.mean():.1f}"
+
+
+def table(jobs: list[dict]) -> str:
+    """Markdown: one row per planner (pile and packed GSR / DR, single-object success; mean ±
+    std over seeds), then GIGA's published rows, marked as theirs."""
+    by = {}
+    for j in jobs:
+        by.setdefault(j["planner"], {}).setdefault(j["scene"], []).append(j)
+    lines = ["| planner | packed GSR (%) | packed DR (%) | pile GSR (%) | pile DR (%) | single objects (%) | attempts |",
+             "|---|---|---|---|---|---|---|"]
+    for planner in sorted(by, key=lambda p: (p in ("highest", "random"), p)):
+        cells = []
+        for scene in ("packed", "pile"):
+            js = by[planner].get(scene, [])
+            cells += [_pct([j["gsr"] for j in js]), _pct([j["dr"] for j in js])] if js else ["", ""]
+        js = by[planner].get("single", [])
+        cells.append(_pct([j["gsr"] for j in js]) if js else "")
+        attempts = sum(j["attempts"] for s in by[planner].values() for j in s)
+        lines.append(f"| {planner} | " + " | ".join(cells) + f" | {attempts} |")
+    for name, row in PUBLISHED.items():
+        lines.append(f"| {name} (GIGA's Table I: their objects, side view) | {row['packed'][0]} | {row['packed'][1]} | "
+                     f"{row['pile'][0]} | {row['pile'][1]} | | |")
+    return "\n".join(lines) + "\n"
+
+
+def causes_table(jobs: list[dict]) -> str:
+    """Failures by cause, per planner (all scene types and seeds)."""
+    from sim.gripper import CAUSES
+
+    totals = {}
+    for j in jobs:
+        t = totals.setdefault(j["planner"], {})
+        for cause, n in j.get("causes", {}).items():
+            t[cause] = t.get(cause, 0) + n
+    causes = [c for c in CAUSES if c != "success" and any(c in t for t in totals.values())]
+    lines = ["| planner | " + " | ".join(causes) + " |", "|---|" + "---|" * len(causes)]
+    for planner in sorted(totals, key=lambda p: (p in ("highest", "random"), p)):
+        lines.append(f"| {planner} | " + " | ".join(str(totals[planner].get(c, 0)) for c in causes) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def collect(sweep: Path) -> list[dict]:
+    jobs = [json.loads(p.read_text()) for p in sorted(Path(sweep).glob("**/metrics.json"))]
+    return [j for j in jobs if "gsr" in j]
+
+
+def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
+    from benchmarks.common import reference_line
+
+    sweep = Path(sweep)
+    jobs = collect(sweep) if jobs is None else jobs
+    if not jobs:
+        raise GraspkitError(f"no benchmark jobs (metrics.json with gsr) under {sweep}")
+    seconds = sum(j.get("seconds", 0) for j in jobs)
+    text = (table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs)
+            + f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference_line()}\n")
+    (sweep / "sim_table.md").write_text(text)
+    (sweep / "summary.json").write_text(json.dumps(jobs, indent=2, sort_keys=True) + "\n")
+    return sweep / "sim_table.md"
+
+
+# ---------------------------------------------------------------------- the CLI
+def main(argv=None) -> None:
+    p = OneLineArgumentParser(prog="graspkit sim", description="Run grasp planners through simulated clutter removal "
+                              "(PyBullet; the VGN/GIGA protocol) and print GSR / DR.")
+    p.add_argument("planners", nargs="+", help="highest, random, or export folders (scene or grasp2d exports)")
+    p.add_argument("--scenes", nargs="+", default=["pile", "packed"], choices=SCENES)
+    p.add_argument("--rounds", type=int, default=10, help="rounds per scene type and seed")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0])
+    p.add_argument("--objects", type=int, default=5, help="objects per round")
+    p.add_argument("--poses", type=int, default=20, help="single: random poses per mesh")
+    p.add_argument("--meshes", default="test", choices=("train", "test"), help="YCB families (default: the held-out test set)")
+    p.add_argument("--meshes-dir", default=str(REPO_ROOT / "data" / "ycb_meshes"))
+    p.add_argument("--config", default=None, help=f"sim settings YAML (default {DEFAULT_CONFIG.relative_to(REPO_ROOT)})")
+    p.add_argument("--view", default=None, choices=("overhead", "side"), help="camera placement (default: the planner's)")
+    p.add_argument("--noise", default=None, choices=("calibrated", "dex", "none"), help="depth noise model")
+    p.add_argument("--puma560", action="store_true", help="execute only grasps the PUMA560 (sim.arm) can reach")
+    p.add_argument("--out", default=None, help="folder for records and pictures (default logs/sim/cli/<time>)")
+    p.add_argument("--no-pictures", action="store_true")
+    args = p.parse_args(argv)
+    for name, v in (("rounds", args.rounds), ("objects", args.objects), ("poses", args.poses)):
+        if v < 1:
+            raise GraspkitError(f"--{name} must be at least 1")
+    overrides = {"camera": {"noise": args.noise}} if args.noise else {}
+    cfg = read_sim_config(args.config, overrides)
+    from graspkit.tasks.sim.planners import load_planner
+
+    planners = [load_planner(spec, top_down(cfg)) for spec in args.planners]
+    if args.view:
+        for pl in planners:
+            pl.view = args.view
+    assets, left_out = mesh_set(cfg, Path(args.meshes_dir), args.meshes)
+    if left_out:
+        print(f"left out (no {cfg.gripper.max_opening * 100:.0f} cm opening holds them): {', '.join(left_out)}")
+    out = Path(args.out) if args.out else REPO_ROOT / "logs" / "sim" / "cli" / time.strftime("%Y-%m-%d_%H-%M-%S")
+    reach = load_reach(cfg) if args.puma560 else None
+    jobs = []
+    for k, pl in enumerate(planners):
+        for scene in args.scenes:
+            for seed in args.seeds:
+                job_dir = out / f"{k}_{_slug(pl.name)}_{scene}_{seed}"
+                m = run_job(pl, scene, seed, cfg, assets, job_dir, args.rounds, args.objects, args.poses,
+                            not args.no_pictures, reach)
+                jobs.append(m)
+                print(f"{pl.name} {scene} seed {seed}: GSR {100 * m['gsr']:.1f} %, DR {100 * m['dr']:.1f} % "
+                      f"({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
+    path = write_summary(out, jobs)
+    print(f"\n{path.read_text()}records: {out}")
+
+
+def _slug(name: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in name).strip("_")
+
+
+# ---------------------------------------------------------------------- the Hydra job
+def hydra_job(cfg) -> float:
+    """simulate.py: one planner, one scene type, one seed, into the Hydra run folder."""
+    from omegaconf import OmegaConf
+
+    from graspkit.tasks.sim.planners import load_planner
+
+    section = OmegaConf.to_container(cfg.sim, resolve=True)
+    sim_cfg = SimConfig.from_dict(section)
+    spec = str(cfg.planners.get(cfg.planner, cfg.planner)) if cfg.get("planners") else str(cfg.planner)
+    planner = load_planner(spec, top_down(sim_cfg))
+    if cfg.get("view"):
+        planner.view = str(cfg.view)
+    assets, left_out = mesh_set(sim_cfg, Path(cfg.meshes_dir), str(cfg.meshes), int(cfg.test_every))
+    out = Path(cfg.paths.output_dir)
+    metrics = run_job(planner, str(cfg.scene), int(cfg.seed), sim_cfg, assets, out, int(cfg.rounds), int(cfg.objects),
+                      int(cfg.poses), bool(cfg.pictures), load_reach(sim_cfg) if cfg.get("puma560") else None)
+    metrics["left_out"] = left_out
+    metrics["meshes"] = sorted(assets)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+    print(f"{planner.name} {cfg.scene} seed {cfg.seed}: GSR {100 * metrics['gsr']:.1f} %, DR {100 * metrics['dr']:.1f} % "
+          f"({metrics['successes']}/{metrics['attempts']} grasps, {metrics['objects']} objects)")
+    return float(metrics["gsr"])
+
+
+if __name__ == "__main__":
+    from graspkit.errors import run_cli
+
+    run_cli(main)
+
+
+try:
+    from hydra.experimental.callback import Callback
+except ImportError:  # pragma: no cover - hydra is a dependency
+    Callback = object
+
+
+class SimSummary(Callback):
+    """At the end of a simulate.py multirun: sim_table.md and summary.json in the sweep folder."""
+
+    def on_multirun_end(self, config, **kwargs) -> None:
+        try:
+            path = write_summary(Path(config.hydra.sweep.dir))
+        except GraspkitError as exc:
+            print(f"no summary: {exc}")
+            return
+        print(path.read_text())

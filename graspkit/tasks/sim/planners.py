@@ -1,0 +1,173 @@
+"""Grasp planners for the physics benchmark (sim/), behind `sim.protocol.Planner`: adapters over
+exports (scene, grasp2d) and two trivial baselines.
+
+Every planner here is top-down: it picks a point and a closing direction in the image, and the
+grasp approaches straight down (world -z) with the closing direction made horizontal. The grasp
+point sits `grasp_depth` below the surface seen under it, but no lower than keeps the
+fingertips `table_clearance` above the table (z = 0). The hand opens fully for the approach;
+the planner's opening is recorded.
+
+- scene export: the scene paper's pipeline (segmentation, region properties, a grasp across
+  the major axis at the object's depth); objects whose grasp would land the open fingers on
+  another object come last, then the highest objects first.
+- grasp2d export (GG-CNN2, GR-ConvNet, grasp_unet): the net's best pixels, through the depth
+  and K into 3D; the opening from the width map.
+- highest: the highest point of the cloud in the workspace, a random closing direction.
+- random: a random pixel on something above the table, a random closing direction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from graspkit.errors import GraspkitError
+from sim.protocol import Grasp, SensorInput
+
+TRIVIAL = ("highest", "random")
+
+
+@dataclass
+class TopDown:
+    """How a planner's image grasp becomes a 6-DoF top-down grasp."""
+
+    grasp_depth: float = 0.02  # m below the surface under the grasp point
+    finger_length: float = 0.05  # m
+    table_clearance: float = 0.005  # m between the fingertips and the table
+    max_opening: float = 0.08  # m
+    workspace: float = 0.30  # m: planners ignore what lies outside the workspace square
+
+    def grasp(self, surface_point, closing, width: float, score: float) -> Grasp | None:
+        c = np.asarray(closing, float).copy()
+        c[2] = 0.0
+        if np.linalg.norm(c) < 1e-9:
+            return None
+        x = c / np.linalg.norm(c)
+        z = np.array([0.0, 0.0, -1.0])
+        T = np.eye(4)
+        T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z
+        p = np.asarray(surface_point, float).copy()
+        p[2] = max(p[2] - self.grasp_depth, self.finger_length / 2 + self.table_clearance)
+        T[:3, 3] = p
+        return Grasp(T, float(min(width, self.max_opening)), float(score))
+
+    def in_workspace(self, p) -> bool:
+        return bool(abs(p[0]) <= self.workspace / 2 and abs(p[1]) <= self.workspace / 2)
+
+
+def world_cloud(sensor: SensorInput) -> np.ndarray:
+    """HxWx3 world-frame points of the depth image (NaN where no reading)."""
+    from perception.geometry import backproject
+
+    pts = backproject(sensor.depth, sensor.K)
+    T = sensor.T_world_camera
+    return pts @ T[:3, :3].T + T[:3, 3]
+
+
+class TrivialPlanner:
+    """highest: the highest point in the workspace; random: a random pixel at least `min_height`
+    above the table. Both with a random closing direction and the full opening."""
+
+    view = "overhead"
+
+    def __init__(self, kind: str, top_down: TopDown | None = None, min_height: float = 0.01):
+        if kind not in TRIVIAL:
+            raise GraspkitError(f"unknown trivial planner '{kind}' ({', '.join(TRIVIAL)})")
+        self.name, self.kind = kind, kind
+        self.top_down = top_down or TopDown()
+        self.min_height = min_height
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        pts = world_cloud(sensor).reshape(-1, 3)
+        half = self.top_down.workspace / 2
+        ok = np.isfinite(pts[:, 2]) & (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > self.min_height)
+        if not ok.any():
+            return []
+        cand = pts[ok]
+        if self.kind == "highest":
+            p = cand[int(np.argmax(cand[:, 2]))]
+        else:
+            p = cand[int(rng.integers(len(cand)))]
+        a = rng.uniform(0, np.pi)
+        g = self.top_down.grasp(p, [np.cos(a), np.sin(a), 0.0], self.top_down.max_opening, 1.0)
+        return [g] if g is not None else []
+
+
+def _camera(sensor: SensorInput):
+    from perception.grasp_pose import CameraConfig
+
+    return CameraConfig(np.asarray(sensor.K, float), np.asarray(sensor.T_world_camera, float))
+
+
+class ScenePlanner:
+    view = "overhead"
+
+    def __init__(self, export_dir: Path, top_down: TopDown | None = None):
+        from graspkit.tasks.scene.predictor import ScenePredictor
+
+        self.predictor = ScenePredictor(export_dir)
+        self.name = f"scene ({self.predictor.meta.get('model', 'export')})"
+        self.top_down = top_down or TopDown()
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        objects = self.predictor.predict(sensor.rgb, sensor.depth, _camera(sensor))
+        ranked = []
+        for o in objects:
+            rg = o["robot_grasp"]
+            T = np.asarray(rg["T_base_grasp"])
+            if not self.top_down.in_workspace(T[:3, 3]):
+                continue
+            g = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], o["score"])
+            if g is not None:
+                ranked.append((bool(o["grasp"]["collision"]), -T[2, 3], g))
+        ranked.sort(key=lambda t: (t[0], t[1]))
+        return [g for _, _, g in ranked]
+
+
+class Grasp2DPlanner:
+    view = "overhead"
+
+    def __init__(self, export_dir: Path, top_down: TopDown | None = None, top_k: int = 5):
+        from graspkit.tasks.grasp2d.predictor import Grasp2DPredictor
+
+        self.predictor = Grasp2DPredictor(export_dir)
+        self.name = str(self.predictor.meta.get("model", "grasp2d"))
+        self.top_down = top_down or TopDown()
+        self.top_k = top_k
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        depth = np.where(np.isfinite(sensor.depth), sensor.depth, np.nan).astype(np.float32)
+        result = self.predictor.predict(sensor.rgb, depth, _camera(sensor),
+                                        self.top_k)
+        out = []
+        for g in result["grasps"]:
+            rg = g["robot_grasp"]
+            T = np.asarray(rg["T_base_grasp"])
+            if not self.top_down.in_workspace(T[:3, 3]):
+                continue
+            grasp = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], g["quality"])
+            if grasp is not None:
+                out.append(grasp)
+        return out
+
+
+def load_planner(spec: str, top_down: TopDown | None = None):
+    """A planner from its name: `highest`, `random`, or an export folder of a task that plans
+    grasps (scene, grasp2d). Anything else is a one-line error."""
+    if spec in TRIVIAL:
+        return TrivialPlanner(spec, top_down)
+    folder = Path(spec)
+    from graspkit import export as ex
+
+    if not folder.exists():
+        raise GraspkitError(f"planner '{spec}' is neither {' nor '.join(TRIVIAL)} nor an export folder")
+    meta = ex.read_meta(folder)
+    task = meta.get("task")
+    if task == "scene":
+        return ScenePlanner(folder, top_down)
+    if task == "grasp2d":
+        return Grasp2DPlanner(folder, top_down)
+    raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: scene or grasp2d exports, "
+                        f"{', '.join(TRIVIAL)})")

@@ -1,0 +1,227 @@
+"""The clutter-removal protocol of VGN (Breyer et al., CoRL 2020) and GIGA (Jiang et al., RSS
+2021), and single-object trials, for any planner behind `Planner`.
+
+A round: a scene of `n_objects` objects (pile or packed), then repeatedly: observe (one RGB-D
+view), plan, execute the best grasp (the best one the arm can reach, with a reach filter), let
+the scene settle and drop what left the workspace. A round ends at an empty workspace, when
+the planner proposes nothing, after `max_failures` failures in a row, or after `max_attempts`.
+
+GSR = successful grasps / executed grasps; DR = objects removed by grasps / objects placed.
+Both are computed over a seed's rounds; tables give mean +- std over seeds. Every attempt is a
+JSON line (`Recorder`), with the cause of each failure.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Protocol
+
+import numpy as np
+
+from sim.camera import Observation, camera_pose, render
+from sim.config import SimConfig
+from sim.gripper import NO_GRASP, UNREACHABLE, Gripper
+from sim.objects import MeshAsset
+from sim.world import World
+
+
+@dataclass
+class Grasp:
+    T_world_grasp: np.ndarray  # 4x4: origin the grasp point, z approach, x closing
+    width: float  # m, the opening the planner asks for (the hand opens fully before the approach)
+    score: float
+
+    def as_dict(self) -> dict:
+        from perception.grasp_pose import rotation_to_quaternion
+
+        T = np.asarray(self.T_world_grasp)
+        return {"position_m": [round(float(v), 5) for v in T[:3, 3]],
+                "quaternion_xyzw": [round(float(v), 5) for v in rotation_to_quaternion(T[:3, :3])],
+                "width_m": round(float(self.width), 5), "score": round(float(self.score), 5)}
+
+
+@dataclass
+class SensorInput:
+    """What a planner sees: the observation without its ground truth."""
+
+    rgb: np.ndarray
+    depth: np.ndarray
+    K: np.ndarray
+    T_world_camera: np.ndarray
+
+
+class Planner(Protocol):
+    name: str
+    view: str  # the camera placement the planner works from (overhead | side)
+
+    def plan(self, sensor: SensorInput, rng: np.random.Generator) -> list[Grasp]:
+        """Grasps in the world frame, best first (empty: nothing to grasp)."""
+
+
+class Recorder:
+    """One JSON line per attempt in `path` (appended, flushed per line), and with `pictures`
+    a JPEG of each observation with the chosen grasp."""
+
+    def __init__(self, path: Path | None, pictures: Path | None = None):
+        self.path = None if path is None else Path(path)
+        self.pictures = None if pictures is None else Path(pictures)
+        self.rows: list[dict] = []
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.pictures is not None:
+            self.pictures.mkdir(parents=True, exist_ok=True)
+
+    def add(self, row: dict, obs: Observation | None = None, grasp: Grasp | None = None) -> None:
+        if self.pictures is not None and obs is not None:
+            name = f"{row['planner']}_{row['scene']}_{row['round_seed']}_{row['attempt']:02d}.jpg"
+            draw_attempt(obs, grasp, row["outcome"], self.pictures / name)
+            row["picture"] = name
+        self.rows.append(row)
+        if self.path is not None:
+            with open(self.path, "a") as fh:
+                fh.write(json.dumps(row, sort_keys=True) + "\n")
+
+
+def project(T_world_camera: np.ndarray, K: np.ndarray, p_world) -> np.ndarray:
+    T = np.linalg.inv(T_world_camera)
+    p = T[:3, :3] @ np.asarray(p_world, float) + T[:3, 3]
+    uv = K @ p
+    return uv[:2] / uv[2]
+
+
+def draw_attempt(obs: Observation, grasp: Grasp | None, outcome: str, path: Path, scale: float = 0.5) -> Path:
+    """The observation's RGB with the grasp's jaws (green: lifted, red: failed) and the outcome."""
+    import cv2
+
+    img = cv2.cvtColor(obs.rgb, cv2.COLOR_RGB2BGR)
+    colour = (60, 200, 60) if outcome == "success" else (40, 40, 220)
+    if grasp is not None:
+        T = np.asarray(grasp.T_world_grasp)
+        c, x = T[:3, 3], T[:3, 0]
+        y = T[:3, 1]
+        half = max(grasp.width, 0.02) / 2
+        for side in (-1, 1):
+            a = project(obs.T_world_camera, obs.K, c + side * half * x - 0.01 * y)
+            b = project(obs.T_world_camera, obs.K, c + side * half * x + 0.01 * y)
+            cv2.line(img, tuple(np.round(a).astype(int)), tuple(np.round(b).astype(int)), colour, 3)
+        a = project(obs.T_world_camera, obs.K, c - half * x)
+        b = project(obs.T_world_camera, obs.K, c + half * x)
+        cv2.line(img, tuple(np.round(a).astype(int)), tuple(np.round(b).astype(int)), colour, 1)
+    img = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_AREA)
+    cv2.putText(img, outcome, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv2.LINE_AA)
+    cv2.imwrite(str(path), img, [cv2.IMWRITE_JPEG_QUALITY, 85])
+    return path
+
+
+def round_seed(seed: int, r: int) -> int:
+    """The scene seed of round r of a job seeded `seed` (seeds never share a scene)."""
+    return int(seed) * 100_000 + int(r)
+
+
+def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, kind: str, seed: int,
+              n_objects: int, recorder: Recorder, reach: Callable[[np.ndarray], bool] | None = None,
+              on_attempt: Callable[[Observation, Grasp | None, dict], None] | None = None) -> dict:
+    """One round of clutter removal (pile or packed) or one single-object trial (kind single:
+    one attempt). Returns the round's summary; every attempt goes to `recorder`."""
+    world = World(cfg)
+    try:
+        gripper = Gripper(world)
+        info = world.generate(kind, assets, n_objects, seed)
+        rng = np.random.default_rng([seed, 7])
+        ex = cfg.execution
+        successes = failures = attempts = 0
+        end = "cleared"
+        max_attempts = 1 if kind == "single" else ex.max_attempts
+        while True:
+            if not world.bodies:
+                end = "cleared"
+                break
+            if attempts >= max_attempts:
+                end = "attempts"
+                break
+            obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, planner.view, rng), rng,
+                         table_half=0.5)
+            sensor = SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera)
+            started = time.perf_counter()
+            grasps = list(planner.plan(sensor, rng))
+            plan_ms = 1000 * (time.perf_counter() - started)
+            row = {"planner": planner.name, "scene": kind, "round_seed": int(seed), "attempt": attempts,
+                   "objects_placed": info.objects, "objects_left": sorted(b.name for b in world.bodies.values()),
+                   "placement_tries": info.tries, "plan_ms": round(plan_ms, 1)}
+            if reach is not None and grasps:
+                reachable = [g for g in grasps if reach(g.T_world_grasp)]
+                row["unreachable_grasps"] = len(grasps) - len(reachable)
+                if not reachable:
+                    row.update(outcome=UNREACHABLE, success=False, executed=False)
+                    recorder.add(row, obs, grasps[0])
+                    end = "unreachable"
+                    break
+                grasps = reachable
+            if not grasps:
+                row.update(outcome=NO_GRASP, success=False, executed=False)
+                recorder.add(row, obs, None)
+                end = "no grasp"
+                break
+            grasp = grasps[0]
+            started = time.perf_counter()
+            outcome = gripper.execute(grasp.T_world_grasp, grasp.width)
+            world.settle()
+            fell = world.remove_outside()
+            exec_ms = 1000 * (time.perf_counter() - started)
+            attempts += 1
+            row.update(grasp=grasp.as_dict(), outcome=outcome.cause, success=outcome.success, executed=True,
+                       object=outcome.object, opening_m=None if outcome.opening is None else round(outcome.opening, 5),
+                       sim_steps=outcome.steps, exec_ms=round(exec_ms, 1), fell_out=fell)
+            recorder.add(row, obs, grasp)
+            if on_attempt is not None:
+                on_attempt(obs, grasp, row)
+            if outcome.success:
+                successes += 1
+                failures = 0
+            else:
+                failures += 1
+                if failures >= ex.max_failures:
+                    end = "failures"
+                    break
+        return {"planner": planner.name, "scene": kind, "round_seed": int(seed), "objects": len(info.objects),
+                "attempts": attempts, "successes": successes, "end": end, "left_out_of_workspace": info.removed}
+    finally:
+        world.close()
+
+
+def summarize(rows: list[dict]) -> dict:
+    """GSR and DR of a set of attempt records (one seed's rounds): executed grasps only count
+    as attempts; objects placed are counted once per round."""
+    rounds = {}
+    for r in rows:
+        rounds.setdefault((r["scene"], r["round_seed"]), len(r["objects_placed"]))
+    executed = [r for r in rows if r.get("executed")]
+    successes = sum(bool(r["success"]) for r in executed)
+    placed = sum(rounds.values())
+    causes = {}
+    for r in rows:
+        if not r["success"]:
+            causes[r["outcome"]] = causes.get(r["outcome"], 0) + 1
+    return {"rounds": len(rounds), "attempts": len(executed), "successes": successes, "objects": placed,
+            "gsr": successes / len(executed) if executed else 0.0, "dr": successes / placed if placed else 0.0,
+            "causes": dict(sorted(causes.items()))}
+
+
+def read_records(path: Path) -> list[dict]:
+    from perception.errors import GraspkitError
+
+    rows = []
+    path = Path(path)
+    if not path.is_file():
+        raise GraspkitError(f"attempt records not found: {path}")
+    for k, line in enumerate(path.read_text().splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            raise GraspkitError(f"{path}:{k} is not a JSON line") from None
+    return rows
