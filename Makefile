@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock train test test-fast test-slow test-newest benchmark clean
+.PHONY: setup debs lock train test test-fast test-slow test-newest benchmark sim-exports sim-table clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -76,6 +76,18 @@ test-newest: debs
 # A paper's table: make paper-text | paper-purpose | paper-scene | paper-shape3d
 paper-%: setup
 	$(PY) train.py -m experiment=paper_$*
+
+# The physics benchmark (README "Grasps that lift"): the planners' exports (trained once, with
+# each model's own defaults), then every planner through simulated clutter removal.
+SIM_EXPORTS := logs/sim_exports
+sim-exports: setup
+	@for m in ggcnn2 grconvnet grasp_unet; do \
+	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
+	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
+
+sim-table: sim-exports
+	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp
+	$(PY) scripts/readme_results.py sim_grasp logs/sim_grasp
 
 # Every task's speed figures (benchmarks/<task>_benchmark.py, from the task registry)
 benchmark: setup

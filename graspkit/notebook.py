@@ -31,6 +31,22 @@ def paper_sweep(name: str, full: str, quick: list[str]) -> Path:
     return out
 
 
+def sim_sweep(full: str, quick: list[str]) -> Path:
+    """The physics benchmark's sweep to show: `full` if it holds sim_table.md and quick mode is
+    off, else a fresh small `simulate.py -m <quick...>` into logs/notebooks/sim."""
+    full_dir = REPO_ROOT / full
+    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "sim_table.md").is_file():
+        print(f"showing the full benchmark: {full_dir}")
+        return full_dir
+    out = REPO_ROOT / "logs" / "notebooks" / "sim"
+    cmd = [sys.executable, "simulate.py", "-m", *quick, f"hydra.sweep.dir={out}"]
+    print("running a small version of the benchmark:\n  python " + " ".join(cmd[1:]))
+    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"the benchmark failed:\n{proc.stderr[-3000:]}")
+    return out
+
+
 def paper_run(name: str, full: str, quick: list[str]) -> Path:
     """The run folder to show: `full` if it holds metrics.json and quick mode is off, else a
     fresh quick single run of `train.py <quick...>` into logs/notebooks/<name>."""

@@ -28,16 +28,19 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
     return fn(jobs) if fn is not None else []
 
 
-# single-run experiments whose run folder holds the README's table: experiment -> table file
-SINGLE_RUNS = {"scene_clutter": "clutter.md"}
+# experiments whose folder holds the README's table as it stands: experiment -> (table file, command)
+SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene_clutter hydra.run.dir=logs/{run}"),
+               "sim_grasp": ("sim_table.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}")}
 
 
 def single_run(name: str, run: Path, readme: Path | None = None) -> None:
-    table = run / SINGLE_RUNS[name]
+    file, command = SINGLE_RUNS[name]
+    command = command.format(run=run.name)
+    table = run / file
     if not table.is_file():
-        sys.exit(f"error: {table} not found (run python train.py experiment={name} hydra.run.dir={run} first)")
+        sys.exit(f"error: {table} not found (run {command} first)")
     block = (f"<!-- results:{name}:start -->\n"
-             f"Produced by `python train.py experiment={name} hydra.run.dir=logs/{run.name}` (written here by "
+             f"Produced by `{command}` (written here by "
              f"`python scripts/readme_results.py {name} logs/{run.name}`).\n\n"
              f"{table.read_text()}<!-- results:{name}:end -->")
     replace_block(name, block, readme)

@@ -22,6 +22,9 @@ import numpy as np
 from sim.world import World, matrix_to_quat
 
 URDF = Path(__file__).parent / "assets" / "parallel_jaw.urdf"
+# the URDF's collision boxes, link -> (size, centre in the link frame), for pictures
+HAND_BOXES = {-1: ((0.20, 0.06, 0.05), (0, 0, 0.025)), 0: ((0.012, 0.02, 0.05), (0.006, 0, 0.025)),
+              1: ((0.012, 0.02, 0.05), (-0.006, 0, 0.025))}
 
 # an attempt's outcome: (success, cause)
 SUCCESS = "success"
@@ -125,24 +128,29 @@ class Gripper:
         return steps
 
     # ------------------------------------------------------------------ a grasp
-    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None) -> Outcome:
-        """One grasp, as VGN executes it (module docstring). The hand is parked afterwards."""
+    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None, on_phase=None) -> Outcome:
+        """One grasp, as VGN executes it (module docstring). The hand is parked afterwards.
+        `on_phase(name)` is called at the pre-grasp, after the approach, the closing and the lift."""
         ex = self.world.cfg.execution
+        phase = on_phase or (lambda name: None)
         T = np.asarray(T_world_grasp, float)
         approach = T[:3, 2] / np.linalg.norm(T[:3, 2])
         T_pre = translate(T, -ex.pregrasp * approach)
         self.reset(T_pre, self.cfg.max_opening)
         steps = 0
+        phase("pre-grasp")
         if self.touching():
             self.park()
             return Outcome(PREGRASP_COLLISION)
         hit, n = self.move_linear(T, abort_on_contact=True)
         steps += n
+        phase("approach")
         if hit:
             touched = sorted(self.touching())
             self.park()
             return Outcome(APPROACH_COLLISION, self._name(touched), steps=steps)
         steps += self.close()
+        phase("close")
         width = self.opening()
         if width <= ex.success_opening * self.cfg.max_opening:
             self.park()
@@ -152,6 +160,7 @@ class Gripper:
         T_lift[:3, 3] = self._tcp()[:3, 3] + [0, 0, ex.lift]
         _, n = self.move_linear(T_lift, abort_on_contact=False)
         steps += n
+        phase("lift")
         width = self.opening()
         held_after = self.finger_contacts() & held if held else self.finger_contacts()
         if width > ex.success_opening * self.cfg.max_opening and held_after:
@@ -162,6 +171,26 @@ class Gripper:
             return Outcome(SUCCESS, name, width, steps)
         self.park()
         return Outcome(SLIPPED if held else EMPTY, self._name(sorted(held)), width, steps)
+
+    def meshes(self) -> list[tuple[int, str, np.ndarray, np.ndarray]]:
+        """The hand's boxes at their poses, as World.posed_meshes gives objects (for pictures of
+        an execution; the benchmark's observations never show the hand: it is parked outside)."""
+        from perception.clutter import _box
+        from sim.world import quat_to_matrix
+
+        p = self.world.p
+        out = []
+        for link, (size, centre) in HAND_BOXES.items():
+            if link == -1:
+                pos, quat = p.getBasePositionAndOrientation(self.uid)
+            else:
+                state = p.getLinkState(self.uid, link)
+                pos, quat = state[4], state[5]  # the URDF link frame (0, 1: the inertial frame)
+            half = np.asarray(size) / 2
+            v, f = _box(np.asarray(centre) - half, np.asarray(centre) + half)
+            R = quat_to_matrix(quat)
+            out.append((-2 - link, "gripper", v @ R.T + np.asarray(pos), f))
+        return out
 
     def _tcp(self) -> np.ndarray:
         from sim.world import quat_to_matrix

@@ -16,7 +16,7 @@ from perception.cache import cached_file
 from perception.errors import GraspkitError
 from sim.config import ObjectConfig
 
-DECOMPOSITION_VERSION = 1  # bump when the decomposition's settings or writer change
+DECOMPOSITION_VERSION = 2  # bump when the decomposition, its writer or its properties (.json) change
 
 
 @dataclass
@@ -28,23 +28,39 @@ class MeshAsset:
     volume: float  # m^3 of the convex parts
     mass: float  # kg
     min_width: float  # m: the smallest extent over all directions (the narrowest the object gets)
+    upright: np.ndarray = None  # 3x3: the rotation that stands the mesh upright (packed scenes)
+    centre_of_mass: np.ndarray = None  # (3,) mesh frame: the convex parts' volume centroid
 
 
 @contextmanager
 def _quiet_stdout():
-    """V-HACD prints its progress from C to file descriptor 1; keep it out of the user's output."""
+    """PyBullet prints from C: V-HACD's progress (stdout), its build time on import and its
+    argv on connect (stderr). Keep them out of the user's output."""
     import sys
 
     sys.stdout.flush()
-    saved = os.dup(1)
+    sys.stderr.flush()
+    saved = {fd: os.dup(fd) for fd in (1, 2)}
     devnull = os.open(os.devnull, os.O_WRONLY)
     try:
-        os.dup2(devnull, 1)
+        for fd in saved:
+            os.dup2(devnull, fd)
         yield
     finally:
-        os.dup2(saved, 1)
-        os.close(saved)
+        _flush_c_stdout()  # C's stdio buffers what it prints: flush it while it still goes to devnull
+        for fd, copy in saved.items():
+            os.dup2(copy, fd)
+            os.close(copy)
         os.close(devnull)
+
+
+def _flush_c_stdout() -> None:
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):  # no C library to flush: nothing was buffered by it
+        pass
 
 
 def min_width(vertices: np.ndarray) -> float:
@@ -58,9 +74,46 @@ def min_width(vertices: np.ndarray) -> float:
     return float((proj.max(0) - proj.min(0)).min())
 
 
-def _obj_volume(path: Path) -> float:
-    """Sum of the convex parts' volumes of a V-HACD .obj (each part a closed triangle mesh)."""
-    from scipy.spatial import ConvexHull
+def stands(vertices: np.ndarray, R: np.ndarray, tolerance: float = 0.003) -> bool:
+    """Whether the mesh rotated by R rests on the table without tipping: its centroid lies over
+    the support polygon of its lowest points (within `tolerance` of the bottom)."""
+    from scipy.spatial import Delaunay, QhullError
+
+    v = vertices @ R.T
+    bottom = v[v[:, 2] < v[:, 2].min() + tolerance][:, :2]
+    try:
+        return bool(Delaunay(bottom).find_simplex(v[:, :2].mean(0)) >= 0)
+    except (QhullError, ValueError):  # a point or a line: nothing to stand on
+        return False
+
+
+def upright_rotation(vertices: np.ndarray) -> np.ndarray:
+    """How the mesh stands upright: its own frame (YCB's z up) where it stands that way, else its
+    longest principal axis turned vertical where that stands, else its own frame (balls, and
+    shapes with no upright pose, roll or tip into whatever rest the physics finds)."""
+    if stands(vertices, np.eye(3)):
+        return np.eye(3)
+    centred = vertices - vertices.mean(0)
+    axes = np.linalg.svd(centred, full_matrices=False)[2]  # rows: principal axes, longest first
+    long = axes[0]
+    z = np.array([0.0, 0.0, 1.0])
+    for sign in (1, -1):
+        a = sign * long
+        v = np.cross(a, z)
+        c = float(a @ z)
+        if np.linalg.norm(v) < 1e-9:
+            R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+        else:
+            vx = np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+            R = np.eye(3) + vx + vx @ vx * (1 / (1 + c))
+        if stands(vertices, R):
+            return R
+    return np.eye(3)
+
+
+def _parts_mass_properties(path: Path) -> tuple[float, np.ndarray]:
+    """(volume, volume centroid) of a V-HACD .obj's convex parts (each a closed hull)."""
+    from scipy.spatial import ConvexHull, QhullError
 
     verts, parts, current = [], [], []
     for line in path.read_text().splitlines():
@@ -74,14 +127,23 @@ def _obj_volume(path: Path) -> float:
     if current:
         parts.append(current)
     v = np.asarray(verts)
-    total = 0.0
+    total, moment = 0.0, np.zeros(3)
     for idx in parts:
-        if len(idx) >= 4:
-            try:
-                total += ConvexHull(v[idx]).volume
-            except Exception:  # a flat sliver part: no volume
-                pass
-    return total
+        if len(idx) < 4:
+            continue
+        try:
+            hull = ConvexHull(v[idx])
+        except QhullError:  # a flat sliver part: no volume
+            continue
+        # the hull's centroid: tetrahedra from its first vertex over its facets
+        p0 = v[idx][hull.vertices[0]]
+        for simplex in hull.simplices:
+            a, b, c = v[idx][simplex]
+            vol = abs(np.dot(a - p0, np.cross(b - p0, c - p0))) / 6.0
+            moment += vol * (p0 + a + b + c) / 4.0
+        total += hull.volume
+    centroid = moment / total if total > 0 else v.mean(0)
+    return total, centroid
 
 
 def decomposition_path(mesh_path: Path, cfg: ObjectConfig, cache_dir: Path) -> Path:
@@ -120,15 +182,23 @@ def convex_decomposition(mesh_path: Path, cfg: ObjectConfig, cache_dir: Path) ->
 
 
 def load_asset(mesh_path: Path, cfg: ObjectConfig, cache_dir: Path) -> MeshAsset:
+    import json
+
     from perception.render import load_mesh
 
     mesh = load_mesh(mesh_path)
     vertices = np.asarray(mesh.vertices, np.float64)
     collision = convex_decomposition(mesh_path, cfg, cache_dir)
-    volume = _obj_volume(collision)
-    mass = float(np.clip(cfg.density * volume, cfg.min_mass, cfg.max_mass))
-    return MeshAsset(Path(mesh_path).stem, vertices, np.asarray(mesh.triangles, np.int32), collision, volume, mass,
-                     min_width(vertices))
+
+    def write(tmp: Path) -> None:  # what the physics needs of the shape, computed once beside its parts
+        volume, centre = _parts_mass_properties(collision)
+        tmp.write_text(json.dumps({"volume": volume, "centre_of_mass": centre.tolist(), "min_width": min_width(vertices),
+                                   "upright": upright_rotation(vertices).tolist()}))
+
+    props = json.loads(cached_file(collision.with_suffix(".json"), write).read_text())
+    mass = float(np.clip(cfg.density * props["volume"], cfg.min_mass, cfg.max_mass))
+    return MeshAsset(Path(mesh_path).stem, vertices, np.asarray(mesh.triangles, np.int32), collision, props["volume"],
+                     mass, props["min_width"], np.asarray(props["upright"]), np.asarray(props["centre_of_mass"]))
 
 
 def load_assets(mesh_dir: Path, names: list[str], cfg: ObjectConfig, cache_dir: Path) -> dict[str, MeshAsset]:

@@ -4,9 +4,9 @@ the VGN/GIGA clutter-removal protocol.
 - The table top is z = 0; the workspace is a `workspace` x `workspace` square centred on the
   origin. Objects that come to rest outside it (or off the table) are removed, as VGN does.
 - **pile**: objects dropped from `drop_height` with random orientations into a box around the
-  workspace centre, which is removed once they rest; **packed**: objects placed upright (their
-  mesh frame's z up) with a random yaw at random positions, kept only where they touch nothing
-  (up to `tries` placements in all).
+  workspace centre, which is removed once they rest; **packed**: objects placed upright
+  (`sim.objects.upright_rotation`) with a random yaw at random positions, kept only where they
+  touch nothing once settled (up to `tries` placements in all, a new random object each time).
 """
 
 from __future__ import annotations
@@ -93,10 +93,16 @@ class World:
         return uid
 
     def add_object(self, asset: MeshAsset, R: np.ndarray, position) -> Body:
+        """The mesh at rotation R and position (its mesh frame's origin, world). The body's own
+        frame sits at its centre of mass (PyBullet puts the mass at the body frame's origin)."""
+        com = np.asarray(asset.centre_of_mass, float)
         if asset.name not in self._shapes:
-            self._shapes[asset.name] = self.p.createCollisionShape(self.p.GEOM_MESH, fileName=str(asset.collision_path))
+            self._shapes[asset.name] = self.p.createCollisionShape(self.p.GEOM_MESH, fileName=str(asset.collision_path),
+                                                                   collisionFramePosition=(-com).tolist())
         o = self.cfg.objects
-        uid = self.p.createMultiBody(asset.mass, self._shapes[asset.name], -1, list(map(float, position)), matrix_to_quat(R))
+        R = np.asarray(R, float)
+        at = np.asarray(position, float) + R @ com
+        uid = self.p.createMultiBody(asset.mass, self._shapes[asset.name], -1, at.tolist(), matrix_to_quat(R))
         self.p.changeDynamics(uid, -1, lateralFriction=o.lateral_friction, spinningFriction=o.spinning_friction,
                               rollingFriction=o.rolling_friction)
         body = Body(uid, asset.name, asset)
@@ -108,12 +114,11 @@ class World:
         self.bodies.pop(uid, None)
 
     def pose(self, uid: int) -> np.ndarray:
-        """Body-to-world 4x4 of the body's mesh frame (PyBullet reports the inertial frame; a
-        mesh shape's inertial frame is its own frame)."""
+        """Mesh-to-world 4x4 of an object (the body frame is its centre of mass, see add_object)."""
         pos, quat = self.p.getBasePositionAndOrientation(uid)
         T = np.eye(4)
         T[:3, :3] = quat_to_matrix(quat)
-        T[:3, 3] = pos
+        T[:3, 3] = np.asarray(pos) - T[:3, :3] @ np.asarray(self.bodies[uid].asset.centre_of_mass, float)
         return T
 
     def posed_meshes(self) -> list[tuple[int, str, np.ndarray, np.ndarray]]:
@@ -225,7 +230,7 @@ class World:
         while k < n_objects and attempts < len(pool):
             asset = pool[attempts]
             attempts += 1
-            R = yaw_matrix(rng.uniform(-np.pi, np.pi))
+            R = yaw_matrix(rng.uniform(-np.pi, np.pi)) @ asset.upright
             v = asset.vertices @ R.T
             lo, hi = v.min(0), v.max(0)
             room = half - (hi[:2] - lo[:2]).max() / 2

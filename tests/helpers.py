@@ -89,3 +89,25 @@ def top_down_grasp(x, y, z, yaw=0.0):
     T[:3, 1] = np.cross(T[:3, 2], T[:3, 0])
     T[:3, 3] = [x, y, z]
     return T
+
+
+def sim_box_sensor(assets, placed=(("001_tall_box", 0.05, 0.0), ("002_flat_box", -0.06, 0.03)), seed=0):
+    """What a planner sees of the test boxes at rest on the simulated table (overhead camera),
+    and the boxes' world positions by name."""
+    import numpy as np
+
+    from sim.camera import camera_pose, render
+    from sim.config import SimConfig
+    from sim.protocol import SensorInput
+    from sim.world import World
+
+    cfg = SimConfig()
+    world = World(cfg)
+    try:
+        bodies = [world.add_object(assets[name], np.eye(3), [x, y, 0.001]) for name, x, y in placed]
+        world.settle()
+        obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "overhead"), np.random.default_rng(seed))
+        where = {b.name: world.pose(b.uid)[:3, 3] for b in bodies}
+    finally:
+        world.close()
+    return SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), where

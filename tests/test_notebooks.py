@@ -1,5 +1,5 @@
-"""Every task notebook runs top to bottom on the vendored data (a small version of its paper
-experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs."""
+"""Every task notebook, and the physics benchmark's, runs top to bottom on the vendored data (a
+small version of its experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs."""
 
 
 import nbformat
@@ -13,7 +13,7 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 def test_one_notebook_per_task():
     from graspkit.registry import tasks
 
-    assert sorted(p.stem for p in NOTEBOOKS) == sorted(tasks())
+    assert sorted(p.stem for p in NOTEBOOKS) == sorted([*tasks(), "sim"])
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -31,8 +31,9 @@ def _execute(path):
     NotebookClient(nb, timeout=1200, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}}).execute()
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
-    # the paper table and at least one figure were displayed
-    assert any("text/markdown" in o.get("data", {}) and "(ours)" in o["data"]["text/markdown"] for o in outputs)
+    # the paper table (ours beside theirs) and at least one figure were displayed
+    assert any("text/markdown" in o.get("data", {}) and ("(ours)" in o["data"]["text/markdown"]
+                                                         or "GIGA's Table I" in o["data"]["text/markdown"]) for o in outputs)
     assert any("image/png" in o.get("data", {}) for o in outputs)
 
 

@@ -305,3 +305,22 @@ def test_batch_images_folder_glob_and_a_corrupt_file(bovw_run, tmp_path):
     assert "not a readable image" in records[0]["error"] and all("result" in r for r in records[1:])
     assert len(records[-1]["result"]) == 1  # the capture's one object
     assert (tmp_path / "pics" / "glass1_objects.png").is_file()
+
+
+def test_scene_export_plans_top_down_grasps_in_the_simulator(bovw_run, sim_boxes):
+    """The physics benchmark's scene planner: the paper's pipeline on a rendered table of two
+    boxes gives a top-down grasp on each, across its major axis, at its depth."""
+    from graspkit.tasks.sim.planners import ScenePlanner
+    from tests.helpers import sim_box_sensor
+
+    out, _ = bovw_run
+    sensor, where = sim_box_sensor(sim_boxes[1])
+    grasps = ScenePlanner(out / "export").plan(sensor, np.random.default_rng(0))
+    assert len(grasps) == 2
+    tall, flat = sorted(grasps, key=lambda g: g.T_world_grasp[0, 3], reverse=True)
+    assert tall.T_world_grasp[:3, 3] == pytest.approx(where["001_tall_box"] + [0, 0, 0.08], abs=0.01)
+    assert flat.T_world_grasp[:2, 3] == pytest.approx(where["002_flat_box"][:2], abs=0.01)
+    # the flat box is 4 cm along x and 8 cm along y: the jaws close along x, 4-5 cm apart
+    assert abs(flat.T_world_grasp[0, 0]) == pytest.approx(1.0, abs=0.05) and 0.035 < flat.width < 0.055
+    assert all(g.T_world_grasp[:3, 2] == pytest.approx([0, 0, -1]) for g in grasps)
+    assert grasps[0] is tall  # the highest object first

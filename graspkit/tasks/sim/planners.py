@@ -2,10 +2,9 @@
 exports (scene, grasp2d) and two trivial baselines.
 
 Every planner here is top-down: it picks a point and a closing direction in the image, and the
-grasp approaches straight down (world -z) with the closing direction made horizontal. The grasp
-point sits `grasp_depth` below the surface seen under it, but no lower than keeps the
-fingertips `table_clearance` above the table (z = 0). The hand opens fully for the approach;
-the planner's opening is recorded.
+grasp approaches straight down (world -z) with the closing direction made horizontal, its depth
+set from the cloud under the fingers (`TopDown`). The hand opens fully for the approach; the
+planner's opening is recorded.
 
 - scene export: the scene paper's pipeline (segmentation, region properties, a grasp across
   the major axis at the object's depth); objects whose grasp would land the open fingers on
@@ -31,15 +30,19 @@ TRIVIAL = ("highest", "random")
 
 @dataclass
 class TopDown:
-    """How a planner's image grasp becomes a 6-DoF top-down grasp."""
+    """How a planner's image grasp becomes a 6-DoF top-down grasp: straight down (world -z), the
+    closing direction made horizontal, and the grasp point `grasp_depth` below the highest
+    point of the cloud under the open fingers' sweep (the closing span x the finger width), but
+    no lower than keeps the fingertips `table_clearance` above the table (z = 0)."""
 
-    grasp_depth: float = 0.02  # m below the surface under the grasp point
+    grasp_depth: float = 0.015  # m below the top under the fingers: the fingertips reach 4 cm down
     finger_length: float = 0.05  # m
+    finger_width: float = 0.02  # m
     table_clearance: float = 0.005  # m between the fingertips and the table
     max_opening: float = 0.08  # m
     workspace: float = 0.30  # m: planners ignore what lies outside the workspace square
 
-    def grasp(self, surface_point, closing, width: float, score: float) -> Grasp | None:
+    def grasp(self, point, closing, width: float, score: float, cloud: np.ndarray | None = None) -> Grasp | None:
         c = np.asarray(closing, float).copy()
         c[2] = 0.0
         if np.linalg.norm(c) < 1e-9:
@@ -48,10 +51,19 @@ class TopDown:
         z = np.array([0.0, 0.0, -1.0])
         T = np.eye(4)
         T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z
-        p = np.asarray(surface_point, float).copy()
-        p[2] = max(p[2] - self.grasp_depth, self.finger_length / 2 + self.table_clearance)
+        p = np.asarray(point, float).copy()
+        top = p[2] if cloud is None else self.top_under_fingers(cloud, p, x, p[2])
+        p[2] = max(top - self.grasp_depth, self.finger_length / 2 + self.table_clearance)
         T[:3, 3] = p
         return Grasp(T, float(min(width, self.max_opening)), float(score))
+
+    def top_under_fingers(self, cloud: np.ndarray, centre, x, default: float) -> float:
+        """The 98th-percentile height of the cloud points (N x 3, world) the open fingers sweep."""
+        d = cloud[:, :2] - np.asarray(centre, float)[:2]
+        along = d @ x[:2]
+        across = d @ np.array([-x[1], x[0]])
+        inside = (np.abs(along) <= self.max_opening / 2 + self.finger_width / 2) & (np.abs(across) <= self.finger_width / 2)
+        return float(np.percentile(cloud[inside, 2], 98)) if inside.sum() >= 5 else default
 
     def in_workspace(self, p) -> bool:
         return bool(abs(p[0]) <= self.workspace / 2 and abs(p[1]) <= self.workspace / 2)
@@ -64,6 +76,11 @@ def world_cloud(sensor: SensorInput) -> np.ndarray:
     pts = backproject(sensor.depth, sensor.K)
     T = sensor.T_world_camera
     return pts @ T[:3, :3].T + T[:3, 3]
+
+
+def valid_points(sensor: SensorInput) -> np.ndarray:
+    pts = world_cloud(sensor).reshape(-1, 3)
+    return pts[np.isfinite(pts[:, 2])]
 
 
 class TrivialPlanner:
@@ -91,7 +108,7 @@ class TrivialPlanner:
         else:
             p = cand[int(rng.integers(len(cand)))]
         a = rng.uniform(0, np.pi)
-        g = self.top_down.grasp(p, [np.cos(a), np.sin(a), 0.0], self.top_down.max_opening, 1.0)
+        g = self.top_down.grasp(p, [np.cos(a), np.sin(a), 0.0], self.top_down.max_opening, 1.0, cand)
         return [g] if g is not None else []
 
 
@@ -113,15 +130,19 @@ class ScenePlanner:
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
         objects = self.predictor.predict(sensor.rgb, sensor.depth, _camera(sensor))
+        cloud = valid_points(sensor)
         ranked = []
         for o in objects:
             rg = o["robot_grasp"]
             T = np.asarray(rg["T_base_grasp"])
             if not self.top_down.in_workspace(T[:3, 3]):
                 continue
-            g = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], o["score"])
+            g = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], o["score"], cloud)
             if g is not None:
-                ranked.append((bool(o["grasp"]["collision"]), -T[2, 3], g))
+                # first: grasps whose fingers land on no other object and whose object fits the
+                # opening, then the highest objects first
+                blocked = bool(o["grasp"]["collision"]) or rg["width_m"] > self.top_down.max_opening
+                ranked.append((blocked, -g.T_world_grasp[2, 3], g))
         ranked.sort(key=lambda t: (t[0], t[1]))
         return [g for _, _, g in ranked]
 
@@ -141,13 +162,14 @@ class Grasp2DPlanner:
         depth = np.where(np.isfinite(sensor.depth), sensor.depth, np.nan).astype(np.float32)
         result = self.predictor.predict(sensor.rgb, depth, _camera(sensor),
                                         self.top_k)
+        cloud = valid_points(sensor)
         out = []
         for g in result["grasps"]:
             rg = g["robot_grasp"]
             T = np.asarray(rg["T_base_grasp"])
             if not self.top_down.in_workspace(T[:3, 3]):
                 continue
-            grasp = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], g["quality"])
+            grasp = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], g["quality"], cloud)
             if grasp is not None:
                 out.append(grasp)
         return out
