@@ -78,11 +78,12 @@ paper-%: setup
 	$(PY) train.py -m experiment=paper_$*
 
 # The physics benchmark (README "Grasps that lift"): the planners' exports (trained once, with
-# each model's own defaults), then every planner through simulated clutter removal.
+# each model's own defaults; 2-fold CV only, the export is the fit on all the data either way),
+# then every planner through simulated clutter removal.
 SIM_EXPORTS := logs/sim_exports
 sim-exports: setup
 	@for m in ggcnn2 grconvnet grasp_unet; do \
-	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
+	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
 	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
 
 sim-table: sim-exports

@@ -15,52 +15,35 @@ from pathlib import Path
 from graspkit import REPO_ROOT
 
 
-def paper_sweep(name: str, full: str, quick: list[str]) -> Path:
-    """The sweep folder to show: `full` (relative to the repo) if it holds a summary and quick
-    mode is off, else a fresh quick run of `train.py -m <quick...>`."""
+def _full_or_quick(full: str, marker: str, name: str, command: list[str], out_key: str) -> Path:
+    """`full` (relative to the repo) if it holds `marker` and quick mode is off, else a fresh
+    small run of `python <command...> <out_key>=logs/notebooks/<name>`."""
     full_dir = REPO_ROOT / full
-    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "summary.json").is_file():
-        print(f"showing the full paper experiment: {full_dir}")
-        return full_dir
-    out = REPO_ROOT / "logs" / "notebooks" / name
-    cmd = [sys.executable, "train.py", "-m", *quick, f"hydra.sweep.dir={out}"]
-    print("running a small version of the paper experiment:\n  python " + " ".join(cmd[1:]))
-    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"the experiment failed:\n{proc.stderr[-3000:]}")
-    return out
-
-
-def sim_sweep(full: str, quick: list[str]) -> Path:
-    """The physics benchmark's sweep to show: `full` if it holds sim_table.md and quick mode is
-    off, else a fresh small `simulate.py -m <quick...>` into logs/notebooks/sim."""
-    full_dir = REPO_ROOT / full
-    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "sim_table.md").is_file():
-        print(f"showing the full benchmark: {full_dir}")
-        return full_dir
-    out = REPO_ROOT / "logs" / "notebooks" / "sim"
-    cmd = [sys.executable, "simulate.py", "-m", *quick, f"hydra.sweep.dir={out}"]
-    print("running a small version of the benchmark:\n  python " + " ".join(cmd[1:]))
-    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"the benchmark failed:\n{proc.stderr[-3000:]}")
-    return out
-
-
-def paper_run(name: str, full: str, quick: list[str]) -> Path:
-    """The run folder to show: `full` if it holds metrics.json and quick mode is off, else a
-    fresh quick single run of `train.py <quick...>` into logs/notebooks/<name>."""
-    full_dir = REPO_ROOT / full
-    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / "metrics.json").is_file():
+    if os.environ.get("GRASPKIT_NOTEBOOK_QUICK") != "1" and (full_dir / marker).is_file():
         print(f"showing the full experiment: {full_dir}")
         return full_dir
     out = REPO_ROOT / "logs" / "notebooks" / name
-    cmd = [sys.executable, "train.py", *quick, f"hydra.run.dir={out}"]
+    cmd = [sys.executable, *command, f"{out_key}={out}"]
     print("running a small version of the experiment:\n  python " + " ".join(cmd[1:]))
     proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"the experiment failed:\n{proc.stderr[-3000:]}")
     return out
+
+
+def paper_sweep(name: str, full: str, quick: list[str]) -> Path:
+    """A paper sweep's folder: `full` if it holds summary.json, else `train.py -m <quick...>`."""
+    return _full_or_quick(full, "summary.json", name, ["train.py", "-m", *quick], "hydra.sweep.dir")
+
+
+def sim_sweep(full: str, quick: list[str]) -> Path:
+    """The physics benchmark's sweep: `full` if it holds sim_table.md, else `simulate.py -m <quick...>`."""
+    return _full_or_quick(full, "sim_table.md", "sim", ["simulate.py", "-m", *quick], "hydra.sweep.dir")
+
+
+def paper_run(name: str, full: str, quick: list[str]) -> Path:
+    """A single run's folder: `full` if it holds metrics.json, else `train.py <quick...>`."""
+    return _full_or_quick(full, "metrics.json", name, ["train.py", *quick], "hydra.run.dir")
 
 
 def predict(*args) -> subprocess.CompletedProcess:

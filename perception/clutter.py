@@ -104,6 +104,46 @@ def place_objects(meshes: dict, cfg: ClutterConfig, rng) -> list[tuple[str, np.n
     return placed
 
 
+def add_mesh(scene, vertices, triangles) -> int:
+    """Add a triangle mesh to an open3d RaycastingScene; its geometry id."""
+    import open3d as o3d
+
+    m = o3d.t.geometry.TriangleMesh()
+    m.vertex.positions = o3d.core.Tensor(np.asarray(vertices, np.float32))
+    m.triangle.indices = o3d.core.Tensor(np.asarray(triangles, np.int32))
+    return int(scene.add_triangles(m))
+
+
+def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, height: int, palette: dict, rng,
+              texture_scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ray-cast one pinhole view: (RGB uint8 with Lambertian shading x the world-fixed texture x
+    each geometry's palette colour, plus 2 grey levels of noise; z-depth, NaN where no hit;
+    geometry id per pixel)."""
+    import open3d as o3d
+
+    K_rays = np.asarray(K, float).copy()
+    K_rays[:2, 2] += 0.5  # open3d casts pixel u through u + 0.5
+    rays = scene.create_rays_pinhole(o3d.core.Tensor(K_rays), o3d.core.Tensor(np.linalg.inv(T_world_camera)), width, height)
+    hit = scene.cast_rays(rays)
+    t, geom = hit["t_hit"].numpy(), hit["geometry_ids"].numpy()
+    r = rays.numpy()
+    valid = np.isfinite(t)
+    points = r[..., :3] + r[..., 3:] * np.where(valid, t, 0)[..., None]
+    view = r[..., 3:] / np.linalg.norm(r[..., 3:], axis=-1, keepdims=True)
+    shade = np.clip(np.abs((hit["primitive_normals"].numpy() * view).sum(-1)), 0, 1)
+    tex = np.zeros(t.shape)
+    flat = valid.ravel()
+    tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], texture_scale, 1 + geom.ravel()[flat] % 7)
+    colour = np.zeros(t.shape + (3,))
+    for g, c in palette.items():
+        colour[geom == g] = c
+    light = (0.35 + 0.65 * shade) * (0.55 + 0.45 * tex)
+    rgb = np.clip(255 * colour * light[..., None] + rng.normal(0, 2.0, colour.shape), 0, 255)
+    rgb[~valid] = 0
+    # z-depth: the ray directions have unit camera-z component (create_rays_pinhole)
+    return rgb.astype(np.uint8), np.where(valid, t, np.nan).astype(np.float32), geom
+
+
 def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int = 0) -> ClutterScene:
     """One scene from `meshes` (name -> open3d TriangleMesh, metres, z up)."""
     import open3d as o3d
@@ -112,10 +152,7 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     scene = o3d.t.geometry.RaycastingScene()
 
     def add(v, f) -> int:
-        m = o3d.t.geometry.TriangleMesh()
-        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
-        m.triangle.indices = o3d.core.Tensor(np.asarray(f, np.int32))
-        return int(scene.add_triangles(m))
+        return add_mesh(scene, v, f)
 
     objects = place_objects(meshes, cfg, rng)
     ids = [add(v, f) for _, v, f in objects]
@@ -135,28 +172,11 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     eye = np.array([0.0, -cfg.camera_height * np.tan(tilt), cfg.camera_height])
     T = look_at(eye, np.array([0.0, 0.0, 0.0]), up=(0.0, 1.0, 0.0))
     K = cap.K
-    K_rays = K.copy()
-    K_rays[:2, 2] += 0.5  # open3d casts pixel u through u + 0.5
-    rays = scene.create_rays_pinhole(o3d.core.Tensor(K_rays), o3d.core.Tensor(np.linalg.inv(T)), cap.width, cap.height)
-    hit = scene.cast_rays(rays)
-    t, geom = hit["t_hit"].numpy(), hit["geometry_ids"].numpy()
-    r = rays.numpy()
-    valid = np.isfinite(t)
-    points = r[..., :3] + r[..., 3:] * np.where(valid, t, 0)[..., None]
-    view = r[..., 3:] / np.linalg.norm(r[..., 3:], axis=-1, keepdims=True)
-    shade = np.clip(np.abs((hit["primitive_normals"].numpy() * view).sum(-1)), 0, 1)
-    tex = np.zeros(t.shape)
-    flat = valid.ravel()
-    tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], cap.texture_scale, 1 + geom.ravel()[flat] % 7)
     # colour per surface: wood table, grey floor and distractors, a random colour per object
-    colour = np.zeros(t.shape + (3,))
     palette = {table: (0.75, 0.55, 0.35), floor: (0.35, 0.35, 0.38), **{d: (0.6, 0.6, 0.62) for d in distractors}}
     palette.update({i: tuple(rng.uniform(0.15, 0.95, 3)) for i in ids})
-    for g, c in palette.items():
-        colour[geom == g] = c
-    light = (0.35 + 0.65 * shade) * (0.55 + 0.45 * tex)
-    rgb = np.clip(255 * colour * light[..., None] + rng.normal(0, 2.0, colour.shape), 0, 255)
-    rgb[~valid] = 0
+    rgb, t, geom = cast_rgbd(scene, K, T, cap.width, cap.height, palette, rng, cap.texture_scale)
+    valid = np.isfinite(t)
     labels = np.zeros(t.shape, np.int32)
     for k, i in enumerate(ids, start=1):
         labels[valid & (geom == i)] = k

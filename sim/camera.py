@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.render import CaptureConfig, _sensor, _value_noise, look_at
+from perception.render import CaptureConfig, _sensor, look_at
 from sim.config import CameraConfig
 
 
@@ -73,50 +73,23 @@ def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConf
     World.posed_meshes) on the table top z = 0 (a `2 table_half` square, 5 cm thick)."""
     import open3d as o3d
 
+    from perception.clutter import _box, add_mesh, cast_rgbd
+
     scene = o3d.t.geometry.RaycastingScene()
-
-    def add(v, f) -> int:
-        m = o3d.t.geometry.TriangleMesh()
-        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
-        m.triangle.indices = o3d.core.Tensor(np.asarray(f, np.int32))
-        return int(scene.add_triangles(m))
-
-    from perception.clutter import _box
-
-    geom_to_uid, colours = {}, {}
+    geom_to_uid, palette = {}, {}
     for uid, name, v, f in posed:
-        g = add(v, f)
+        g = add_mesh(scene, v, f)
         geom_to_uid[g] = uid
-        colours[g] = object_colour(name)
-    table = add(*_box((-table_half, -table_half, -0.05), (table_half, table_half, 0.0)))
-    colours[table] = np.array([0.75, 0.55, 0.35])
+        palette[g] = object_colour(name)
+    table = add_mesh(scene, *_box((-table_half, -table_half, -0.05), (table_half, table_half, 0.0)))
+    palette[table] = np.array([0.75, 0.55, 0.35])  # the wood of perception/clutter.py's tables
     K = intrinsics(cfg)
-    K_rays = K.copy()
-    K_rays[:2, 2] += 0.5  # open3d casts pixel u through u + 0.5
-    rays = scene.create_rays_pinhole(o3d.core.Tensor(K_rays), o3d.core.Tensor(np.linalg.inv(T_world_camera)),
-                                     cfg.width, cfg.height)
-    hit = scene.cast_rays(rays)
-    t, geom = hit["t_hit"].numpy(), hit["geometry_ids"].numpy()
-    r = rays.numpy()
-    valid = np.isfinite(t)
-    points = r[..., :3] + r[..., 3:] * np.where(valid, t, 0)[..., None]
-    view = r[..., 3:] / np.linalg.norm(r[..., 3:], axis=-1, keepdims=True)
-    shade = np.clip(np.abs((hit["primitive_normals"].numpy() * view).sum(-1)), 0, 1)
-    tex = np.zeros(t.shape)
-    flat = valid.ravel()
-    tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], 40.0, 1 + geom.ravel()[flat] % 7)
-    colour = np.zeros(t.shape + (3,))
-    labels = np.zeros(t.shape, np.int32)
-    for g, c in colours.items():
-        colour[geom == g] = c
-        if g in geom_to_uid:
-            labels[valid & (geom == g)] = geom_to_uid[g]
-    light = (0.35 + 0.65 * shade) * (0.55 + 0.45 * tex)
-    rgb = np.clip(255 * colour * light[..., None] + rng.normal(0, 2.0, colour.shape), 0, 255)
-    rgb[~valid] = 0
-    depth = np.where(valid, t, np.nan).astype(np.float32)  # rays have unit camera-z: t is z-depth
+    rgb, depth, geom = cast_rgbd(scene, K, T_world_camera, cfg.width, cfg.height, palette, rng, texture_scale=40.0)
+    labels = np.zeros(geom.shape, np.int32)
+    for g, uid in geom_to_uid.items():
+        labels[np.isfinite(depth) & (geom == g)] = uid
     if cfg.noise == "calibrated":
         depth = _sensor(depth, CaptureConfig(max_range=1.5), rng)
     elif cfg.noise == "dex":
         depth = dex_noise(depth, rng)
-    return Observation(rgb.astype(np.uint8), depth, K, np.asarray(T_world_camera, float), labels)
+    return Observation(rgb, depth, K, np.asarray(T_world_camera, float), labels)

@@ -276,22 +276,22 @@ def test_grasp2d_export_plans_in_the_simulator_and_reports_puma560_joints(tiny_r
     top-down grasps at the surface under them; with `arm: puma560` in the camera, predict adds
     the arm's joints."""
     from graspkit.tasks.grasp2d.predictor import Grasp2DPredictor
-    from graspkit.tasks.sim.planners import Grasp2DPlanner, TopDown, world_cloud
+    from graspkit.tasks.sim.planners import Grasp2DPlanner, TopDown, valid_points
     from perception.grasp_pose import CameraConfig
     from tests.helpers import sim_box_sensor
 
     sensor, _ = sim_box_sensor(sim_boxes[1])
-    grasps = Grasp2DPlanner(tiny_run / "export", TopDown(workspace=10.0)).plan(sensor, np.random.default_rng(0))
+    top_down = TopDown(workspace=10.0)
+    grasps = Grasp2DPlanner(tiny_run / "export", top_down).plan(sensor, np.random.default_rng(0))
     assert 1 <= len(grasps) <= 5
     assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
-    cloud = world_cloud(sensor)
+    cloud = valid_points(sensor)
     for g in grasps:
-        p = g.T_world_grasp[:3, 3]
-        assert g.T_world_grasp[:3, 2] == pytest.approx([0, 0, -1])
-        # the grasp point lies under a pixel of the cloud, 2 cm below its surface (or at the finger clamp)
-        d = np.linalg.norm(cloud[..., :2] - p[:2], axis=-1)
-        surface = cloud[np.unravel_index(np.nanargmin(d), d.shape)][2]
-        assert p[2] == pytest.approx(max(surface - 0.02, 0.03), abs=0.01)
+        T = g.T_world_grasp
+        assert T[:3, 2] == pytest.approx([0, 0, -1]) and abs(T[2, 0]) < 1e-9
+        # grasp_depth below the highest point under the open fingers, or where the fingertips clear the table
+        top = top_down.top_under_fingers(cloud, T[:3, 3], T[:3, 0], np.nan)
+        assert T[2, 3] == pytest.approx(max(top - top_down.grasp_depth, 0.03), abs=1e-6)
     camera = CameraConfig(sensor.K, sensor.T_world_camera, arm="puma560")
     result = Grasp2DPredictor(tiny_run / "export").predict(sensor.rgb, sensor.depth, camera, top_k=1)
     arm = result["grasps"][0]["robot_grasp"]["puma560"]

@@ -318,7 +318,7 @@ def test_scene_export_plans_top_down_grasps_in_the_simulator(bovw_run, sim_boxes
     grasps = ScenePlanner(out / "export").plan(sensor, np.random.default_rng(0))
     assert len(grasps) == 2
     tall, flat = sorted(grasps, key=lambda g: g.T_world_grasp[0, 3], reverse=True)
-    assert tall.T_world_grasp[:3, 3] == pytest.approx(where["001_tall_box"] + [0, 0, 0.08], abs=0.01)
+    assert tall.T_world_grasp[:3, 3] == pytest.approx(where["001_tall_box"] + [0, 0, 0.1 - 0.005], abs=0.01)
     assert flat.T_world_grasp[:2, 3] == pytest.approx(where["002_flat_box"][:2], abs=0.01)
     # the flat box is 4 cm along x and 8 cm along y: the jaws close along x, 4-5 cm apart
     assert abs(flat.T_world_grasp[0, 0]) == pytest.approx(1.0, abs=0.05) and 0.035 < flat.width < 0.055

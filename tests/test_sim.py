@@ -106,7 +106,7 @@ def test_the_same_seed_gives_the_same_record(sim_boxes):
 
 
 def test_trivial_planners_grasp_on_the_boxes(sim_boxes):
-    from graspkit.tasks.sim.planners import TrivialPlanner
+    from graspkit.tasks.sim.planners import TopDown, TrivialPlanner
     from sim.camera import camera_pose, render
     from sim.protocol import SensorInput
 
@@ -118,8 +118,8 @@ def test_trivial_planners_grasp_on_the_boxes(sim_boxes):
     assert set(np.unique(obs.labels)) == {0, *[b.uid for b in bodies]}
     sensor = SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera)
     (g,) = TrivialPlanner("highest").plan(sensor, rng)
-    # the tall box's top (10 cm), 2 cm below the surface, straight down
-    assert g.T_world_grasp[:3, 3] == pytest.approx([0.05, 0.0, 0.08], abs=0.03)
+    # the tall box's top (10 cm), grasp_depth below it, straight down
+    assert g.T_world_grasp[:3, 3] == pytest.approx([0.05, 0.0, 0.1 - TopDown().grasp_depth], abs=0.03)
     assert g.T_world_grasp[:3, 2] == pytest.approx([0, 0, -1])
     (g,) = TrivialPlanner("random").plan(sensor, rng)
     assert g.T_world_grasp[2, 3] >= 0.03 - 1e-9  # the fingertips stay above the table
@@ -192,3 +192,15 @@ def test_simulate_hydra_job_and_summary(sim_boxes, tmp_path):
     assert sorted(j["seed"] for j in jobs) == [0, 1]
     assert "| highest |" in (tmp_path / "sim_table.md").read_text()
     assert (ROOT / "conf" / "experiment" / "sim_grasp.yaml").is_file()
+
+
+def test_the_table_experiment_composes_locally_and_for_slurm():
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("simulate", overrides=["experiment=sim_grasp"], return_hydra_config=True)
+        assert cfg.hydra.sweeper.params.planner.split(",")[-2:] == ["highest", "random"]
+        assert "joblib" in cfg.hydra.launcher._target_ and cfg.meshes == "test"
+        slurm = compose("simulate", overrides=["experiment=sim_grasp", "hydra/launcher=slurm"], return_hydra_config=True)
+        assert "submitit" in slurm.hydra.launcher._target_
+    assert SimConfig.from_dict(dict(cfg.sim)) == SimConfig()

@@ -35,7 +35,7 @@ class TopDown:
     point of the cloud under the open fingers' sweep (the closing span x the finger width), but
     no lower than keeps the fingertips `table_clearance` above the table (z = 0)."""
 
-    grasp_depth: float = 0.015  # m below the top under the fingers: the fingertips reach 4 cm down
+    grasp_depth: float = 0.005  # m below the top under the fingers (fingertips 3 cm down): tuned on train meshes
     finger_length: float = 0.05  # m
     finger_width: float = 0.02  # m
     table_clearance: float = 0.005  # m between the fingertips and the table
@@ -64,6 +64,14 @@ class TopDown:
         across = d @ np.array([-x[1], x[0]])
         inside = (np.abs(along) <= self.max_opening / 2 + self.finger_width / 2) & (np.abs(across) <= self.finger_width / 2)
         return float(np.percentile(cloud[inside, 2], 98)) if inside.sum() >= 5 else default
+
+    def from_robot_grasp(self, robot_grasp: dict, score: float, cloud: np.ndarray) -> Grasp | None:
+        """The top-down grasp at a predictor's `robot_grasp` (its pose in the world), or None
+        outside the workspace."""
+        T = np.asarray(robot_grasp["T_base_grasp"])
+        if not self.in_workspace(T[:3, 3]):
+            return None
+        return self.grasp(T[:3, 3], T[:3, 0], robot_grasp["width_m"], score, cloud)
 
     def in_workspace(self, p) -> bool:
         return bool(abs(p[0]) <= self.workspace / 2 and abs(p[1]) <= self.workspace / 2)
@@ -133,15 +141,11 @@ class ScenePlanner:
         cloud = valid_points(sensor)
         ranked = []
         for o in objects:
-            rg = o["robot_grasp"]
-            T = np.asarray(rg["T_base_grasp"])
-            if not self.top_down.in_workspace(T[:3, 3]):
-                continue
-            g = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], o["score"], cloud)
+            g = self.top_down.from_robot_grasp(o["robot_grasp"], o["score"], cloud)
             if g is not None:
                 # first: grasps whose fingers land on no other object and whose object fits the
                 # opening, then the highest objects first
-                blocked = bool(o["grasp"]["collision"]) or rg["width_m"] > self.top_down.max_opening
+                blocked = bool(o["grasp"]["collision"]) or o["robot_grasp"]["width_m"] > self.top_down.max_opening
                 ranked.append((blocked, -g.T_world_grasp[2, 3], g))
         ranked.sort(key=lambda t: (t[0], t[1]))
         return [g for _, _, g in ranked]
@@ -159,20 +163,10 @@ class Grasp2DPlanner:
         self.top_k = top_k
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
-        depth = np.where(np.isfinite(sensor.depth), sensor.depth, np.nan).astype(np.float32)
-        result = self.predictor.predict(sensor.rgb, depth, _camera(sensor),
-                                        self.top_k)
+        result = self.predictor.predict(sensor.rgb, sensor.depth.astype(np.float32), _camera(sensor), self.top_k)
         cloud = valid_points(sensor)
-        out = []
-        for g in result["grasps"]:
-            rg = g["robot_grasp"]
-            T = np.asarray(rg["T_base_grasp"])
-            if not self.top_down.in_workspace(T[:3, 3]):
-                continue
-            grasp = self.top_down.grasp(T[:3, 3], T[:3, 0], rg["width_m"], g["quality"], cloud)
-            if grasp is not None:
-                out.append(grasp)
-        return out
+        grasps = (self.top_down.from_robot_grasp(g["robot_grasp"], g["quality"], cloud) for g in result["grasps"])
+        return [g for g in grasps if g is not None]
 
 
 def load_planner(spec: str, top_down: TopDown | None = None):
