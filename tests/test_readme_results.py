@@ -1,6 +1,8 @@
 """The README's generated comparisons: the scene CNNs against BoVW (per-split pairs and the paired
 difference's standard error), the purpose maps at both threshold rules."""
 
+import json
+
 from scripts.readme_results import comparisons
 
 
@@ -109,3 +111,31 @@ def test_environment_caption_names_the_lock(tmp_path):
     text = doc.read_text()
     assert "`old`" not in text and f"| text | `python train.py -m experiment=paper_text` | {env['lock']} |" in text
     assert text.endswith("<!-- tables:end -->\nafter\n")
+
+
+def test_sim_table_mean_and_std_over_seeds_beside_gigas_figures(tmp_path):
+    """The physics benchmark's table from job metrics: GSR / DR mean ± std over seeds per planner
+    and scene type, single-object success, GIGA's published rows marked as theirs; then the README."""
+    from graspkit.tasks.sim.bench import write_summary
+    from scripts.readme_results import single_run
+
+    def job(planner, scene, seed, gsr, dr, causes=None):
+        metrics = {"planner": planner, "scene": scene, "seed": seed, "gsr": gsr, "dr": dr, "attempts": 10,
+                   "successes": int(10 * gsr), "objects": 10, "rounds": 2, "causes": causes or {}, "seconds": 60.0}
+        folder = tmp_path / "sim_grasp_v1" / f"{planner}_{scene}_{seed}"
+        folder.mkdir(parents=True)
+        (folder / "metrics.json").write_text(json.dumps(metrics))
+
+    job("scene (bovw_svm)", "packed", 0, 0.6, 0.5)
+    job("scene (bovw_svm)", "packed", 1, 0.8, 0.7, {"approach collision": 2})
+    job("scene (bovw_svm)", "single", 0, 0.9, 0.9)
+    job("random", "pile", 0, 0.1, 0.05, {"slipped during the lift": 9})
+    table = write_summary(tmp_path / "sim_grasp_v1").read_text()
+    assert "| scene (bovw_svm) | 70.0 ± 10.0 | 60.0 ± 10.0 |  |  | 90.0 | 30 |" in table
+    assert "| random |  |  | 10.0 | 5.0 |  | 10 |" in table
+    assert "| GIGA (HR) (GIGA's Table I: their objects, side view) | 87.9 | 86.0 | 69.8 | 51.1 | | |" in table
+    assert "| random | 0 | 9 |" in table  # failures by cause: approach collision, slipped during the lift
+    readme = tmp_path / "README.md"
+    readme.write_text("<!-- results:sim_grasp:start -->\n<!-- results:sim_grasp:end -->\n")
+    single_run("sim_grasp", tmp_path / "sim_grasp_v1", readme)
+    assert "`python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/sim_grasp_v1`" in readme.read_text()
