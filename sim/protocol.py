@@ -206,7 +206,8 @@ def summarize(rows: list[dict]) -> dict:
         if not r["success"]:
             causes[r["outcome"]] = causes.get(r["outcome"], 0) + 1
     return {"rounds": len(rounds), "attempts": len(executed), "successes": successes, "objects": placed,
-            "gsr": successes / len(executed) if executed else 0.0, "dr": successes / placed if placed else 0.0,
+            # no executed grasp: GSR is undefined (None), DR is 0
+            "gsr": successes / len(executed) if executed else None, "dr": successes / placed if placed else 0.0,
             "causes": dict(sorted(causes.items()))}
 
 

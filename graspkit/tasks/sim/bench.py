@@ -126,8 +126,11 @@ def top_down(cfg: SimConfig):
 
 
 # ---------------------------------------------------------------------- the table
-def _pct(values: list[float]) -> str:
-    a = 100 * np.asarray(values, float)
+def _pct(values: list[float | None]) -> str:
+    """Mean ± std (%) over seeds; seeds where nothing was attempted have no GSR and are left out."""
+    a = 100 * np.asarray([v for v in values if v is not None], float)
+    if not len(a):
+        return "no attempt"
     return f"{a.mean():.1f} ± {a.std():.1f}" if len(a) > 1 else f"{a.mean():.1f}"
 
 
@@ -144,8 +147,8 @@ def table(jobs: list[dict]) -> str:
         for scene in ("packed", "pile"):
             js = by[planner].get(scene, [])
             cells += [_pct([j["gsr"] for j in js]), _pct([j["dr"] for j in js])] if js else ["", ""]
-        js = by[planner].get("single", [])
-        cells.append(_pct([j["gsr"] for j in js]) if js else "")
+        js = by[planner].get("single", [])  # objects lifted / trials (a trial with no grasp proposed fails)
+        cells.append(_pct([j["dr"] for j in js]) if js else "")
         attempts = sum(j["attempts"] for s in by[planner].values() for j in s)
         lines.append(f"| {planner} | " + " | ".join(cells) + f" | {attempts} |")
     for name, row in PUBLISHED.items():
@@ -233,10 +236,15 @@ def main(argv=None) -> None:
                 m = run_job(pl, scene, seed, cfg, assets, job_dir, args.rounds, args.objects, args.poses,
                             not args.no_pictures, reach)
                 jobs.append(m)
-                print(f"{pl.name} {scene} seed {seed}: GSR {100 * m['gsr']:.1f} %, DR {100 * m['dr']:.1f} % "
-                      f"({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
+                print(one_line(m))
     path = write_summary(out, jobs)
     print(f"\n{path.read_text()}records: {out}")
+
+
+def one_line(m: dict) -> str:
+    gsr = "no attempt" if m["gsr"] is None else f"{100 * m['gsr']:.1f} %"
+    return (f"{m['planner']} {m['scene']} seed {m['seed']}: GSR {gsr}, DR {100 * m['dr']:.1f} % "
+            f"({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
 
 
 def _slug(name: str) -> str:
@@ -263,9 +271,8 @@ def hydra_job(cfg) -> float:
     metrics["left_out"] = left_out
     metrics["meshes"] = sorted(assets)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
-    print(f"{planner.name} {cfg.scene} seed {cfg.seed}: GSR {100 * metrics['gsr']:.1f} %, DR {100 * metrics['dr']:.1f} % "
-          f"({metrics['successes']}/{metrics['attempts']} grasps, {metrics['objects']} objects)")
-    return float(metrics["gsr"])
+    print(one_line(metrics))
+    return float(metrics["gsr"] or 0.0)
 
 
 if __name__ == "__main__":
