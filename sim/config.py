@@ -67,6 +67,15 @@ class ExecutionConfig:
 
 
 @dataclass
+class TopDownConfig:
+    """How the top-down planners' image grasps become executed grasps (graspkit/tasks/sim/planners.py)."""
+
+    grasp_depth: float = 0.005  # m below the highest point under the open fingers
+    table_clearance: float = 0.005  # m kept between the fingertips and the table
+    collision_check: bool = True  # drop grasps whose open fingers or palm would land on the depth cloud
+
+
+@dataclass
 class ArmConfig:
     """The scene paper's PUMA560 beside the table, for the reach filter (perception/puma560.py)."""
 
@@ -92,6 +101,7 @@ class SimConfig:
     camera: CameraConfig = field(default_factory=CameraConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     arm: ArmConfig = field(default_factory=ArmConfig)
+    top_down: TopDownConfig = field(default_factory=TopDownConfig)
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "SimConfig":
@@ -107,7 +117,7 @@ class SimConfig:
                 section["base_xyz"] = tuple(float(v) for v in section["base_xyz"])
             parts[f.name] = f.default_factory().__class__(**section)
         if d:
-            raise GraspkitError(f"unknown sim section(s): {', '.join(sorted(d))} (known: world, objects, gripper, camera, execution, arm)")
+            raise GraspkitError(f"unknown sim section(s): {', '.join(sorted(d))} (known: world, objects, gripper, camera, execution, arm, top_down)")
         cfg = cls(**parts)
         if cfg.camera.noise not in ("calibrated", "dex", "none"):
             raise GraspkitError(f"sim.camera.noise must be calibrated, dex or none, not '{cfg.camera.noise}'")

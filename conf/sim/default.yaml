@@ -43,3 +43,7 @@ arm:  # the scene paper's PUMA560 (the reach filter, simulate.py puma560=true)
   base_xyz: [-0.55, 0.0, -0.35]  # m: the arm's base in the world (table top z = 0, workspace centre at 0)
   base_yaw_deg: 0.0
   flange_offset: 0.05625  # m: wrist centre to tool flange
+top_down:  # how the top-down planners' image grasps become executed grasps (every planner alike)
+  grasp_depth: 0.005  # m below the highest point under the open fingers (tuned on train meshes)
+  table_clearance: 0.005  # m kept between the fingertips and the table
+  collision_check: true  # drop grasps whose open fingers or palm would land on the depth cloud

@@ -121,8 +121,10 @@ def load_reach(cfg: SimConfig):
 def top_down(cfg: SimConfig):
     from graspkit.tasks.sim.planners import TopDown
 
-    return TopDown(finger_length=cfg.gripper.finger_length, max_opening=cfg.gripper.max_opening,
-                   workspace=cfg.world.workspace)
+    t = cfg.top_down
+    return TopDown(grasp_depth=t.grasp_depth, table_clearance=t.table_clearance, collision_check=t.collision_check,
+                   finger_length=cfg.gripper.finger_length, max_opening=cfg.gripper.max_opening,
+                   palm_above_tcp=cfg.gripper.tcp_offset - 0.05, workspace=cfg.world.workspace)
 
 
 # ---------------------------------------------------------------------- the table

@@ -3,8 +3,10 @@ exports (scene, grasp2d) and two trivial baselines.
 
 Every planner here is top-down: it picks a point and a closing direction in the image, and the
 grasp approaches straight down (world -z) with the closing direction made horizontal, its depth
-set from the cloud under the fingers (`TopDown`). The hand opens fully for the approach; the
-planner's opening is recorded.
+set from the cloud under the fingers (`TopDown`). Every planner's grasps then pass one check on
+the depth cloud, as a robot's executor would: grasps whose open fingers or palm would land on
+something are dropped (`TopDown.clear`). The hand opens fully for the approach; the planner's
+opening is recorded.
 
 - scene export: the scene paper's pipeline (segmentation, region properties, a grasp across
   the major axis at the object's depth); objects whose grasp would land the open fingers on
@@ -38,9 +40,13 @@ class TopDown:
     grasp_depth: float = 0.005  # m below the top under the fingers (fingertips 3 cm down): tuned on train meshes
     finger_length: float = 0.05  # m
     finger_width: float = 0.02  # m
+    finger_thickness: float = 0.012  # m
+    palm: tuple = (0.20, 0.06)  # m: the palm's extent along and across the closing direction
+    palm_above_tcp: float = 0.0334  # m from the grasp point up to the palm's underside
     table_clearance: float = 0.005  # m between the fingertips and the table
     max_opening: float = 0.08  # m
     workspace: float = 0.30  # m: planners ignore what lies outside the workspace square
+    collision_check: bool = True  # drop grasps whose open fingers or palm would land on the cloud
 
     def grasp(self, point, closing, width: float, score: float, cloud: np.ndarray | None = None) -> Grasp | None:
         c = np.asarray(closing, float).copy()
@@ -64,6 +70,31 @@ class TopDown:
         across = d @ np.array([-x[1], x[0]])
         inside = (np.abs(along) <= self.max_opening / 2 + self.finger_width / 2) & (np.abs(across) <= self.finger_width / 2)
         return float(np.percentile(cloud[inside, 2], 98)) if inside.sum() >= 5 else default
+
+    def clear(self, grasp: Grasp, cloud: np.ndarray, margin: float = 0.005, min_points: int = 3) -> bool:
+        """Whether the open hand reaches the grasp without landing on the cloud (N x 3, world):
+        no point (beyond `min_points` of noise) inside either finger's footprint above the
+        fingertips, nor inside the palm's footprint above its underside, `margin` around each."""
+        if not self.collision_check:
+            return True
+        T = grasp.T_world_grasp
+        x = T[:3, 0]
+        d = cloud[:, :2] - T[:2, 3]
+        along, across = d @ x[:2], d @ np.array([-x[1], x[0]])
+        z = cloud[:, 2]
+        tip = T[2, 3] - self.finger_length / 2
+        offset = self.max_opening / 2 + self.finger_thickness / 2
+        for side in (-1, 1):
+            inside = (np.abs(along - side * offset) <= self.finger_thickness / 2 + margin) & \
+                     (np.abs(across) <= self.finger_width / 2 + margin) & (z > tip + margin / 2)
+            if inside.sum() >= min_points:
+                return False
+        palm = (np.abs(along) <= self.palm[0] / 2 + margin) & (np.abs(across) <= self.palm[1] / 2 + margin) & \
+               (z > T[2, 3] + self.palm_above_tcp)
+        return bool(palm.sum() < min_points)
+
+    def keep_clear(self, grasps: list[Grasp], cloud: np.ndarray) -> list[Grasp]:
+        return [g for g in grasps if self.clear(g, cloud)]
 
     def from_robot_grasp(self, robot_grasp: dict, score: float, cloud: np.ndarray) -> Grasp | None:
         """The top-down grasp at a predictor's `robot_grasp` (its pose in the world), or None
@@ -92,32 +123,39 @@ def valid_points(sensor: SensorInput) -> np.ndarray:
 
 
 class TrivialPlanner:
-    """highest: the highest point in the workspace; random: a random pixel at least `min_height`
-    above the table. Both with a random closing direction and the full opening."""
+    """highest: the highest point in the workspace; random: a random point at least `min_height`
+    above the table. Both with random closing directions and the full opening."""
 
     view = "overhead"
 
-    def __init__(self, kind: str, top_down: TopDown | None = None, min_height: float = 0.01):
+    def __init__(self, kind: str, top_down: TopDown | None = None, min_height: float = 0.01, candidates: int = 8):
         if kind not in TRIVIAL:
             raise GraspkitError(f"unknown trivial planner '{kind}' ({', '.join(TRIVIAL)})")
         self.name, self.kind = kind, kind
         self.top_down = top_down or TopDown()
         self.min_height = min_height
+        self.candidates = candidates
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
-        pts = world_cloud(sensor).reshape(-1, 3)
+        """highest: the highest point at `candidates` random closing directions; random:
+        `candidates` random (pixel, direction) pairs; the first whose hand clears the cloud."""
+        cloud = valid_points(sensor)
         half = self.top_down.workspace / 2
-        ok = np.isfinite(pts[:, 2]) & (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > self.min_height)
+        ok = (np.abs(cloud[:, 0]) <= half) & (np.abs(cloud[:, 1]) <= half) & (cloud[:, 2] > self.min_height)
         if not ok.any():
             return []
-        cand = pts[ok]
+        cand = cloud[ok]
         if self.kind == "highest":
-            p = cand[int(np.argmax(cand[:, 2]))]
+            points = [cand[int(np.argmax(cand[:, 2]))]] * self.candidates
         else:
-            p = cand[int(rng.integers(len(cand)))]
-        a = rng.uniform(0, np.pi)
-        g = self.top_down.grasp(p, [np.cos(a), np.sin(a), 0.0], self.top_down.max_opening, 1.0, cand)
-        return [g] if g is not None else []
+            points = [cand[int(i)] for i in rng.integers(len(cand), size=self.candidates)]
+        grasps = []
+        for p in points:
+            a = rng.uniform(0, np.pi)
+            g = self.top_down.grasp(p, [np.cos(a), np.sin(a), 0.0], self.top_down.max_opening, 1.0, cloud)
+            if g is not None:
+                grasps.append(g)
+        return self.top_down.keep_clear(grasps, cloud)[:1]
 
 
 def _camera(sensor: SensorInput):
@@ -148,13 +186,13 @@ class ScenePlanner:
                 blocked = bool(o["grasp"]["collision"]) or o["robot_grasp"]["width_m"] > self.top_down.max_opening
                 ranked.append((blocked, -g.T_world_grasp[2, 3], g))
         ranked.sort(key=lambda t: (t[0], t[1]))
-        return [g for _, _, g in ranked]
+        return self.top_down.keep_clear([g for _, _, g in ranked], cloud)
 
 
 class Grasp2DPlanner:
     view = "overhead"
 
-    def __init__(self, export_dir: Path, top_down: TopDown | None = None, top_k: int = 5):
+    def __init__(self, export_dir: Path, top_down: TopDown | None = None, top_k: int = 10):
         from graspkit.tasks.grasp2d.predictor import Grasp2DPredictor
 
         self.predictor = Grasp2DPredictor(export_dir)
@@ -166,7 +204,7 @@ class Grasp2DPlanner:
         result = self.predictor.predict(sensor.rgb, sensor.depth.astype(np.float32), _camera(sensor), self.top_k)
         cloud = valid_points(sensor)
         grasps = (self.top_down.from_robot_grasp(g["robot_grasp"], g["quality"], cloud) for g in result["grasps"])
-        return [g for g in grasps if g is not None]
+        return self.top_down.keep_clear([g for g in grasps if g is not None], cloud)
 
 
 def load_planner(spec: str, top_down: TopDown | None = None):
