@@ -204,3 +204,10 @@ def test_the_table_experiment_composes_locally_and_for_slurm():
         slurm = compose("simulate", overrides=["experiment=sim_grasp", "hydra/launcher=slurm"], return_hydra_config=True)
         assert "submitit" in slurm.hydra.launcher._target_
     assert SimConfig.from_dict(dict(cfg.sim)) == SimConfig()
+
+
+def test_sim_cli_set_overrides_are_checked():
+    from graspkit.tasks.sim.bench import main
+
+    assert "--set takes SECTION.KEY=VALUE" in one_line_error_in_process(main, "highest", "--set", "collision_check")
+    assert "unknown sim.top_down setting" in one_line_error_in_process(main, "highest", "--set", "top_down.depth=1")

@@ -211,6 +211,8 @@ def main(argv=None) -> None:
     p.add_argument("--view", default=None, choices=("overhead", "side"), help="camera placement (default: the planner's)")
     p.add_argument("--noise", default=None, choices=("calibrated", "dex", "none"), help="depth noise model")
     p.add_argument("--puma560", action="store_true", help="execute only grasps the PUMA560 (sim.arm) can reach")
+    p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                   help="override one sim setting, e.g. top_down.collision_check=false (repeatable)")
     p.add_argument("--out", default=None, help="folder for records and pictures (default logs/sim/cli/<time>)")
     p.add_argument("--no-pictures", action="store_true")
     args = p.parse_args(argv)
@@ -218,6 +220,14 @@ def main(argv=None) -> None:
         if v < 1:
             raise GraspkitError(f"--{name} must be at least 1")
     overrides = {"camera": {"noise": args.noise}} if args.noise else {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        section, dot, name = key.partition(".")
+        if not sep or not dot:
+            raise GraspkitError(f"--set takes SECTION.KEY=VALUE, not '{item}'")
+        import yaml
+
+        overrides.setdefault(section, {})[name] = yaml.safe_load(value)
     cfg = read_sim_config(args.config, overrides)
     from graspkit.tasks.sim.planners import load_planner
 
