@@ -76,7 +76,8 @@ class Recorder:
 
     def add(self, row: dict, obs: Observation | None = None, grasp: Grasp | None = None) -> None:
         if self.pictures is not None and obs is not None:
-            name = f"{row['planner']}_{row['scene']}_{row['round_seed']}_{row['attempt']:02d}.jpg"
+            planner = "".join(c if c.isalnum() else "_" for c in row["planner"]).strip("_")
+            name = f"{planner}_{row['scene']}_{row['round_seed']}_{row['attempt']:02d}.jpg"
             draw_attempt(obs, grasp, row["outcome"], self.pictures / name)
             row["picture"] = name
         self.rows.append(row)
