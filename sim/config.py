@@ -72,7 +72,7 @@ class TopDownConfig:
 
     grasp_depth: float = 0.005  # m below the highest point under the open fingers
     table_clearance: float = 0.005  # m kept between the fingertips and the table
-    collision_check: bool = True  # drop grasps whose open fingers or palm would land on the depth cloud
+    collision_check: bool = True  # rank last the grasps whose open fingers or palm would land on the depth cloud
 
 
 @dataclass

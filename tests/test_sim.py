@@ -211,3 +211,19 @@ def test_sim_cli_set_overrides_are_checked():
 
     assert "--set takes SECTION.KEY=VALUE" in one_line_error_in_process(main, "highest", "--set", "collision_check")
     assert "unknown sim.top_down setting" in one_line_error_in_process(main, "highest", "--set", "top_down.depth=1")
+
+
+def test_collision_check_ranks_grasps_whose_hand_lands_on_the_cloud_last():
+    from graspkit.tasks.sim.planners import TopDown
+
+    # a 5 x 5 cm box, 10 cm tall, as a cloud of its top face, on a table
+    g = np.linspace(-0.025, 0.025, 11)
+    top = np.array([[x, y, 0.10] for x in g for y in g])
+    table = np.array([[x, y, 0.0] for x in np.linspace(-0.2, 0.2, 81) for y in np.linspace(-0.2, 0.2, 81)])
+    cloud = np.vstack([top, table])
+    td = TopDown()
+    straddles = Grasp(top_down_grasp(0.0, 0.0, 0.095), 0.08, 0.5)  # the fingers pass either side of the box
+    beside = Grasp(top_down_grasp(0.05, 0.0, 0.095), 0.08, 0.9)  # one finger lands on its top
+    assert td.clear(straddles, cloud) and not td.clear(beside, cloud)
+    assert td.keep_clear([beside, straddles], cloud) == [straddles, beside]
+    assert TopDown(collision_check=False).keep_clear([beside, straddles], cloud) == [beside, straddles]

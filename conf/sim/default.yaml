@@ -46,4 +46,4 @@ arm:  # the scene paper's PUMA560 (the reach filter, simulate.py puma560=true)
 top_down:  # how the top-down planners' image grasps become executed grasps (every planner alike)
   grasp_depth: 0.005  # m below the highest point under the open fingers (tuned on train meshes)
   table_clearance: 0.005  # m kept between the fingertips and the table
-  collision_check: true  # drop grasps whose open fingers or palm would land on the depth cloud
+  collision_check: true  # rank last the grasps whose open fingers or palm would land on the depth cloud

@@ -5,7 +5,7 @@ Every planner here is top-down: it picks a point and a closing direction in the 
 grasp approaches straight down (world -z) with the closing direction made horizontal, its depth
 set from the cloud under the fingers (`TopDown`). Every planner's grasps then pass one check on
 the depth cloud, as a robot's executor would: grasps whose open fingers or palm would land on
-something are dropped (`TopDown.clear`). The hand opens fully for the approach; the planner's
+something go last (`TopDown.clear`). The hand opens fully for the approach; the planner's
 opening is recorded.
 
 - scene export: the scene paper's pipeline (segmentation, region properties, a grasp across
@@ -46,7 +46,7 @@ class TopDown:
     table_clearance: float = 0.005  # m between the fingertips and the table
     max_opening: float = 0.08  # m
     workspace: float = 0.30  # m: planners ignore what lies outside the workspace square
-    collision_check: bool = True  # drop grasps whose open fingers or palm would land on the cloud
+    collision_check: bool = True  # rank last the grasps whose open fingers or palm would land on the cloud
 
     def grasp(self, point, closing, width: float, score: float, cloud: np.ndarray | None = None) -> Grasp | None:
         c = np.asarray(closing, float).copy()
@@ -94,7 +94,10 @@ class TopDown:
         return bool(palm.sum() < min_points)
 
     def keep_clear(self, grasps: list[Grasp], cloud: np.ndarray) -> list[Grasp]:
-        return [g for g in grasps if self.clear(g, cloud)]
+        """The grasps whose hand clears the cloud first (in their order), then the others: a
+        planner proposes nothing only when it finds nothing at all."""
+        clear = [self.clear(g, cloud) for g in grasps]
+        return [g for g, c in zip(grasps, clear) if c] + [g for g, c in zip(grasps, clear) if not c]
 
     def from_robot_grasp(self, robot_grasp: dict, score: float, cloud: np.ndarray) -> Grasp | None:
         """The top-down grasp at a predictor's `robot_grasp` (its pose in the world), or None
@@ -138,7 +141,8 @@ class TrivialPlanner:
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
         """highest: the highest point at `candidates` random closing directions; random:
-        `candidates` random (pixel, direction) pairs; the first whose hand clears the cloud."""
+        `candidates` random (pixel, direction) pairs; the first whose hand clears the cloud
+        (else the first)."""
         cloud = valid_points(sensor)
         half = self.top_down.workspace / 2
         ok = (np.abs(cloud[:, 0]) <= half) & (np.abs(cloud[:, 1]) <= half) & (cloud[:, 2] > self.min_height)
