@@ -14,6 +14,7 @@ planners:
   ggcnn2: ${paths.log_dir}/sim_exports/ggcnn2/export
   grconvnet: ${paths.log_dir}/sim_exports/grconvnet/export
   grasp_unet: ${paths.log_dir}/sim_exports/grasp_unet/export
+  random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
 scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
 rounds: 10  # rounds of clutter removal (pile, packed)
 objects: 5  # objects per round

@@ -199,7 +199,7 @@ def test_the_table_experiment_composes_locally_and_for_slurm():
 
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("simulate", overrides=["experiment=sim_grasp"], return_hydra_config=True)
-        assert cfg.hydra.sweeper.params.planner.split(",")[-2:] == ["highest", "random"]
+        assert cfg.hydra.sweeper.params.planner.split(",")[-3:] == ["random_x8", "highest", "random"]
         assert "joblib" in cfg.hydra.launcher._target_ and cfg.meshes == "test"
         slurm = compose("simulate", overrides=["experiment=sim_grasp", "hydra/launcher=slurm"], return_hydra_config=True)
         assert "submitit" in slurm.hydra.launcher._target_

@@ -136,6 +136,11 @@ def _pct(values: list[float | None]) -> str:
     return f"{a.mean():.1f} ± {a.std():.1f}" if len(a) > 1 else f"{a.mean():.1f}"
 
 
+def _order(planner: str):
+    """Rows: the planners, then the sampling baseline, then the trivial ones."""
+    return (planner in ("highest", "random"), "collision-checked" in planner, planner)
+
+
 def table(jobs: list[dict]) -> str:
     """Markdown: one row per planner (pile and packed GSR / DR, single-object success; mean ±
     std over seeds), then GIGA's published rows, marked as theirs."""
@@ -144,7 +149,7 @@ def table(jobs: list[dict]) -> str:
         by.setdefault(j["planner"], {}).setdefault(j["scene"], []).append(j)
     lines = ["| planner | packed GSR (%) | packed DR (%) | pile GSR (%) | pile DR (%) | single objects (%) | attempts |",
              "|---|---|---|---|---|---|---|"]
-    for planner in sorted(by, key=lambda p: (p in ("highest", "random"), p)):
+    for planner in sorted(by, key=_order):
         cells = []
         for scene in ("packed", "pile"):
             js = by[planner].get(scene, [])
@@ -170,7 +175,7 @@ def causes_table(jobs: list[dict]) -> str:
             t[cause] = t.get(cause, 0) + n
     causes = [c for c in CAUSES if c != "success" and any(c in t for t in totals.values())]
     lines = ["| planner | " + " | ".join(causes) + " |", "|---|" + "---|" * len(causes)]
-    for planner in sorted(totals, key=lambda p: (p in ("highest", "random"), p)):
+    for planner in sorted(totals, key=_order):
         lines.append(f"| {planner} | " + " | ".join(str(totals[planner].get(c, 0)) for c in causes) + " |")
     return "\n".join(lines) + "\n"
 
@@ -199,7 +204,8 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
 def main(argv=None) -> None:
     p = OneLineArgumentParser(prog="graspkit sim", description="Run grasp planners through simulated clutter removal "
                               "(PyBullet; the VGN/GIGA protocol) and print GSR / DR.")
-    p.add_argument("planners", nargs="+", help="highest, random, or export folders (scene or grasp2d exports)")
+    p.add_argument("planners", nargs="+", help="highest, random (random:8: 8 collision-checked samples), or export "
+                   "folders (scene or grasp2d exports)")
     p.add_argument("--scenes", nargs="+", default=["pile", "packed"], choices=SCENES)
     p.add_argument("--rounds", type=int, default=10, help="rounds per scene type and seed")
     p.add_argument("--seeds", type=int, nargs="+", default=[0])

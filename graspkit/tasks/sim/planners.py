@@ -127,14 +127,19 @@ def valid_points(sensor: SensorInput) -> np.ndarray:
 
 class TrivialPlanner:
     """highest: the highest point in the workspace; random: a random point at least `min_height`
-    above the table. Both with random closing directions and the full opening."""
+    above the table. Both with a random closing direction and the full opening. With more than
+    one candidate (`random:8`), the collision check picks among them: a sampling planner with
+    a geometric check and nothing learned, between the trivial baselines and the planners."""
 
     view = "overhead"
 
-    def __init__(self, kind: str, top_down: TopDown | None = None, min_height: float = 0.01, candidates: int = 8):
+    def __init__(self, kind: str, top_down: TopDown | None = None, min_height: float = 0.01, candidates: int = 1):
         if kind not in TRIVIAL:
             raise GraspkitError(f"unknown trivial planner '{kind}' ({', '.join(TRIVIAL)})")
-        self.name, self.kind = kind, kind
+        if candidates < 1:
+            raise GraspkitError(f"a {kind} planner needs at least 1 candidate, not {candidates}")
+        self.name = kind if candidates == 1 else f"{kind} x{candidates} (collision-checked samples)"
+        self.kind = kind
         self.top_down = top_down or TopDown()
         self.min_height = min_height
         self.candidates = candidates
@@ -212,10 +217,13 @@ class Grasp2DPlanner:
 
 
 def load_planner(spec: str, top_down: TopDown | None = None):
-    """A planner from its name: `highest`, `random`, or an export folder of a task that plans
-    grasps (scene, grasp2d). Anything else is a one-line error."""
-    if spec in TRIVIAL:
-        return TrivialPlanner(spec, top_down)
+    """A planner from its name: `highest`, `random` (`random:8`: 8 collision-checked samples), or
+    an export folder of a task that plans grasps (scene, grasp2d). Anything else is a one-line error."""
+    kind, sep, count = spec.partition(":")
+    if kind in TRIVIAL:
+        if sep and not count.isdigit():
+            raise GraspkitError(f"planner '{spec}': the candidates after ':' must be a whole number")
+        return TrivialPlanner(kind, top_down, candidates=int(count) if sep else 1)
     folder = Path(spec)
     from graspkit import export as ex
 
