@@ -44,6 +44,9 @@ def single_run(name: str, run: Path, readme: Path | None = None) -> None:
              f"`python scripts/readme_results.py {name} logs/{run.name}`).\n\n"
              f"{table.read_text()}<!-- results:{name}:end -->")
     replace_block(name, block, readme)
+    if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
+        RESULTS.mkdir(parents=True, exist_ok=True)
+        (RESULTS / f"{name}.json").write_text((run / "summary.json").read_text())
     print(f"README.md: {name} results from {run}")
 
 

@@ -286,9 +286,12 @@ def hydra_job(cfg) -> float:
     out = Path(cfg.paths.output_dir)
     metrics = run_job(planner, str(cfg.scene), int(cfg.seed), sim_cfg, assets, out, int(cfg.rounds), int(cfg.objects),
                       int(cfg.poses), bool(cfg.pictures), load_reach(sim_cfg) if cfg.get("puma560") else None)
+    from graspkit.environment import environment
+
     metrics["left_out"] = left_out
     metrics["meshes"] = sorted(assets)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
+    (out / "environment.json").write_text(json.dumps(environment(), indent=2, sort_keys=True) + "\n")
     print(one_line(metrics))
     return float(metrics["gsr"] or 0.0)
 
