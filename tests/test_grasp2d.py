@@ -273,8 +273,8 @@ def test_first_fold_script_runs_one_split(capsys):
 
 def test_grasp2d_export_plans_in_the_simulator_and_reports_puma560_joints(tiny_run, sim_boxes):
     """The physics benchmark's adapter: the net's best pixels, through the depth and K, become
-    top-down grasps at the surface under them; with `arm: puma560` in the camera, predict adds
-    the arm's joints."""
+    top-down grasps at the top under the fingers, those whose hand clears the cloud first; with
+    `arm: puma560` in the camera, predict adds the arm's joints."""
     from graspkit.tasks.grasp2d.predictor import Grasp2DPredictor
     from graspkit.tasks.sim.planners import Grasp2DPlanner, TopDown, valid_points
     from perception.grasp_pose import CameraConfig
@@ -283,9 +283,14 @@ def test_grasp2d_export_plans_in_the_simulator_and_reports_puma560_joints(tiny_r
     sensor, _ = sim_box_sensor(sim_boxes[1])
     top_down = TopDown(workspace=10.0)
     grasps = Grasp2DPlanner(tiny_run / "export", top_down).plan(sensor, np.random.default_rng(0))
-    assert 1 <= len(grasps) <= 5
-    assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
+    assert 1 <= len(grasps) <= 10
     cloud = valid_points(sensor)
+    # grasps whose hand clears the cloud first, each part best first
+    clear = [top_down.clear(g, cloud) for g in grasps]
+    assert clear == sorted(clear, reverse=True)
+    for part in (True, False):
+        scores = [g.score for g, c in zip(grasps, clear) if c == part]
+        assert scores == sorted(scores, reverse=True)
     for g in grasps:
         T = g.T_world_grasp
         assert T[:3, 2] == pytest.approx([0, 0, -1]) and abs(T[2, 0]) < 1e-9
