@@ -215,16 +215,40 @@ class GraspkitAPI(ls.LitAPI):
         return {"result": output}
 
 
-def _stoppable() -> None:
-    """Ctrl-C / SIGINT stops the server even when its parent ignored or blocked SIGINT: a
-    process inherits an ignored signal (a parent that ran Lightning's interrupt handling, a
-    shell's background job), and LitServe then never sees the KeyboardInterrupt it shuts down on."""
+DRAIN_S = 10  # seconds a stopping server gives its in-flight requests (LitServe's uvicorn default: 30)
+
+
+_MAIN_PID = None  # the process that called serve()
+
+
+def _interrupt(signum, frame):
+    """SIGTERM in the server's main process: LitServe's shutdown (it runs on KeyboardInterrupt).
+    LitServe's API servers are forked and inherit this handler; uvicorn drains them on SIGTERM
+    and then raises the signal again, which here ends them as SIGTERM's default does."""
+    import os
     import signal
 
+    if os.getpid() != _MAIN_PID:
+        signal.signal(signum, signal.SIG_DFL)
+        os.kill(os.getpid(), signum)
+        return
+    raise KeyboardInterrupt
+
+
+def _stoppable() -> None:
+    """SIGINT (Ctrl-C) and SIGTERM (what systemd, Docker and Kubernetes send) both run LitServe's
+    own graceful shutdown: its API servers drain their requests and every worker is stopped.
+    With SIGTERM's default action the main process alone died, and its workers lived on, orphaned,
+    still answering on the port. SIGINT is restored even when the parent ignored or blocked it (a
+    process inherits that: Lightning's interrupt handling, a shell's background job)."""
+    import os
+    import signal
+
+    global _MAIN_PID
+    _MAIN_PID = os.getpid()
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    if signal.getsignal(signal.SIGTERM) == signal.SIG_IGN:
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGTERM, _interrupt)
 
 
 def serve(export_dir: str, host: str = "127.0.0.1", port: int = 8000, max_mb: float = 20.0,
@@ -241,4 +265,5 @@ def serve(export_dir: str, host: str = "127.0.0.1", port: int = 8000, max_mb: fl
     server = ls.LitServer(GraspkitAPI(str(export_dir)), accelerator="cpu", devices=1, workers_per_device=1,
                           timeout=timeout, model_metadata=metadata,
                           middlewares=[(RequestGuard, {"max_bytes": int(max_mb * 2**20)})])
+    server.uvicorn_graceful_timeout = DRAIN_S
     server.run(host=host, port=int(port), generate_client_file=False)

@@ -63,14 +63,14 @@ class Client:
 
 class LocalServer(Client):
     """`python -m graspkit serve EXPORT` on a free 127.0.0.1 port; entering waits for /health,
-    leaving stops it with SIGINT (Ctrl-C) and keeps its exit code and log."""
+    leaving stops it with `stop_signal` (SIGINT: Ctrl-C; SIGTERM) and keeps its exit code and log."""
 
-    def __init__(self, export, timeout: float = 90):
+    def __init__(self, export, timeout: float = 90, stop_signal: int = signal.SIGINT):
         with socket.socket() as sock:
             sock.bind(("127.0.0.1", 0))
             self.port = sock.getsockname()[1]
         super().__init__(f"http://127.0.0.1:{self.port}")
-        self.export, self.timeout = export, timeout
+        self.export, self.timeout, self.stop_signal = export, timeout, stop_signal
         self.returncode, self.log = None, ""
 
     def __enter__(self):
@@ -92,11 +92,11 @@ class LocalServer(Client):
         os.killpg(self.proc.pid, signal.SIGKILL)
         raise RuntimeError("server did not become healthy")
 
-    # LitServe's own shutdown may take its uvicorn graceful timeout (30 s) plus 5 s per worker
+    # LitServe's own shutdown may take the server's drain time (graspkit.serve.DRAIN_S) plus 5 s per worker
     SHUTDOWN_S = 60
 
     def __exit__(self, *exc):
-        self.proc.send_signal(signal.SIGINT)
+        self.proc.send_signal(self.stop_signal)
         try:
             self.returncode = self.proc.wait(timeout=self.SHUTDOWN_S)
         except subprocess.TimeoutExpired:

@@ -259,3 +259,50 @@ def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path):
     assert_one_line_error(run_cli("-m", "graspkit", "serve", tmp_path / "missing"))
     assert_one_line_error(run_cli("-m", "graspkit", "serve", out / "export", "--port", "70000"))
     assert_one_line_error(run_cli("-m", "graspkit", "serve"))
+
+
+@pytest.mark.slow
+def test_server_stops_on_sigterm_with_all_its_processes_and_frees_the_port(svm_run):
+    """`kill -TERM` (systemd, Docker, Kubernetes): a request in flight gets its answer or a 503,
+    then no process of the server's tree is alive within 15 s, and the port binds again."""
+    import os
+    import signal
+    import socket
+    import threading
+    import time
+
+    from graspkit.serve_client import LocalServer
+
+    out, _ = svm_run
+    server = LocalServer(out / "export", stop_signal=signal.SIGTERM)
+    answers = []
+    with server as s:
+        assert s.post_json({"text": "a pen"})[0] == 200
+        pgid = os.getpgid(s.proc.pid)
+
+        def ask():
+            try:
+                answers.append(s.post_json({"text": "a cup"})[0])
+            except OSError as exc:  # a dropped connection: neither an answer nor a 503
+                answers.append(type(exc).__name__)
+
+        in_flight = threading.Thread(target=ask)
+        in_flight.start()
+        time.sleep(0.05)
+        started = time.monotonic()
+    in_flight.join(timeout=20)
+    assert answers and answers[0] in (200, 503), answers
+    deadline = started + 15
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.2)
+    else:
+        os.killpg(pgid, signal.SIGKILL)
+        pytest.fail("processes of the server's tree outlived SIGTERM by 15 s")
+    assert server.returncode == 0 and "Traceback" not in server.log
+    with socket.socket() as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind(("127.0.0.1", server.port))
