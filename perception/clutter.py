@@ -31,6 +31,22 @@ class ClutterConfig:
     camera_tilt_deg: float = 20.0  # from straight down
     distractor: str = "random"  # random | wall | gripper | none
     capture: CaptureConfig = field(default_factory=lambda: CaptureConfig(max_range=2.0))
+    randomize: "RandomizeConfig | None" = None  # domain randomization (None: the calibrated renderer above)
+
+
+@dataclass
+class RandomizeConfig:
+    """Randomized rendering, drawn per scene from its own random stream (so that the objects'
+    placement is the scene seed's, whatever is randomized). Each range is (low, high)."""
+
+    sensors: tuple = ("calibrated", "structured_light", "active_stereo")  # perception/sensors.py, one per scene
+    distractors: tuple = ("wall", "gripper", "shelf", "bin", "kuka", "franka")  # one or two per scene
+    camera_height: tuple = (0.55, 1.0)  # m above the table top
+    camera_tilt_deg: tuple = (0.0, 35.0)
+    focal_px: tuple = (450.0, 620.0)
+    table_colour: bool = True  # a random table colour and texture scale (else the wood)
+    texture_scale: tuple = (10.0, 80.0)  # texture cells per metre
+    light: bool = True  # a random light direction and ambient share (else a headlight)
 
 
 @dataclass
@@ -115,10 +131,11 @@ def add_mesh(scene, vertices, triangles) -> int:
 
 
 def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, height: int, palette: dict, rng,
-              texture_scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+              texture_scale: float, light=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray-cast one pinhole view: (RGB uint8 with Lambertian shading x the world-fixed texture x
     each geometry's palette colour, plus 2 grey levels of noise; z-depth, NaN where no hit;
-    geometry id per pixel)."""
+    geometry id per pixel). Shading is a headlight, or with `light` = (unit direction towards
+    the light, ambient share) a directional light."""
     import open3d as o3d
 
     K_rays = np.asarray(K, float).copy()
@@ -130,7 +147,11 @@ def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, heig
     valid = np.isfinite(t)
     points = r[..., :3] + r[..., 3:] * np.where(valid, t, 0)[..., None]
     view = r[..., 3:] / np.linalg.norm(r[..., 3:], axis=-1, keepdims=True)
-    shade = np.clip(np.abs((hit["primitive_normals"].numpy() * view).sum(-1)), 0, 1)
+    normals = hit["primitive_normals"].numpy()
+    shade = np.clip(np.abs((normals * view).sum(-1)), 0, 1)
+    if light is not None:
+        direction, ambient = light
+        shade = ambient + (1 - ambient) * np.clip(np.abs(normals @ np.asarray(direction, np.float32)), 0, 1)
     tex = np.zeros(t.shape)
     flat = valid.ravel()
     tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], texture_scale, 1 + geom.ravel()[flat] % 7)
@@ -160,28 +181,88 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     table = add(*_box((-hx, -hy, -0.03), (hx, hy, 0.0)))
     floor = add(*_box((-4, -4, -cfg.table_height - 0.01), (4, 4, -cfg.table_height)))
     kind = cfg.distractor if cfg.distractor != "random" else str(rng.choice(["wall", "gripper"]))
+    rr = cfg.randomize
+    rnd = np.random.default_rng([seed, 1]) if rr is not None else None  # the randomization's own stream
+    kinds = [kind]
+    if rr is not None:  # one or two distractors of the randomized kinds instead
+        n = min(int(rnd.integers(1, 3)), len(rr.distractors))
+        kinds = [str(k) for k in rnd.choice(list(rr.distractors), size=n, replace=False)]
     distractors = []
-    if kind == "wall":  # a bin or room wall standing on the floor beyond the table's far edge
-        distractors.append(add(*_box((-1.5, hy + 0.1, -cfg.table_height), (1.5, hy + 0.15, 0.25))))
-    elif kind == "gripper":  # a gripper-like box hanging above the table's near edge
-        x = rng.uniform(-hx * 0.6, hx * 0.6)
-        distractors.append(add(*_box((x - 0.04, -hy - 0.05, 0.12), (x + 0.04, -hy + 0.08, 0.30))))
+    for kind in kinds:
+        distractors += [add(v, f) for v, f in distractor_meshes(kind, hx, hy, cfg.table_height, rnd if rr else rng)]
 
     cap = cfg.capture
-    tilt = np.radians(cfg.camera_tilt_deg)
-    eye = np.array([0.0, -cfg.camera_height * np.tan(tilt), cfg.camera_height])
+    height, tilt_deg, K = cfg.camera_height, cfg.camera_tilt_deg, cap.K
+    if rr is not None:
+        height, tilt_deg = rnd.uniform(*rr.camera_height), rnd.uniform(*rr.camera_tilt_deg)
+        focal = rnd.uniform(*rr.focal_px)
+        K = np.array([[focal, 0, (cap.width - 1) / 2], [0, focal, (cap.height - 1) / 2], [0, 0, 1.0]])
+    tilt = np.radians(tilt_deg)
+    eye = np.array([0.0, -height * np.tan(tilt), height])
     T = look_at(eye, np.array([0.0, 0.0, 0.0]), up=(0.0, 1.0, 0.0))
-    K = cap.K
     # colour per surface: wood table, grey floor and distractors, a random colour per object
     palette = {table: (0.75, 0.55, 0.35), floor: (0.35, 0.35, 0.38), **{d: (0.6, 0.6, 0.62) for d in distractors}}
     palette.update({i: tuple(rng.uniform(0.15, 0.95, 3)) for i in ids})
-    rgb, t, geom = cast_rgbd(scene, K, T, cap.width, cap.height, palette, rng, cap.texture_scale)
+    texture, light = cap.texture_scale, None
+    if rr is not None:
+        if rr.table_colour:
+            palette[table] = tuple(rnd.uniform(0.1, 0.95, 3))
+            texture = rnd.uniform(*rr.texture_scale)
+        if rr.light:
+            direction = rnd.normal(size=3)
+            direction[2] = abs(direction[2]) + 0.5  # from above the table
+            light = (direction / np.linalg.norm(direction), rnd.uniform(0.2, 0.6))
+    rgb, t, geom = cast_rgbd(scene, K, T, cap.width, cap.height, palette, rng, texture, light)
     valid = np.isfinite(t)
     labels = np.zeros(t.shape, np.int32)
     for k, i in enumerate(ids, start=1):
         labels[valid & (geom == i)] = k
-    depth = _sensor(np.where(valid, t, np.nan).astype(np.float32), cap, rng)
+    raw = np.where(valid, t, np.nan).astype(np.float32)
+    if rr is None:
+        depth = _sensor(raw, cap, rng)
+    else:
+        from perception.sensors import sense
+
+        depth = sense(raw, str(rnd.choice(list(rr.sensors))), float(K[0, 0]), rnd, lambda d, g: _sensor(d, cap, g))
     return ClutterScene(rgb.astype(np.uint8), depth, K, labels, [n for n, _, _ in objects], T)
+
+
+def distractor_meshes(kind: str, hx: float, hy: float, table_height: float, rng) -> list[tuple[np.ndarray, np.ndarray]]:
+    """What is not an object: (vertices, triangles) of one distractor around a table of half
+    sides hx, hy (top at z = 0, floor at -table_height)."""
+    if kind == "none":
+        return []
+    if kind == "wall":  # a bin or room wall standing on the floor beyond the table's far edge
+        return [_box((-1.5, hy + 0.1, -table_height), (1.5, hy + 0.15, 0.25))]
+    if kind == "gripper":  # a gripper-like box hanging above the table's near edge
+        x = rng.uniform(-hx * 0.6, hx * 0.6)
+        return [_box((x - 0.04, -hy - 0.05, 0.12), (x + 0.04, -hy + 0.08, 0.30))]
+    if kind == "shelf":  # shelves beyond the far edge, boards and sides, with things on them
+        y0, depth, out = hy + 0.05, 0.3, []
+        for z in (-0.05, 0.2, 0.45):
+            out.append(_box((-0.8, y0, z), (0.8, y0 + depth, z + 0.02)))
+            for _ in range(int(rng.integers(2, 6))):
+                x, w, h = rng.uniform(-0.7, 0.7), rng.uniform(0.04, 0.15), rng.uniform(0.05, 0.2)
+                out.append(_box((x - w / 2, y0 + 0.05, z + 0.02), (x + w / 2, y0 + 0.05 + w, z + 0.02 + h)))
+        out += [_box((s * 0.8, y0, -table_height), (s * 0.8 + 0.02 * s, y0 + depth, 0.7)) for s in (-1, 1)]
+        return out
+    if kind == "bin":  # an open bin on the floor beside the table, its rim above the table top
+        x0 = rng.choice([-1, 1]) * (hx + 0.05)
+        side, z1 = 0.35, rng.uniform(0.02, 0.12)
+        lo_x, hi_x = (x0, x0 + side) if x0 > 0 else (x0 - side, x0)
+        return [_box((lo_x, -side / 2, -table_height), (hi_x, -side / 2 + 0.01, z1)),
+                _box((lo_x, side / 2 - 0.01, -table_height), (hi_x, side / 2, z1)),
+                _box((lo_x, -side / 2, -table_height), (lo_x + 0.01, side / 2, z1)),
+                _box((hi_x - 0.01, -side / 2, -table_height), (hi_x, side / 2, z1))]
+    if kind in ("kuka", "franka"):  # an arm beyond the far edge, its hand over the table near that edge
+        from perception.robots import posed_arm
+
+        x = rng.uniform(-hx * 0.7, hx * 0.7)
+        reach = [[-hx, hy - 0.3, 0.08], [hx, hy + 0.05, 0.5]]
+        return posed_arm(kind, (x, hy + 0.3, -0.2), -np.pi / 2 + rng.uniform(-0.5, 0.5), rng, reach=reach)
+    from perception.errors import GraspkitError
+
+    raise GraspkitError(f"unknown distractor '{kind}' (none, wall, gripper, shelf, bin, kuka, franka)")
 
 
 def load_meshes(paths) -> dict:

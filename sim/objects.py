@@ -5,8 +5,6 @@ from the decomposition's volume, and whether an 8 cm opening can hold it at all.
 from __future__ import annotations
 
 import hashlib
-import os
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,6 +12,7 @@ import numpy as np
 
 from perception.cache import cached_file
 from perception.errors import GraspkitError
+from perception.native import quiet_c_output
 from sim.config import ObjectConfig
 
 DECOMPOSITION_VERSION = 2  # bump when the decomposition, its writer or its properties (.json) change
@@ -30,37 +29,6 @@ class MeshAsset:
     min_width: float  # m: the smallest extent over all directions (the narrowest the object gets)
     upright: np.ndarray = None  # 3x3: the rotation that stands the mesh upright (packed scenes)
     centre_of_mass: np.ndarray = None  # (3,) mesh frame: the convex parts' volume centroid
-
-
-@contextmanager
-def _quiet_stdout():
-    """PyBullet prints from C: V-HACD's progress (stdout), its build time on import and its
-    argv on connect (stderr). Keep them out of the user's output."""
-    import sys
-
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = {fd: os.dup(fd) for fd in (1, 2)}
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        for fd in saved:
-            os.dup2(devnull, fd)
-        yield
-    finally:
-        _flush_c_stdout()  # C's stdio buffers what it prints: flush it while it still goes to devnull
-        for fd, copy in saved.items():
-            os.dup2(copy, fd)
-            os.close(copy)
-        os.close(devnull)
-
-
-def _flush_c_stdout() -> None:
-    import ctypes
-
-    try:
-        ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError):  # no C library to flush: nothing was buffered by it
-        pass
 
 
 def min_width(vertices: np.ndarray) -> float:
@@ -155,7 +123,7 @@ def convex_decomposition(mesh_path: Path, cfg: ObjectConfig, cache_dir: Path) ->
     """The mesh's V-HACD parts as .obj, built once per mesh and settings (under a file lock)."""
     import open3d as o3d
 
-    with _quiet_stdout():  # its build time, printed from C on import
+    with quiet_c_output():  # its build time, printed from C on import
         import pybullet
 
     mesh_path = Path(mesh_path)
@@ -167,7 +135,7 @@ def convex_decomposition(mesh_path: Path, cfg: ObjectConfig, cache_dir: Path) ->
         o3d.io.write_triangle_mesh(str(source), mesh, write_vertex_normals=False, write_vertex_colors=False)
         client = pybullet.connect(pybullet.DIRECT)
         try:
-            with _quiet_stdout():
+            with quiet_c_output():
                 pybullet.vhacd(str(source), str(tmp), str(tmp.with_suffix(".log")), resolution=int(cfg.vhacd_resolution),
                                physicsClientId=client)
         finally:

@@ -62,10 +62,10 @@ def yaw_matrix(yaw: float) -> np.ndarray:
 
 class World:
     def __init__(self, cfg: SimConfig):
-        from sim.objects import _quiet_stdout
+        from perception.native import quiet_c_output
 
         self.cfg = cfg
-        with _quiet_stdout():  # PyBullet's C side prints its build time on import and its argv on connect
+        with quiet_c_output():  # PyBullet's C side prints its build time on import and its argv on connect
             import pybullet
             from pybullet_utils.bullet_client import BulletClient
 
