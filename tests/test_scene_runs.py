@@ -30,7 +30,8 @@ def bovw_run(tmp_path_factory):
                                 "data.classes=[glass,metal]", "data.max_side=128",
                                 "model.estimator.vocabulary_size=64", "model.estimator.max_side=128",
                                 f"task.runner.open_set.unknown={TRASH}", "task.runner.open_set.unknown_classes=[plastic]",
-                                "task.runner.clutter.scenes=2", "task.runner.clutter.overlays=1"))
+                                "task.runner.clutter.scenes=2", "task.runner.clutter.heldout_scenes=2",
+                                "task.runner.clutter.overlays=1"))
     return out, value
 
 
@@ -74,9 +75,14 @@ def test_clutter_experiment_outputs(bovw_run):
     # the threshold accepts 0.95 of one half of the held-out known crops; on the other half (36 crops
     # of a 64-word BoVW) it lands near that
     assert 0.5 <= metrics["eval/open_set_known_accepted"] <= 1
+    # the held-out renders: randomized sensors and distractors, scored beside the calibrated ones
+    assert metrics["eval/clutter_heldout_scenes"] == 2 and len(metrics["clutter/heldout_per_scene"]) == 2
+    assert 0 <= metrics["eval/clutter_heldout_overlap_f"] <= 1
     table = (out / "clutter.md").read_text()
     assert "| overlap P / R / F |" in table and f"{metrics['eval/clutter_overlap_f']:.3f}" in table
+    assert "held-out sensors and distractors" in table and f"{metrics['eval/clutter_heldout_overlap_f']:.3f}" in table
     assert (out / "clutter_overlays.png").stat().st_size > 5000 and (out / "tabletop_overlays.png").stat().st_size > 5000
+    assert (out / "clutter_heldout_overlays.png").is_file()
     meta = json.loads((out / "export" / "model.json").read_text())
     assert meta["reject"]["threshold"] == pytest.approx(metrics["eval/reject_threshold"])
     assert meta["segmentation"]["depth"]["split"] == "watershed" and meta["gripper"]["finger_px"] == 10

@@ -2,7 +2,8 @@
 # Scene parsing on cluttered tables, one table (clutter.md, metrics.json):
 #   python train.py experiment=scene_clutter
 # - segmentation (the depth variant's settings in conf/task/scene.yaml) on rendered tables of
-#   held-out YCB meshes, UOIS metrics, and on every real rgbd_tabletop capture;
+#   held-out YCB meshes, UOIS metrics, on randomized renders of them with held-out sensor models
+#   and distractors, and on every real rgbd_tabletop capture;
 # - open-set recognition: the Caltech crop CNN, its rejection threshold calibrated on held-out
 #   Caltech crops, tested on those and on TrashNet images (classes it has never seen).
 defaults:
@@ -16,3 +17,4 @@ task:
       unknown: ${paths.data_dir}/trashnet_subset
     clutter:
       scenes: 40
+      heldout_scenes: 40

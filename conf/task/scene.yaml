@@ -63,6 +63,12 @@ runner:
     meshes_dir: ${paths.data_dir}/ycb_meshes
     tabletop_dir: ${paths.data_dir}/rgbd_tabletop  # real captures with one object each (null: skip)
     overlays: 4
+    # and as many randomized renders of the same meshes with sensor models and distractor kinds
+    # held out of every choice (perception.clutter.RandomizeConfig; 0 = off)
+    heldout_scenes: 0
+    heldout:
+      sensors: [active_stereo]  # RealSense-like; training renders use calibrated and structured_light
+      distractors: [franka, shelf]  # training renders use wall, gripper, bin and kuka
   # the gripper's fingers in the image, for the collision flag of each grasp
   gripper:
     finger_px: 10  # finger thickness along the closing direction

@@ -24,8 +24,37 @@ def _segmenter(segmentation: dict):
     return make_segmenter({**segmentation, "variant": "depth"}, has_depth=True)
 
 
+def heldout_config(cfg: dict):
+    """The randomized renders of the evaluation set with held-out sensors and distractors
+    (task.runner.clutter.heldout: perception.clutter.RandomizeConfig's fields)."""
+    from perception.clutter import RandomizeConfig
+
+    section = dict(cfg.get("heldout") or {})
+    try:
+        return RandomizeConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in section.items()})
+    except TypeError as exc:
+        raise GraspkitError(f"task.runner.clutter.heldout: {exc}") from None
+
+
+def _score_scenes(meshes, segmenter, clutter_cfg, seed0: int, n: int, overlays: int, desc: str):
+    from perception.clutter import render_clutter
+
+    rows, scores, shown = [], [], []
+    for k in tqdm(range(n), desc=desc, unit="scene", leave=False, disable=None):
+        scene = render_clutter(meshes, clutter_cfg, seed=seed0 + k)
+        started = time.perf_counter()
+        seg = segmenter(scene.rgb, scene.depth, scene.K)
+        ms = 1000 * (time.perf_counter() - started)
+        s = score([i.mask for i in seg.instances], scene.labels)
+        scores.append(s)
+        rows.append({"scene": seed0 + k, **s.as_dict(), "ms": round(ms, 1)})
+        if len(shown) < overlays:
+            shown.append((scene, seg))
+    return rows, scores, shown
+
+
 def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
-    from perception.clutter import ClutterConfig, load_meshes, mesh_split, render_clutter
+    from perception.clutter import ClutterConfig, load_meshes, mesh_split
 
     mesh_dir = Path(cfg["meshes_dir"])
     paths = sorted(mesh_dir.glob("*.ply"))
@@ -35,17 +64,8 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
     meshes = load_meshes([mesh_dir / f"{n}.ply" for n in names])
     segmenter = _segmenter(segmentation)
     seed0, n = int(cfg.get("seed", 1000)), int(cfg["scenes"])
-    rows, scores, shown = [], [], []
-    for k in tqdm(range(n), desc="clutter scenes", unit="scene", leave=False, disable=None):
-        scene = render_clutter(meshes, ClutterConfig(), seed=seed0 + k)
-        started = time.perf_counter()
-        seg = segmenter(scene.rgb, scene.depth, scene.K)
-        ms = 1000 * (time.perf_counter() - started)
-        s = score([i.mask for i in seg.instances], scene.labels)
-        scores.append(s)
-        rows.append({"scene": seed0 + k, **s.as_dict(), "ms": round(ms, 1)})
-        if len(shown) < int(cfg.get("overlays", 4)):
-            shown.append((scene, seg))
+    rows, scores, shown = _score_scenes(meshes, segmenter, ClutterConfig(), seed0, n, int(cfg.get("overlays", 4)),
+                                        "clutter scenes")
     mean = average(scores)
     metrics = {f"eval/clutter_{key}": float(v) for key, v in mean.items()}
     metrics["eval/clutter_seg_ms_median"] = float(np.median([r["ms"] for r in rows]))
@@ -57,6 +77,19 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
         writer.writerows(rows)
     if shown:
         _overlays(shown, out / "clutter_overlays.png")
+    n_held = int(cfg.get("heldout_scenes", 0) or 0)
+    if n_held > 0:  # the same test meshes, rendered by sensors and with distractors no setting was chosen on
+        held_cfg = ClutterConfig(randomize=heldout_config(cfg))
+        held_rows, held_scores, held_shown = _score_scenes(meshes, segmenter, held_cfg, seed0 + 50_000, n_held,
+                                                           int(cfg.get("overlays", 4)), "held-out renders")
+        metrics.update({f"eval/clutter_heldout_{key}": float(v) for key, v in average(held_scores).items()})
+        metrics["clutter/heldout_per_scene"] = held_rows
+        with open(out / "clutter_heldout_scenes.csv", "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(held_rows[0]))
+            writer.writeheader()
+            writer.writerows(held_rows)
+        if held_shown:
+            _overlays(held_shown, out / "clutter_heldout_overlays.png")
     tabletop = Path(cfg["tabletop_dir"]) if cfg.get("tabletop_dir") else None
     if tabletop is not None:
         metrics.update(_tabletop(tabletop, segmenter, out))
@@ -137,20 +170,31 @@ def _tabletop_overlays(shown, path: Path) -> None:
 
 
 def write_table(metrics: dict, path: Path) -> None:
-    """clutter.md: the benchmark's figures beside the goals."""
-    m = lambda k: metrics.get(f"eval/clutter_{k}", float("nan"))  # noqa: E731
+    """clutter.md: the benchmark's figures beside the goals; with held-out renders, a column for them."""
+    held = "eval/clutter_heldout_scenes" in metrics
+
+    def m(k, prefix="eval/clutter_"):
+        return metrics.get(f"{prefix}{k}", float("nan"))
+
+    def cell(fmt, *keys):
+        ours = fmt.format(*(m(k) for k in keys))
+        return ours + (" | " + fmt.format(*(m(k, "eval/clutter_heldout_") for k in keys)) if held else "")
+
+    head = "| metric | ours | goal |" if not held else "| metric | calibrated renders | held-out sensors and distractors | goal |"
     lines = [f"Rendered cluttered tables: {int(m('scenes'))} scenes of {int(m('meshes'))} held-out YCB meshes "
-             "(UOIS metrics, averaged over scenes)", "",
-             "| metric | ours | goal |", "|---|---|---|",
-             f"| overlap P / R / F | {m('overlap_p'):.3f} / {m('overlap_r'):.3f} / {m('overlap_f'):.3f} | F ≥ {GOALS['overlap_f']} |",
-             f"| boundary P / R / F | {m('boundary_p'):.3f} / {m('boundary_r'):.3f} / {m('boundary_f'):.3f} | |",
-             f"| objects at IoU ≥ 0.75 | {m('iou75'):.3f} | ≥ {GOALS['iou75']} |",
-             f"| spurious objects / scene | {m('spurious'):.2f} | ≤ {GOALS['spurious']} |",
-             f"| segmentation ms / capture (median) | {metrics.get('eval/clutter_seg_ms_median', float('nan')):.0f} | ≤ 300 |"]
+             + (f"with the calibrated sensor, and {int(m('scenes', 'eval/clutter_heldout_'))} randomized renders of them "
+                "(sensor models and distractor kinds no setting was chosen on) " if held else "")
+             + "(UOIS metrics, averaged over scenes)", "", head, "|---|---|---|" + ("---|" if held else "")]
+    lines += [f"| overlap P / R / F | {cell('{:.3f} / {:.3f} / {:.3f}', 'overlap_p', 'overlap_r', 'overlap_f')} | F ≥ {GOALS['overlap_f']} |",
+              f"| boundary P / R / F | {cell('{:.3f} / {:.3f} / {:.3f}', 'boundary_p', 'boundary_r', 'boundary_f')} | |",
+              f"| objects at IoU ≥ 0.75 | {cell('{:.3f}', 'iou75')} | ≥ {GOALS['iou75']} |",
+              f"| spurious objects / scene | {cell('{:.2f}', 'spurious')} | ≤ {GOALS['spurious']} |"]
+    pad = " | " if held else ""
+    lines.append(f"| segmentation ms / capture (median) | {metrics.get('eval/clutter_seg_ms_median', float('nan')):.0f}{pad} | ≤ 300 |")
     if "eval/tabletop_one_object" in metrics:
         lines.append(f"| rgbd_tabletop captures with exactly one object | {metrics['eval/tabletop_one_object']:.2f} "
-                     f"of {metrics['eval/tabletop_captures']} | 1.00 |")
+                     f"of {metrics['eval/tabletop_captures']}{pad} | 1.00 |")
     if "eval/open_set_acc" in metrics:
         lines.append(f"| open-set accuracy (balanced) | {metrics['eval/open_set_acc']:.3f} "
-                     f"({metrics['eval/open_set_balanced_acc']:.3f}) | |")
+                     f"({metrics['eval/open_set_balanced_acc']:.3f}){pad} | |")
     path.write_text("\n".join(lines) + "\n")

@@ -60,6 +60,13 @@ class SceneTask:
             raise GraspkitError(f"task.runner.clutter.scenes must be a whole number >= 0, not {scenes!r}")
         if scenes and self.clutter.get("meshes", "test") not in ("train", "test"):
             raise GraspkitError(f"task.runner.clutter.meshes must be train or test, not {self.clutter.get('meshes')!r}")
+        held = self.clutter.get("heldout_scenes", 0) or 0
+        if not isinstance(held, int) or held < 0:
+            raise GraspkitError(f"task.runner.clutter.heldout_scenes must be a whole number >= 0, not {held!r}")
+        if scenes and held:
+            from graspkit.tasks.scene.clutter import heldout_config
+
+            heldout_config(self.clutter)  # a mistyped setting fails before any training
 
     def _unknown_images(self):
         root = self.open_set.get("unknown")
