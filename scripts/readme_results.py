@@ -30,7 +30,7 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
 
 # experiments whose folder holds the README's table as it stands: experiment -> (table file, command)
 SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene_clutter hydra.run.dir=logs/{run}"),
-               "sim_grasp": ("sim_table.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}")}
+               "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}")}
 
 
 def single_run(name: str, run: Path, readme: Path | None = None) -> None:

@@ -53,6 +53,16 @@ def _score_scenes(meshes, segmenter, clutter_cfg, seed0: int, n: int, overlays: 
     return rows, scores, shown
 
 
+def _write_scenes(rows: list[dict], shown: list, out: Path, stem: str) -> None:
+    """<stem>_scenes.csv (one row per scene) and <stem>_overlays.png."""
+    with open(out / f"{stem}_scenes.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    if shown:
+        _overlays(shown, out / f"{stem}_overlays.png")
+
+
 def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
     from perception.clutter import ClutterConfig, load_meshes, mesh_split
 
@@ -71,12 +81,7 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
     metrics["eval/clutter_seg_ms_median"] = float(np.median([r["ms"] for r in rows]))
     metrics["eval/clutter_meshes"] = len(names)
     metrics["clutter/per_scene"] = rows
-    with open(out / "clutter_scenes.csv", "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    if shown:
-        _overlays(shown, out / "clutter_overlays.png")
+    _write_scenes(rows, shown, out, "clutter")
     n_held = int(cfg.get("heldout_scenes", 0) or 0)
     if n_held > 0:  # the same test meshes, rendered by sensors and with distractors no setting was chosen on
         held_cfg = ClutterConfig(randomize=heldout_config(cfg))
@@ -84,12 +89,7 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
                                                            int(cfg.get("overlays", 4)), "held-out renders")
         metrics.update({f"eval/clutter_heldout_{key}": float(v) for key, v in average(held_scores).items()})
         metrics["clutter/heldout_per_scene"] = held_rows
-        with open(out / "clutter_heldout_scenes.csv", "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(held_rows[0]))
-            writer.writeheader()
-            writer.writerows(held_rows)
-        if held_shown:
-            _overlays(held_shown, out / "clutter_heldout_overlays.png")
+        _write_scenes(held_rows, held_shown, out, "clutter_heldout")
     tabletop = Path(cfg["tabletop_dir"]) if cfg.get("tabletop_dir") else None
     if tabletop is not None:
         metrics.update(_tabletop(tabletop, segmenter, out))

@@ -193,9 +193,11 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
     if not jobs:
         raise GraspkitError(f"no benchmark jobs (metrics.json with gsr) under {sweep}")
     seconds = sum(j.get("seconds", 0) for j in jobs)
-    text = (table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs)
-            + f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference_line()}\n")
+    footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference_line()}\n"
+    text = table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs) + footer
     (sweep / "sim_table.md").write_text(text)
+    # the README's part: the table without the failures by cause (those stay in sim_table.md)
+    (sweep / "sim_readme.md").write_text(table(jobs) + footer + "Failures by cause: the sweep's sim_table.md.\n")
     (sweep / "summary.json").write_text(json.dumps(jobs, indent=2, sort_keys=True) + "\n")
     return sweep / "sim_table.md"
 
