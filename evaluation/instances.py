@@ -100,3 +100,42 @@ def average(scores: list[InstanceScores]) -> dict:
     out = {k: float(np.mean([getattr(s, k) for s in scores])) for k in keys}
     out["scenes"] = len(scores)
     return out
+
+
+FAILURES = ("robot_kept", "off_table_kept", "splits", "merges", "missed_flat")
+
+
+def failures(pred, labels: np.ndarray, surface: np.ndarray, heights: list[float], flat: float = 0.015,
+             surfaces: dict | None = None) -> dict:
+    """Counts of one scene's failure kinds (the clutter issue's list): predicted objects that
+    are mostly robot (a hanging gripper or arm: `robot_kept`) or mostly what stands beyond the
+    table or the floor (`off_table_kept`); true objects cut into 2+ predictions that each lie
+    mostly inside it and cover >= 10 % of it (`splits`); predictions that hold >= 25 % of each
+    of 2+ true objects (`merges`); true objects under `flat` metres tall whose best prediction
+    has IoU < 0.5 (`missed_flat`). `surface` is the render's per-pixel kind
+    (perception.clutter.SURFACES)."""
+    from perception.clutter import SURFACES
+
+    s = surfaces or SURFACES
+    masks = as_masks(pred, labels.shape)
+    ids = [int(k) for k in np.unique(labels) if k > 0]
+    true = [labels == k for k in ids]
+    out = dict.fromkeys(FAILURES, 0)
+    inter = np.array([[int((m & t).sum()) for t in true] for m in masks]).reshape(len(masks), len(true))
+    for i, m in enumerate(masks):
+        area = int(m.sum())
+        kinds = np.bincount(surface[m], minlength=max(s.values()) + 1)
+        if kinds[s["robot"]] > area / 2:
+            out["robot_kept"] += 1
+        elif kinds[s["structure"]] + kinds[s["floor"]] > area / 2:
+            out["off_table_kept"] += 1
+        if len(true) and (inter[i] >= 0.25 * np.array([t.sum() for t in true])).sum() >= 2:
+            out["merges"] += 1
+    for j, (k, t) in enumerate(zip(ids, true)):
+        size = int(t.sum())
+        parts = [i for i, m in enumerate(masks) if inter[i, j] > 0.5 * m.sum() and inter[i, j] >= 0.1 * size]
+        out["splits"] += int(len(parts) >= 2)
+        if heights is not None and heights[k - 1] < flat:
+            best = max((inter[i, j] / ((masks[i] | t).sum()) for i in range(len(masks))), default=0.0)
+            out["missed_flat"] += int(best < 0.5)
+    return out

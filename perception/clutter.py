@@ -57,6 +57,13 @@ class ClutterScene:
     labels: np.ndarray  # HxW int32: 0 = not an object, k = objects[k - 1]
     objects: list[str]
     T_world_camera: np.ndarray
+    # what each pixel shows (SURFACES), and each object's height as placed (m), for failure counts
+    surface: np.ndarray | None = None
+    heights: list[float] | None = None
+
+
+SURFACES = {"none": 0, "table": 1, "object": 2, "floor": 3, "structure": 4, "robot": 5}
+ROBOT_DISTRACTORS = ("gripper", "kuka", "franka")  # hang over the table; the rest stand beyond it
 
 
 def _rotation(yaw: float, lying: bool, rng) -> np.ndarray:
@@ -187,9 +194,11 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     if rr is not None:  # one or two distractors of the randomized kinds instead
         n = min(int(rnd.integers(1, 3)), len(rr.distractors))
         kinds = [str(k) for k in rnd.choice(list(rr.distractors), size=n, replace=False)]
-    distractors = []
+    distractors, robot = [], []
     for kind in kinds:
-        distractors += [add(v, f) for v, f in distractor_meshes(kind, hx, hy, cfg.table_height, rnd if rr else rng)]
+        added = [add(v, f) for v, f in distractor_meshes(kind, hx, hy, cfg.table_height, rnd if rr else rng)]
+        distractors += added
+        robot += added if kind in ROBOT_DISTRACTORS else []
 
     cap = cfg.capture
     height, tilt_deg, K = cfg.camera_height, cfg.camera_tilt_deg, cap.K
@@ -218,13 +227,20 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     for k, i in enumerate(ids, start=1):
         labels[valid & (geom == i)] = k
     raw = np.where(valid, t, np.nan).astype(np.float32)
+    surface = np.zeros(t.shape, np.uint8)
+    surface[valid & (geom == table)] = SURFACES["table"]
+    surface[labels > 0] = SURFACES["object"]
+    surface[valid & (geom == floor)] = SURFACES["floor"]
+    surface[valid & np.isin(geom, distractors)] = SURFACES["structure"]
+    surface[valid & np.isin(geom, robot)] = SURFACES["robot"]
     if rr is None:
         depth = _sensor(raw, cap, rng)
     else:
         from perception.sensors import sense
 
         depth = sense(raw, str(rnd.choice(list(rr.sensors))), float(K[0, 0]), rnd, lambda d, g: _sensor(d, cap, g))
-    return ClutterScene(rgb.astype(np.uint8), depth, K, labels, [n for n, _, _ in objects], T)
+    return ClutterScene(rgb.astype(np.uint8), depth, K, labels, [n for n, _, _ in objects], T, surface,
+                        [float(v[:, 2].max()) for _, v, _ in objects])
 
 
 def distractor_meshes(kind: str, hx: float, hy: float, table_height: float, rng) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -47,9 +47,12 @@ def test_single_run_table_goes_between_its_markers(tmp_path):
 
     run = tmp_path / "scene_clutter_v9"
     run.mkdir()
-    metrics = {f"eval/clutter_{k}": v for k, v in dict(scenes=40, meshes=13, overlap_p=0.9, overlap_r=0.8, overlap_f=0.847,
-                                                         boundary_p=0.7, boundary_r=0.6, boundary_f=0.646, iou75=0.8,
-                                                         spurious=0.25, seg_ms_median=210.0).items()}
+    from graspkit.tasks.scene.clutter import key
+
+    metrics = {key("depth", "calibrated", k): v for k, v in dict(scenes=40, overlap_p=0.9, overlap_r=0.8, overlap_f=0.847,
+                                                                 iou75=0.8, spurious=0.25, robot_kept=0, off_table_kept=1,
+                                                                 splits=3, merges=2, missed_flat=4, ms_median=210.0).items()}
+    metrics.update({"eval/clutter_segmenters": ["depth"], "eval/clutter_meshes": 13})
     write_table(metrics, run / "clutter.md")
     readme = tmp_path / "README.md"
     readme.write_text("before\n<!-- results:scene_clutter:start -->\nold\n<!-- results:scene_clutter:end -->\nafter\n")
@@ -57,7 +60,8 @@ def test_single_run_table_goes_between_its_markers(tmp_path):
     text = readme.read_text()
     assert "old" not in text and text.startswith("before\n") and text.endswith("after\n")
     assert "`python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v9`" in text
-    assert "| overlap P / R / F | 0.900 / 0.800 / 0.847 | F ≥ 0.9 |" in text and "40 scenes of 13 held-out" in text
+    assert "| rules (depth) | calibrated renders | 0.847 | 0.800 | 0.25 | 0 / 1 | 3 / 2 / 4 | 210 |" in text
+    assert "40 calibrated renders of 13 held-out" in text
 
 
 def _sweep_job(model, sweep, seen, unseen, paper=None, seconds=120.0):

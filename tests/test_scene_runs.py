@@ -13,6 +13,10 @@ from graspkit.training import train
 from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TINY = ["task=scene", "task.protocol.n_repeats=1"]
+# the learned segmenter at its smallest: 3 renders, one epoch of a 4-wide U-Net
+L = "task.runner.segmentation.learned"
+TINY_LEARNED = [f"{L}.data.scenes=3", f"{L}.data.val_scenes=1", f"{L}.data.crop=[64,64]", f"{L}.module.base=4",
+                f"{L}.max_epochs=1", f"{L}.progress=false"]
 TRASH = ROOT / "data" / "trashnet_subset"
 MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
 
@@ -31,7 +35,8 @@ def bovw_run(tmp_path_factory):
                                 "model.estimator.vocabulary_size=64", "model.estimator.max_side=128",
                                 f"task.runner.open_set.unknown={TRASH}", "task.runner.open_set.unknown_classes=[plastic]",
                                 "task.runner.clutter.scenes=2", "task.runner.clutter.heldout_scenes=2",
-                                "task.runner.clutter.overlays=1"))
+                                "task.runner.clutter.overlays=1", *TINY_LEARNED,
+                                f"{L}.cache_dir={out / 'segmenter'}", f"{L}.data.cache_dir={out / 'renders'}"))
     return out, value
 
 
@@ -67,25 +72,40 @@ def test_clutter_experiment_outputs(bovw_run):
     rejection threshold; every real table capture holds exactly one object."""
     out, _ = bovw_run
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["eval/clutter_scenes"] == 2 and len(metrics["clutter/per_scene"]) == 2
-    assert metrics["eval/clutter_overlap_f"] > 0.6 and metrics["eval/clutter_spurious"] <= 2
-    assert metrics["eval/tabletop_captures"] == 10 and metrics["eval/tabletop_one_object"] == 1.0
+    assert metrics["eval/clutter/depth/calibrated/scenes"] == 2 and len(metrics["clutter/per_scene"]) == 4
+    assert metrics["eval/clutter/depth/calibrated/overlap_f"] > 0.6 and metrics["eval/clutter/depth/calibrated/spurious"] <= 2
+    assert metrics["eval/clutter/depth/tabletop/captures"] == 10 and metrics["eval/clutter/depth/tabletop/one_object"] == 1.0
+    for kind in ("robot_kept", "off_table_kept", "splits", "merges", "missed_flat"):
+        assert metrics[f"eval/clutter/depth/heldout/{kind}"] >= 0
     for key in ("acc", "balanced_acc", "known_accepted", "unknown_rejected", "auroc"):
         assert 0 <= metrics[f"eval/open_set_{key}"] <= 1
     # the threshold accepts 0.95 of one half of the held-out known crops; on the other half (36 crops
     # of a 64-word BoVW) it lands near that
     assert 0.5 <= metrics["eval/open_set_known_accepted"] <= 1
     # the held-out renders: randomized sensors and distractors, scored beside the calibrated ones
-    assert metrics["eval/clutter_heldout_scenes"] == 2 and len(metrics["clutter/heldout_per_scene"]) == 2
-    assert 0 <= metrics["eval/clutter_heldout_overlap_f"] <= 1
+    # every segmenter on the held-out renders (randomized sensors and distractors) beside the calibrated ones
+    assert metrics["eval/clutter_segmenters"] == ["depth", "learned"]
+    assert metrics["eval/clutter/learned/heldout/scenes"] == 2 and len(metrics["clutter/heldout_per_scene"]) == 4
+    assert 0 <= metrics["eval/clutter/depth/heldout/overlap_f"] <= 1
     table = (out / "clutter.md").read_text()
-    assert "| overlap P / R / F |" in table and f"{metrics['eval/clutter_overlap_f']:.3f}" in table
-    assert "held-out sensors and distractors" in table and f"{metrics['eval/clutter_heldout_overlap_f']:.3f}" in table
+    row = (f"| rules (depth) | held-out sensors and distractors | {metrics['eval/clutter/depth/heldout/overlap_f']:.3f} "
+           f"| {metrics['eval/clutter/depth/heldout/iou75']:.3f} |")
+    assert row in table and "| learned (U-Net) | calibrated renders |" in table
+    assert "| rules (depth) | rgbd_tabletop: one object found | 10 of 10 |" in table
     assert (out / "clutter_overlays.png").stat().st_size > 5000 and (out / "tabletop_overlays.png").stat().st_size > 5000
-    assert (out / "clutter_heldout_overlays.png").is_file()
+    assert (out / "clutter_heldout_overlays.png").is_file() and (out / "clutter_heldout_learned_overlays.png").is_file()
+    assert (out / "tabletop_overlays_learned.png").is_file()
     meta = json.loads((out / "export" / "model.json").read_text())
     assert meta["reject"]["threshold"] == pytest.approx(metrics["eval/reject_threshold"])
     assert meta["segmentation"]["depth"]["split"] == "watershed" and meta["gripper"]["finger_px"] == 10
+    # the export carries the learned segmenter (ONNX, its card, its checkpoint)
+    assert meta["segmentation"]["learned"]["path"] == "segmenter"
+    card = json.loads((out / "export" / "segmenter" / "segmenter.json").read_text())
+    from perception.clutter import mesh_split
+
+    split = mesh_split([p.stem for p in (ROOT / "data" / "ycb_meshes").glob("*.ply")])
+    assert card["data"]["scenes"] == 3 and card["data"]["meshes"] == split["train"]
+    assert "active_stereo" not in card["data"]["randomize"]["sensors"] and "franka" not in card["data"]["randomize"]["distractors"]
 
 
 def test_low_confidence_objects_are_unknown(bovw_run):
@@ -330,3 +350,32 @@ def test_scene_export_plans_top_down_grasps_in_the_simulator(bovw_run, sim_boxes
     assert abs(flat.T_world_grasp[0, 0]) == pytest.approx(1.0, abs=0.05) and 0.035 < flat.width < 0.055
     assert all(g.T_world_grasp[:3, 2] == pytest.approx([0, 0, -1]) for g in grasps)
     assert grasps[0] is tall  # the highest object first
+
+
+def test_exported_segmenter_matches_its_checkpoint_and_predicts(bovw_run):
+    """The export's learned segmenter: ONNX Runtime gives the checkpoint's maps on a real
+    capture (any padded size), and predict runs the learned variant from the export alone."""
+    import torch
+
+    from graspkit.tasks.scene.predictor import ScenePredictor
+    from graspkit.tasks.scene.segmenter import load_segmenter
+    from models.instance_seg import InstanceSegModule
+    from perception.grasp_pose import CameraConfig
+    from perception.image_io import read_rgbd
+    from perception.instance_seg import encode, pad_to
+
+    out, _ = bovw_run
+    folder = out / "export" / "segmenter"
+    ckpt = torch.load(folder / "segmenter.ckpt", weights_only=True, map_location="cpu")
+    module = InstanceSegModule(**ckpt["hyper_parameters"]).eval()
+    module.load_state_dict(ckpt["state_dict"])
+    c = read_rgbd(MUG)
+    x = pad_to(encode(c["rgb"], c["depth"], c["K"], "rgbd", 2))[None]
+    with torch.no_grad():
+        eager = module(torch.from_numpy(x)).numpy()
+    onnx = load_segmenter(folder).run(x)
+    np.testing.assert_allclose(onnx, eager, atol=1e-4)
+    predictor = ScenePredictor(out / "export")
+    predictor.segmentation = {**predictor.segmentation, "variant": "learned"}
+    objects = predictor.predict(c["rgb"], c["depth"], CameraConfig.from_dict({"K": c["K"]}))
+    assert isinstance(objects, list) and all("grasp" in o for o in objects)

@@ -1,7 +1,7 @@
 # @package _global_
 # Scene parsing on cluttered tables, one table (clutter.md, metrics.json):
 #   python train.py experiment=scene_clutter
-# - segmentation (the depth variant's settings in conf/task/scene.yaml) on rendered tables of
+# - segmentation (the rules and the learned segmenter of conf/task/scene.yaml) on rendered tables of
 #   held-out YCB meshes, UOIS metrics, on randomized renders of them with held-out sensor models
 #   and distractors, and on every real rgbd_tabletop capture;
 # - open-set recognition: the Caltech crop CNN, its rejection threshold calibrated on held-out
@@ -18,3 +18,4 @@ task:
     clutter:
       scenes: 40
       heldout_scenes: 40
+      segmenters: [depth, learned]

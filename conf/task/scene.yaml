@@ -3,8 +3,10 @@
 name: scene
 runner:
   _target_: graspkit.tasks.scene.runner.SceneTask
+  _recursive_: false  # segmentation.learned holds configs the segmenter's training instantiates
   segmentation:
-    # auto: the depth variant when a depth image is given (RGB-D .npz), else the paper's edges
+    # auto: the depth variant when a depth image is given (RGB-D .npz), else the paper's edges;
+    # learned: the class-agnostic instance net below (RGB-D only)
     variant: auto
     crop_margin: 0.1
     edge:  # the paper's pipeline (perception/segmentation.py EdgeSegmenter)
@@ -47,6 +49,42 @@ runner:
       enclosed: 0.35
       grow: 4  # px: each object takes back its lowest band (above grow_height)
       grow_height: 0.004
+    learned:  # beyond the paper: a U-Net with Panoptic-DeepLab heads on randomized renders
+      path: null  # a trained segmenter folder; null: trained by the run (cached by these settings)
+      cache_dir: ${paths.root_dir}/.cache/segmenter
+      seed: ${seed}
+      max_epochs: 20
+      progress: true
+      module:
+        _target_: models.instance_seg.InstanceSegModule
+        base: 16  # U-Net widths base x (1, 2, 4, 8, 8)
+        depth: 4
+        lr: 0.003
+        weight_decay: 0.0001
+        heat_weight: 200.0  # the centre heatmap's MSE weight (Panoptic-DeepLab)
+        offset_weight: 1.0
+      data:
+        _target_: datamodules.clutter_renders.ClutterRenderData
+        meshes_dir: ${paths.data_dir}/ycb_meshes
+        scenes: 480  # randomized renders of the train meshes
+        val_scenes: 32
+        seed: ${seed}
+        # what the renders draw from; the held-out sensors and distractors (clutter.heldout) never appear
+        sensors: [calibrated, structured_light]
+        distractors: [wall, gripper, bin, kuka]
+        plain_share: 0.25  # share of scenes from the calibrated renderer without randomization
+        inputs: rgbd  # rgbd: depth channels + RGB; depth: depth channels only
+        stride: 2  # the net sees the capture at half resolution
+        crop: [160, 224]
+        batch_size: 8
+        n_jobs: 2
+        cache_dir: ${paths.root_dir}/.cache/clutter_renders
+      decode:
+        foreground: 0.5
+        centre: 0.1  # heatmap peaks above this are object centres
+        nms_px: 7
+        min_area: 300  # px
+        max_objects: 20
   # 'unknown' objects: below this confidence (max class probability) a crop is labelled unknown;
   # the threshold accepts accept_known of each split's held-out known crops (null: no rejection)
   open_set:
@@ -59,6 +97,7 @@ runner:
     scenes: 0
     seed: 1000  # scene k is rendered with seed + k
     meshes: test  # the held-out YCB mesh families (perception.clutter.mesh_split)
+    segmenters: [depth]  # the variants scored: depth (the rules above), learned
     test_every: 4
     meshes_dir: ${paths.data_dir}/ycb_meshes
     tabletop_dir: ${paths.data_dir}/rgbd_tabletop  # real captures with one object each (null: skip)

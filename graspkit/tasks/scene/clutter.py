@@ -15,13 +15,25 @@ from tqdm.auto import tqdm
 from evaluation.instances import average, score
 from graspkit.errors import GraspkitError
 
-GOALS = {"overlap_f": 0.90, "iou75": 0.90, "spurious": 0.5}  # the clutter issue's goals (spurious: at most)
+GOALS = {"overlap_f": 0.90, "iou75": 0.85, "spurious": 0.5, "ms": 100}  # the issues' goals (spurious, ms: at most)
+NAMES = {"depth": "rules (depth)", "learned": "learned (U-Net)", "edge": "the paper's edges"}
+SETS = {"calibrated": "calibrated renders", "heldout": "held-out sensors and distractors"}
 
 
-def _segmenter(segmentation: dict):
+def key(segmenter: str, which: str, metric: str) -> str:
+    """The metrics.json key of one figure: eval/clutter/<segmenter>/<set>/<metric>."""
+    return f"eval/clutter/{segmenter}/{which}/{metric}"
+
+
+def segmenters(cfg: dict, segmentation: dict) -> dict:
+    """The segmenters the benchmark scores (task.runner.clutter.segmenters), by variant name."""
     from graspkit.tasks.scene.predictor import make_segmenter
 
-    return make_segmenter({**segmentation, "variant": "depth"}, has_depth=True)
+    names = list(cfg.get("segmenters") or ["depth"])
+    unknown = [n for n in names if n not in ("depth", "learned")]
+    if unknown:
+        raise GraspkitError(f"task.runner.clutter.segmenters: unknown {unknown} (depth, learned)")
+    return {n: make_segmenter({**segmentation, "variant": n}, has_depth=True) for n in names}
 
 
 def heldout_config(cfg: dict):
@@ -36,31 +48,50 @@ def heldout_config(cfg: dict):
         raise GraspkitError(f"task.runner.clutter.heldout: {exc}") from None
 
 
-def _score_scenes(meshes, segmenter, clutter_cfg, seed0: int, n: int, overlays: int, desc: str):
+def _score_scenes(meshes, segs: dict, clutter_cfg, seed0: int, n: int, overlays: int, desc: str):
+    """Every segmenter on the same n renders: per-scene rows, scores and failure counts per
+    segmenter, and the first `overlays` scenes with each segmenter's result."""
+    from evaluation.instances import failures
     from perception.clutter import render_clutter
 
-    rows, scores, shown = [], [], []
+    rows, scores, fails, shown = [], {s: [] for s in segs}, {s: [] for s in segs}, {s: [] for s in segs}
     for k in tqdm(range(n), desc=desc, unit="scene", leave=False, disable=None):
         scene = render_clutter(meshes, clutter_cfg, seed=seed0 + k)
-        started = time.perf_counter()
-        seg = segmenter(scene.rgb, scene.depth, scene.K)
-        ms = 1000 * (time.perf_counter() - started)
-        s = score([i.mask for i in seg.instances], scene.labels)
-        scores.append(s)
-        rows.append({"scene": seed0 + k, **s.as_dict(), "ms": round(ms, 1)})
-        if len(shown) < overlays:
-            shown.append((scene, seg))
-    return rows, scores, shown
+        for name, segmenter in segs.items():
+            started = time.perf_counter()
+            seg = segmenter(scene.rgb, scene.depth, scene.K)
+            ms = 1000 * (time.perf_counter() - started)
+            masks = [i.mask for i in seg.instances]
+            sc, fc = score(masks, scene.labels), failures(masks, scene.labels, scene.surface, scene.heights)
+            scores[name].append(sc)
+            fails[name].append(fc)
+            rows.append({"segmenter": name, "scene": seed0 + k, **sc.as_dict(), **fc, "ms": round(ms, 1)})
+            if len(shown[name]) < overlays:
+                shown[name].append((scene, seg))
+    return rows, scores, fails, shown
 
 
-def _write_scenes(rows: list[dict], shown: list, out: Path, stem: str) -> None:
-    """<stem>_scenes.csv (one row per scene) and <stem>_overlays.png."""
+def _summarize(segs, which: str, rows, scores, fails) -> dict:
+    from evaluation.instances import FAILURES
+
+    metrics = {}
+    for name in segs:
+        metrics.update({key(name, which, m): float(v) for m, v in average(scores[name]).items()})
+        metrics.update({key(name, which, f): int(sum(fc[f] for fc in fails[name])) for f in FAILURES})
+        metrics[key(name, which, "ms_median")] = float(np.median([r["ms"] for r in rows if r["segmenter"] == name]))
+    return metrics
+
+
+def _write_scenes(rows: list[dict], shown: dict, out: Path, stem: str) -> None:
+    """<stem>_scenes.csv (one row per scene and segmenter) and <stem>_overlays.png per segmenter
+    (the first segmenter's without a suffix)."""
     with open(out / f"{stem}_scenes.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    if shown:
-        _overlays(shown, out / f"{stem}_overlays.png")
+    for i, (name, scenes) in enumerate(shown.items()):
+        if scenes:
+            _overlays(scenes, out / (f"{stem}_overlays.png" if i == 0 else f"{stem}_{name}_overlays.png"))
 
 
 def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
@@ -72,31 +103,29 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
         raise GraspkitError(f"no .ply meshes in {mesh_dir} for the clutter benchmark")
     names = mesh_split([p.stem for p in paths], int(cfg.get("test_every", 4)))[cfg.get("meshes", "test")]
     meshes = load_meshes([mesh_dir / f"{n}.ply" for n in names])
-    segmenter = _segmenter(segmentation)
-    seed0, n = int(cfg.get("seed", 1000)), int(cfg["scenes"])
-    rows, scores, shown = _score_scenes(meshes, segmenter, ClutterConfig(), seed0, n, int(cfg.get("overlays", 4)),
-                                        "clutter scenes")
-    mean = average(scores)
-    metrics = {f"eval/clutter_{key}": float(v) for key, v in mean.items()}
-    metrics["eval/clutter_seg_ms_median"] = float(np.median([r["ms"] for r in rows]))
-    metrics["eval/clutter_meshes"] = len(names)
+    segs = segmenters(cfg, segmentation)
+    seed0, n, shown_n = int(cfg.get("seed", 1000)), int(cfg["scenes"]), int(cfg.get("overlays", 4))
+    metrics = {"eval/clutter_segmenters": list(segs), "eval/clutter_meshes": len(names)}
+    rows, scores, fails, shown = _score_scenes(meshes, segs, ClutterConfig(), seed0, n, shown_n, "clutter scenes")
+    metrics.update(_summarize(segs, "calibrated", rows, scores, fails))
     metrics["clutter/per_scene"] = rows
     _write_scenes(rows, shown, out, "clutter")
     n_held = int(cfg.get("heldout_scenes", 0) or 0)
     if n_held > 0:  # the same test meshes, rendered by sensors and with distractors no setting was chosen on
         held_cfg = ClutterConfig(randomize=heldout_config(cfg))
-        held_rows, held_scores, held_shown = _score_scenes(meshes, segmenter, held_cfg, seed0 + 50_000, n_held,
-                                                           int(cfg.get("overlays", 4)), "held-out renders")
-        metrics.update({f"eval/clutter_heldout_{key}": float(v) for key, v in average(held_scores).items()})
-        metrics["clutter/heldout_per_scene"] = held_rows
-        _write_scenes(held_rows, held_shown, out, "clutter_heldout")
+        rows, scores, fails, shown = _score_scenes(meshes, segs, held_cfg, seed0 + 50_000, n_held, shown_n,
+                                                   "held-out renders")
+        metrics.update(_summarize(segs, "heldout", rows, scores, fails))
+        metrics["clutter/heldout_per_scene"] = rows
+        _write_scenes(rows, shown, out, "clutter_heldout")
     tabletop = Path(cfg["tabletop_dir"]) if cfg.get("tabletop_dir") else None
     if tabletop is not None:
-        metrics.update(_tabletop(tabletop, segmenter, out))
+        for i, (name, segmenter) in enumerate(segs.items()):
+            metrics.update(_tabletop(tabletop, segmenter, out, name, "" if i == 0 else f"_{name}"))
     return metrics
 
 
-def _tabletop(folder: Path, segmenter, out: Path) -> dict:
+def _tabletop(folder: Path, segmenter, out: Path, name: str, suffix: str) -> dict:
     from perception.image_io import read_rgbd
 
     captures = sorted(folder.glob("*.npz"))
@@ -108,12 +137,13 @@ def _tabletop(folder: Path, segmenter, out: Path) -> dict:
         seg = segmenter(c["rgb"], c["depth"], c["K"])
         counts.append(len(seg.instances))
         shown.append((path.stem, c["rgb"], seg))
-    with open(out / "tabletop_counts.csv", "w", newline="") as fh:
+    with open(out / f"tabletop_counts{suffix}.csv", "w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(["capture", "objects"])
         writer.writerows((p.stem, k) for p, k in zip(captures, counts))
-    _tabletop_overlays(shown, out / "tabletop_overlays.png")
-    return {"eval/tabletop_captures": len(captures), "eval/tabletop_one_object": float(np.mean(np.array(counts) == 1))}
+    _tabletop_overlays(shown, out / f"tabletop_overlays{suffix}.png")
+    return {key(name, "tabletop", "captures"): len(captures),
+            key(name, "tabletop", "one_object"): float(np.mean(np.array(counts) == 1))}
 
 
 def _colour(labels: np.ndarray) -> np.ndarray:
@@ -170,31 +200,38 @@ def _tabletop_overlays(shown, path: Path) -> None:
 
 
 def write_table(metrics: dict, path: Path) -> None:
-    """clutter.md: the benchmark's figures beside the goals; with held-out renders, a column for them."""
-    held = "eval/clutter_heldout_scenes" in metrics
+    """clutter.md: every segmenter on every evaluation set, beside the goals."""
+    segs = list(metrics.get("eval/clutter_segmenters") or [])
+    sets = [w for w in SETS if segs and key(segs[0], w, "scenes") in metrics]
 
-    def m(k, prefix="eval/clutter_"):
-        return metrics.get(f"{prefix}{k}", float("nan"))
+    def m(seg, which, metric):
+        return metrics.get(key(seg, which, metric), float("nan"))
 
-    def cell(fmt, *keys):
-        ours = fmt.format(*(m(k) for k in keys))
-        return ours + (" | " + fmt.format(*(m(k, "eval/clutter_heldout_") for k in keys)) if held else "")
-
-    head = "| metric | ours | goal |" if not held else "| metric | calibrated renders | held-out sensors and distractors | goal |"
-    lines = [f"Rendered cluttered tables: {int(m('scenes'))} scenes of {int(m('meshes'))} held-out YCB meshes "
-             + (f"with the calibrated sensor, and {int(m('scenes', 'eval/clutter_heldout_'))} randomized renders of them "
-                "(sensor models and distractor kinds no setting was chosen on) " if held else "")
-             + "(UOIS metrics, averaged over scenes)", "", head, "|---|---|---|" + ("---|" if held else "")]
-    lines += [f"| overlap P / R / F | {cell('{:.3f} / {:.3f} / {:.3f}', 'overlap_p', 'overlap_r', 'overlap_f')} | F ≥ {GOALS['overlap_f']} |",
-              f"| boundary P / R / F | {cell('{:.3f} / {:.3f} / {:.3f}', 'boundary_p', 'boundary_r', 'boundary_f')} | |",
-              f"| objects at IoU ≥ 0.75 | {cell('{:.3f}', 'iou75')} | ≥ {GOALS['iou75']} |",
-              f"| spurious objects / scene | {cell('{:.2f}', 'spurious')} | ≤ {GOALS['spurious']} |"]
-    pad = " | " if held else ""
-    lines.append(f"| segmentation ms / capture (median) | {metrics.get('eval/clutter_seg_ms_median', float('nan')):.0f}{pad} | ≤ 300 |")
-    if "eval/tabletop_one_object" in metrics:
-        lines.append(f"| rgbd_tabletop captures with exactly one object | {metrics['eval/tabletop_one_object']:.2f} "
-                     f"of {metrics['eval/tabletop_captures']}{pad} | 1.00 |")
+    counts = ", ".join(f"{int(m(segs[0], w, 'scenes'))} {SETS[w]}" for w in sets)
+    lines = [f"Cluttered tables: {counts} of {metrics.get('eval/clutter_meshes', '?')} held-out YCB meshes (UOIS metrics "
+             "averaged over scenes; failures summed over them); every real rgbd_tabletop capture shows one object.", "",
+             "| segmenter | evaluation set | overlap F | objects at IoU ≥ 0.75 | spurious / scene | robot parts / off-table kept "
+             "| splits / merges / flat missed | ms / capture |", "|---|---|---|---|---|---|---|---|"]
+    for seg in segs:
+        for w in sets:
+            lines.append(f"| {NAMES.get(seg, seg)} | {SETS[w]} | {m(seg, w, 'overlap_f'):.3f} | {m(seg, w, 'iou75'):.3f} "
+                         f"| {m(seg, w, 'spurious'):.2f} | {m(seg, w, 'robot_kept'):.0f} / {m(seg, w, 'off_table_kept'):.0f} "
+                         f"| {m(seg, w, 'splits'):.0f} / {m(seg, w, 'merges'):.0f} / {m(seg, w, 'missed_flat'):.0f} "
+                         f"| {m(seg, w, 'ms_median'):.0f} |")
+        if key(seg, "tabletop", "one_object") in metrics:
+            lines.append(f"| {NAMES.get(seg, seg)} | rgbd_tabletop: one object found | "
+                         f"{m(seg, 'tabletop', 'one_object') * m(seg, 'tabletop', 'captures'):.0f} of "
+                         f"{m(seg, 'tabletop', 'captures'):.0f} | | | | | |")
+    lines.append(f"| goal | held-out renders | ≥ {GOALS['overlap_f']} | ≥ {GOALS['iou75']} | ≤ {GOALS['spurious']} | 0 / 0 "
+                 f"| | learned ≤ {GOALS['ms']} |")
     if "eval/open_set_acc" in metrics:
-        lines.append(f"| open-set accuracy (balanced) | {metrics['eval/open_set_acc']:.3f} "
-                     f"({metrics['eval/open_set_balanced_acc']:.3f}){pad} | |")
+        lines += ["", f"Open set: accuracy {metrics['eval/open_set_acc']:.3f} (balanced {metrics['eval/open_set_balanced_acc']:.3f})."]
     path.write_text("\n".join(lines) + "\n")
+
+
+def headline(metrics: dict) -> tuple[str, float, float] | None:
+    """(segmenter, overlap F, IoU >= 0.75) of the first segmenter on the calibrated renders."""
+    segs = metrics.get("eval/clutter_segmenters") or []
+    if not segs or key(segs[0], "calibrated", "overlap_f") not in metrics:
+        return None
+    return segs[0], metrics[key(segs[0], "calibrated", "overlap_f")], metrics[key(segs[0], "calibrated", "iou75")]

@@ -16,7 +16,10 @@ from perception.regionprops import region_props
 from perception.segmentation import DepthSegmenter, EdgeSegmenter, crop
 
 
-def make_segmenter(settings: dict, has_depth: bool):
+def make_segmenter(settings: dict, has_depth: bool, base: Path | None = None):
+    """The segmenter `settings` (the task's `segmentation` section) name. A learned
+    segmenter's relative `learned.path` is read against `base` (an export folder); roi and
+    roi_mask settings of the depth section restrict the learned variant's objects too."""
     variant = settings.get("variant", "auto")
     if variant == "auto":
         variant = "depth" if has_depth else "edge"
@@ -24,7 +27,19 @@ def make_segmenter(settings: dict, has_depth: bool):
         return EdgeSegmenter(**settings.get("edge", {}))
     if variant == "depth":
         return DepthSegmenter(**settings.get("depth", {}))
-    raise GraspkitError(f"unknown segmentation variant '{variant}' (auto, edge or depth)")
+    if variant == "learned":
+        from graspkit.tasks.scene.segmenter import load_segmenter, trained_segmenter
+
+        learned = dict(settings.get("learned") or {})
+        if learned.get("path") and base is not None and not Path(learned["path"]).is_absolute():
+            learned["path"] = str(Path(base) / learned["path"])
+        segmenter = load_segmenter(trained_segmenter(learned), learned.get("decode"))
+        depth = settings.get("depth", {})
+        if depth.get("roi") is not None or depth.get("roi_mask") is not None:
+            segmenter.region = DepthSegmenter(roi=depth.get("roi"), roi_frame=depth.get("roi_frame"),
+                                              roi_mask=depth.get("roi_mask"))._in_roi
+        return segmenter
+    raise GraspkitError(f"unknown segmentation variant '{variant}' (auto, edge, depth or learned)")
 
 
 class ScenePredictor:
@@ -59,7 +74,7 @@ class ScenePredictor:
             if camera is not None and camera.workspace_box is not None:
                 extra.update(roi=camera.workspace_box.tolist(), roi_frame=camera.T_base_camera.tolist())
             settings = {**settings, "depth": {**settings.get("depth", {}), **extra}}
-        segmenter = make_segmenter(settings, depth is not None)
+        segmenter = make_segmenter(settings, depth is not None, self.folder)
         seg = segmenter(rgb, depth, None if camera is None else camera.K)
         margin = float(self.segmentation.get("crop_margin", 0.1))
         probs = self.classify([crop(rgb, inst, margin) for inst in seg.instances])

@@ -68,6 +68,11 @@ class SceneTask:
 
             heldout_config(self.clutter)  # a mistyped setting fails before any training
 
+    def uses_learned(self) -> bool:
+        """Whether this run's segmentation variant, or its clutter benchmark, is the learned segmenter."""
+        benchmark = int(self.clutter.get("scenes", 0) or 0) > 0 and "learned" in (self.clutter.get("segmenters") or [])
+        return self.segmentation.get("variant") == "learned" or benchmark
+
     def _unknown_images(self):
         root = self.open_set.get("unknown")
         if not root:
@@ -185,6 +190,13 @@ class SceneTask:
             meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities"))
             if model.kind != "estimator":
                 meta["image_size"], meta["keep_aspect"] = dm.image_size, dm.keep_aspect
+            if self.uses_learned():  # the export carries its segmenter, so predict needs nothing else
+                import shutil
+
+                from graspkit.tasks.scene.segmenter import trained_segmenter
+
+                shutil.copytree(trained_segmenter(self.segmentation["learned"]), tmp / "segmenter")
+                meta["segmentation"] = {**self.segmentation, "learned": {**self.segmentation["learned"], "path": "segmenter"}}
             ex.write_meta(tmp, meta)
         return folder
 
@@ -197,9 +209,11 @@ class SceneTask:
         if "eval/open_set_acc" in metrics:
             table.add_row("open-set accuracy (balanced)", f"{metrics['eval/open_set_acc']:.3f} "
                           f"({metrics['eval/open_set_balanced_acc']:.3f})", "")
-        if "eval/clutter_overlap_f" in metrics:
-            table.add_row("clutter overlap F / IoU>=0.75", f"{metrics['eval/clutter_overlap_f']:.3f} / "
-                          f"{metrics['eval/clutter_iou75']:.3f}", "")
+        from graspkit.tasks.scene.clutter import headline
+
+        clutter = headline(metrics)
+        if clutter is not None:
+            table.add_row(f"clutter overlap F / IoU>=0.75 ({clutter[0]})", f"{clutter[1]:.3f} / {clutter[2]:.3f}", "")
         show(table, out)
 
 
