@@ -1,7 +1,8 @@
 """Scene task speed: segmentation ms per 640x480 image (the paper's edges; the depth variant as
 configured, with the table workspace and touching-object split, on the real table captures and
 on rendered cluttered tables; and the plain connected-components depth variant),
-BoVW ms per crop, and crops/s of the crop CNNs (the pretrained EfficientNet-Lite0 at 224 px
+the learned segmenter (ONNX Runtime: encoding, net, decoding; the newest trained one in
+.cache/segmenter, else the configured net untrained, which times the same), BoVW ms per crop, and crops/s of the crop CNNs (the pretrained EfficientNet-Lite0 at 224 px
 and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches of 16).
 
     python benchmarks/scene_benchmark.py
@@ -37,6 +38,11 @@ def main() -> None:
     meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
     tables = [render_clutter(meshes, seed=1000 + k) for k in range(5)]
     clutter_ms = np.median([per_call_ms(lambda c=c: depth(c.rgb, c.depth, c.K), n=3) for c in tables])
+    learned, which = learned_segmenter()
+    learned_ms = np.median([per_call_ms(lambda c=c: learned(c["rgb"], c["depth"], c["K"]), n=5) for c in caps])
+    learned_clutter_ms = np.median([per_call_ms(lambda c=c: learned(c.rgb, c.depth, c.K), n=5) for c in tables])
+    net_input = np.zeros((1, 6, 240, 320), np.float32)
+    net_ms = per_call_ms(lambda: learned.run(net_input), n=10)
     data = load_image_folders(ROOT / "data" / "trashnet_subset")
     idx = np.arange(0, len(data.labels), 3)
     bovw = BoVWClassifier(vocabulary_size=200).fit(data.images[idx], data.labels[idx])
@@ -63,9 +69,30 @@ def main() -> None:
         ("segmentation, depth variant as configured, real table captures 640x480", f"{depth_ms:.1f} ms/image"),
         ("segmentation, depth variant as configured, rendered cluttered tables 640x480", f"{clutter_ms:.1f} ms/image"),
         ("segmentation, plain depth variant (connected components), 640x480", f"{plain_ms:.1f} ms/image"),
+        (f"segmentation, learned ({which}), real table captures 640x480", f"{learned_ms:.1f} ms/image "
+         f"(the net alone at 320x240: {net_ms:.1f} ms)"),
+        (f"segmentation, learned ({which}), rendered cluttered tables 640x480", f"{learned_clutter_ms:.1f} ms/image"),
         ("BoVW (dense SIFT, 200 words) per crop", f"{bovw_ms:.1f} ms"),
         *cnn_rows,
     ])
+
+
+def learned_segmenter():
+    """The newest trained segmenter in .cache/segmenter, else the configured net untrained."""
+    from graspkit.tasks.scene.segmenter import load_segmenter
+    from models.instance_seg import InstanceSegModule
+    from perception.instance_seg import LearnedSegmenter
+
+    found = sorted(glob.glob(str(ROOT / ".cache" / "segmenter" / "*" / "segmenter.onnx")), key=lambda p: Path(p).stat().st_mtime)
+    if found:
+        return load_segmenter(Path(found[-1]).parent), "trained"
+    cfg = OmegaConf.load(ROOT / "conf" / "task" / "scene.yaml").runner.segmentation.learned.module
+    net = InstanceSegModule(6, base=int(cfg.base), depth=int(cfg.depth)).eval().net
+    from graspkit.export import onnx_session, save_onnx
+
+    tmp, axes = Path(tempfile.mkdtemp()), {0: "batch", 2: "height", 3: "width"}
+    sess = onnx_session(tmp, save_onnx(net, torch.zeros(1, 6, 240, 320), tmp, "inputs", "maps", {"inputs": axes, "maps": axes}))
+    return LearnedSegmenter(lambda x: sess.run(None, {"inputs": x})[0], "rgbd", 2), "untrained"
 
 
 if __name__ == "__main__":

@@ -86,10 +86,16 @@ class ClutterRenderData(L.LightningDataModule):
         self.cache_dir = Path(cache_dir)
         from perception.clutter import RandomizeConfig
 
-        try:
-            self.randomize = asdict(RandomizeConfig(sensors=tuple(sensors), distractors=tuple(distractors)))
-        except TypeError as exc:
-            raise GraspkitError(f"segmenter data: {exc}") from None
+        from perception.sensors import SENSORS
+
+        known = RandomizeConfig().distractors
+        for kind, names, allowed in (("sensor", sensors, SENSORS), ("distractor", distractors, known)):
+            bad = [n for n in names if n not in allowed]
+            if bad or not names:
+                raise GraspkitError(f"segmenter data: unknown {kind} {bad or '(none given)'} ({', '.join(allowed)})")
+        if inputs not in ("rgbd", "depth"):
+            raise GraspkitError(f"segmenter data: inputs must be rgbd or depth, not {inputs!r}")
+        self.randomize = asdict(RandomizeConfig(sensors=tuple(sensors), distractors=tuple(distractors)))
 
     def mesh_names(self) -> list[str]:
         from perception.clutter import mesh_split

@@ -2,10 +2,12 @@
 cluttered tables (perception/clutter.py), averaged over scenes:
 
     python scripts/clutter_baseline.py 10 train "" "workspace=True,split=watershed,crease_deg=90.0"
+    python scripts/clutter_baseline.py 16 train-randomized "$B" "$B,contact_height=0.03"
 
 Arguments: the number of scenes (seeds 0..N-1), the meshes (train or test: perception.clutter.
-mesh_split; settings are chosen on train), then one row per comma-separated list of
-DepthSegmenter settings ("" = the defaults).
+mesh_split; settings are chosen on train; `-randomized`: randomized renders with the training
+sensors and distractors of conf/task/scene.yaml's segmenter data, never the held-out ones),
+then one row per comma-separated list of DepthSegmenter settings ("" = the defaults).
 """
 
 from __future__ import annotations
@@ -17,8 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from evaluation.instances import average, score  # noqa: E402
-from perception.clutter import load_meshes, mesh_split, render_clutter  # noqa: E402
+from evaluation.instances import FAILURES, average, failures, score  # noqa: E402
+from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, mesh_split, render_clutter  # noqa: E402
 from perception.segmentation import DepthSegmenter  # noqa: E402
 
 
@@ -37,15 +39,26 @@ def settings(spec: str) -> dict:
 
 def main() -> None:
     n, which, specs = int(sys.argv[1]), sys.argv[2], sys.argv[3:] or [""]
+    which, randomized = which.removesuffix("-randomized"), which.endswith("-randomized")
     meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
     meshes = {k: meshes[k] for k in mesh_split(meshes)[which]}
-    scenes = [render_clutter(meshes, seed=s) for s in range(n)]
+    cfg = ClutterConfig()
+    if randomized:
+        import yaml
+
+        data = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["learned"]["data"]
+        cfg = ClutterConfig(randomize=RandomizeConfig(sensors=tuple(data["sensors"]), distractors=tuple(data["distractors"])))
+    scenes = [render_clutter(meshes, cfg, seed=s) for s in range(n)]
     for spec in specs:
         seg, t = DepthSegmenter(**settings(spec)), time.perf_counter()
-        a = average([score([i.mask for i in seg(sc.rgb, sc.depth, sc.K).instances], sc.labels) for sc in scenes])
+        masks = [[i.mask for i in seg(sc.rgb, sc.depth, sc.K).instances] for sc in scenes]
         ms = 1000 * (time.perf_counter() - t) / n
+        a = average([score(m, sc.labels) for m, sc in zip(masks, scenes)])
+        f = [failures(m, sc.labels, sc.surface, sc.heights) for m, sc in zip(masks, scenes)]
+        counts = ", ".join(f"{k} {sum(x[k] for x in f)}" for k in FAILURES)
         print(f"{spec or '(defaults)'}: overlap F {a['overlap_f']:.3f} (P {a['overlap_p']:.3f}, R {a['overlap_r']:.3f}), "
-              f"boundary F {a['boundary_f']:.3f}, IoU>=0.75 {a['iou75']:.3f}, spurious {a['spurious']:.2f}/scene, {ms:.0f} ms/scene")
+              f"boundary F {a['boundary_f']:.3f}, IoU>=0.75 {a['iou75']:.3f}, spurious {a['spurious']:.2f}/scene; "
+              f"{counts}; {ms:.0f} ms/scene")
 
 
 if __name__ == "__main__":

@@ -123,3 +123,29 @@ def test_learned_variant_errors_are_one_line(tmp_path):
         make_segmenter({"variant": "learned", "learned": {"path": None}}, True)
     with pytest.raises(GraspkitError, match="auto, edge, depth or learned"):
         make_segmenter({"variant": "unet"}, True)
+
+
+def test_renders_are_cached_by_their_settings(tmp_path, monkeypatch):
+    """A second datamodule with the same settings reads the cached renders (it renders
+    nothing); other settings render again. The crops flip the offsets with the image."""
+    from datamodules.clutter_renders import ClutterRenderData
+
+    kw = dict(meshes_dir=ROOT / "data" / "ycb_meshes", scenes=2, val_scenes=1, crop=(64, 64), n_jobs=1,
+              cache_dir=str(tmp_path))
+    first = ClutterRenderData(**kw)
+    first.setup()
+    assert first.train_x.shape == (2, 6, 240, 320) and first.train_y.shape == (2, 4, 240, 320)
+
+    def no_render(*a, **k):
+        raise AssertionError("rendered again")
+
+    monkeypatch.setattr(ClutterRenderData, "_render", no_render)
+    again = ClutterRenderData(**kw)
+    again.setup()
+    np.testing.assert_array_equal(again.train_x, first.train_x)
+    with pytest.raises(AssertionError, match="rendered again"):
+        ClutterRenderData(**{**kw, "seed": 1}).setup()
+    x, y = first._train[0]
+    assert x.shape == (6, 64, 64) and y.shape == (4, 64, 64)
+    with pytest.raises(GraspkitError, match="unknown"):
+        ClutterRenderData(**{**kw, "distractors": ("wall", "robot")}).setup()

@@ -137,7 +137,7 @@ def test_sim_table_mean_and_std_over_seeds_beside_gigas_figures(tmp_path):
     table = write_summary(tmp_path / "sim_grasp_v1").read_text()
     assert "| scene (bovw_svm) | 70.0 ± 10.0 | 60.0 ± 10.0 |  |  | 90.0 | 30 |" in table
     assert "| random |  |  | 10.0 | 5.0 |  | 10 |" in table
-    assert "| GIGA (HR) (GIGA's Table I: their objects, side view) | 87.9 | 86.0 | 69.8 | 51.1 | | |" in table
+    assert "| GIGA (HR) † | 87.9 | 86.0 | 69.8 | 51.1 | | |" in table and "† published: GIGA's Table I" in table
     assert "| random | 0 | 9 |" in table  # failures by cause: approach collision, slipped during the lift
     readme = tmp_path / "README.md"
     readme.write_text("<!-- results:sim_grasp:start -->\n<!-- results:sim_grasp:end -->\n")

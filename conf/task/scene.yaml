@@ -34,7 +34,7 @@ runner:
       # the table: only objects whose footprint lies min_on_table inside its polygon, and at the
       # image border only objects whose lowest visible points are within contact_height of it
       workspace: true
-      min_on_table: 0.2
+      min_on_table: 0.5
       contact_height: 0.08
       contact_quantile: 0.05
       roi: null  # optional camera-frame box [[x0, y0, z0], [x1, y1, z1]] (m) objects must be in

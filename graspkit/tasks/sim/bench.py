@@ -95,8 +95,10 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
         summaries.append(run_round(chosen, planner, cfg, scene, s, 1 if scene == "single" else n_objects, recorder,
                                    reach=reach))
     seconds = time.perf_counter() - started
+    from benchmarks.common import matmul_gflops
+
     metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), **summarize(recorder.rows),
-               "seconds": round(seconds, 1)}
+               "seconds": round(seconds, 1), "reference_gflops": round(matmul_gflops(), 1)}  # the machine, beside its timings
     executed = [r for r in recorder.rows if r.get("executed")]
     if executed:
         metrics["exec_ms_median"] = float(np.median([r["exec_ms"] for r in executed]))
@@ -159,9 +161,8 @@ def table(jobs: list[dict]) -> str:
         attempts = sum(j["attempts"] for s in by[planner].values() for j in s)
         lines.append(f"| {planner} | " + " | ".join(cells) + f" | {attempts} |")
     for name, row in PUBLISHED.items():
-        lines.append(f"| {name} (GIGA's Table I: their objects, side view) | {row['packed'][0]} | {row['packed'][1]} | "
-                     f"{row['pile'][0]} | {row['pile'][1]} | | |")
-    return "\n".join(lines) + "\n"
+        lines.append(f"| {name} † | {row['packed'][0]} | {row['packed'][1]} | {row['pile'][0]} | {row['pile'][1]} | | |")
+    return "\n".join(lines) + "\n\n† published: GIGA's Table I, their objects and side view.\n"
 
 
 def causes_table(jobs: list[dict]) -> str:
@@ -193,7 +194,10 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
     if not jobs:
         raise GraspkitError(f"no benchmark jobs (metrics.json with gsr) under {sweep}")
     seconds = sum(j.get("seconds", 0) for j in jobs)
-    footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference_line()}\n"
+    recorded = [j["reference_gflops"] for j in jobs if "reference_gflops" in j]  # measured beside the jobs
+    reference = (f"reference: 2048² fp32 matmul on 2 threads, {np.median(recorded):.0f} GFLOP/s (median over the jobs)"
+                 if recorded else reference_line())
+    footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference}\n"
     text = table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs) + footer
     (sweep / "sim_table.md").write_text(text)
     # the README's part: the table without the failures by cause (those stay in sim_table.md)
