@@ -181,10 +181,14 @@ class CornellDataModule(L.LightningDataModule):
         self.batch_size, self.seed, self.num_workers, self.name = batch_size, seed, num_workers, name
         self.samples = None
 
+    def load(self) -> list[CornellImage]:
+        """The dataset's images and rectangles (a subclass reads another source)."""
+        return load_cornell(self.root, self.folders, self.max_images, self.want_depth)
+
     def setup(self, stage: str | None = None) -> None:
         if self.samples is not None:
             return
-        self.samples = load_cornell(self.root, self.folders, self.max_images, self.want_depth)
+        self.samples = self.load()
         with_depth = [s.depth is not None for s in self.samples]
         if any(with_depth) and not all(with_depth):
             raise GraspkitError("some Cornell images have point clouds and some do not; set data.use_depth=false")

@@ -3,6 +3,7 @@
     graspkit serve EXPORT [--host 127.0.0.1] [--port 8000] [--max-mb 20]
     graspkit predict EXPORT ...      (graspkit predict --help)
     graspkit sim PLANNER ...         (graspkit sim --help: the physics benchmark)
+    graspkit sim-labels FOLDER ...   (grasp labels from physics for data=sim_grasps)
 """
 
 from __future__ import annotations
@@ -23,6 +24,10 @@ def main(argv=None):
         import importlib
 
         return importlib.import_module("graspkit.tasks.sim.bench").main(argv[1:])
+    if argv[:1] == ["sim-labels"]:
+        import importlib
+
+        return importlib.import_module("graspkit.tasks.sim.label_cli").main(argv[1:])
     p = OneLineArgumentParser(prog="graspkit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("serve", help="serve an export over HTTP (LitServe)")
@@ -33,6 +38,7 @@ def main(argv=None):
     s.add_argument("--timeout", type=float, default=30.0, help="seconds a request may wait for the model")
     sub.add_parser("predict", help="predict with an export (graspkit predict --help)")
     sub.add_parser("sim", help="run grasp planners through simulated clutter removal (graspkit sim --help)")
+    sub.add_parser("sim-labels", help="label grasps by executing them in simulation (graspkit sim-labels --help)")
     args = p.parse_args(argv)
     if args.command == "serve":
         if not 0 < args.port < 65536:

@@ -68,9 +68,13 @@ def dex_noise(depth: np.ndarray, rng) -> np.ndarray:
 
 
 def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConfig, T_world_camera: np.ndarray,
-           rng, table_half: float = 0.5) -> Observation:
+           rng, table_half: float = 0.5, extra: list | None = None, table_colour=None,
+           sensor: str | None = None) -> Observation:
     """One RGB-D view of `posed` objects ((uid, name, world vertices, triangles), see
-    World.posed_meshes) on the table top z = 0 (a `2 table_half` square, 5 cm thick)."""
+    World.posed_meshes) on the table top z = 0 (a `2 table_half` square, 5 cm thick). For
+    randomized renders: `extra` meshes ((vertices, triangles): distractors, seen but not
+    simulated), a `table_colour` and a `sensor` model of perception/sensors.py instead of
+    `cfg.noise`."""
     import open3d as o3d
 
     from perception.clutter import _box, add_mesh, cast_rgbd
@@ -82,13 +86,19 @@ def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConf
         geom_to_uid[g] = uid
         palette[g] = object_colour(name)
     table = add_mesh(scene, *_box((-table_half, -table_half, -0.05), (table_half, table_half, 0.0)))
-    palette[table] = np.array([0.75, 0.55, 0.35])  # the wood of perception/clutter.py's tables
+    palette[table] = np.array([0.75, 0.55, 0.35] if table_colour is None else table_colour)  # default: the clutter tables' wood
+    for v, f in extra or []:
+        palette[add_mesh(scene, v, f)] = np.array([0.6, 0.6, 0.62])
     K = intrinsics(cfg)
     rgb, depth, geom = cast_rgbd(scene, K, T_world_camera, cfg.width, cfg.height, palette, rng, texture_scale=40.0)
     labels = np.zeros(geom.shape, np.int32)
     for g, uid in geom_to_uid.items():
         labels[np.isfinite(depth) & (geom == g)] = uid
-    if cfg.noise == "calibrated":
+    if sensor is not None:
+        from perception.sensors import sense
+
+        depth = sense(depth, sensor, float(K[0, 0]), rng, lambda d, g: _sensor(d, CaptureConfig(max_range=1.5), g))
+    elif cfg.noise == "calibrated":
         depth = _sensor(depth, CaptureConfig(max_range=1.5), rng)
     elif cfg.noise == "dex":
         depth = dex_noise(depth, rng)

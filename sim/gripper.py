@@ -128,9 +128,11 @@ class Gripper:
         return steps
 
     # ------------------------------------------------------------------ a grasp
-    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None, on_phase=None) -> Outcome:
+    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None, on_phase=None,
+                remove: bool = True) -> Outcome:
         """One grasp, as VGN executes it (module docstring). The hand is parked afterwards.
-        `on_phase(name)` is called at the pre-grasp, after the approach, the closing and the lift."""
+        `on_phase(name)` is called at the pre-grasp, after the approach, the closing and the lift.
+        A lifted object leaves the world unless `remove` is false (labelling restores the scene)."""
         ex = self.world.cfg.execution
         phase = on_phase or (lambda name: None)
         T = np.asarray(T_world_grasp, float)
@@ -166,7 +168,8 @@ class Gripper:
         if width > ex.success_opening * self.cfg.max_opening and held_after:
             uid = max(held_after, key=lambda u: self.world.p.getBasePositionAndOrientation(u)[0][2])
             name = self.world.bodies[uid].name
-            self.world.remove(uid)
+            if remove:
+                self.world.remove(uid)
             self.park()
             return Outcome(SUCCESS, name, width, steps)
         self.park()

@@ -134,7 +134,8 @@ class Grasp2DTask:
         meta = {"task": TASK, "model": model.name, "label_names": ["grasp"], "settings": model_settings(cfg),
                 "image_height": dm.image_height, "crop": dm.crop, "width_norm": dm.width_norm,
                 "in_channels": dm.in_channels, "decode": {**self.decode, "jaw_ratio": self.jaw_ratio_of(dm.targets)}, "maps": ["quality", "cos2t", "sin2t", "width"],
-                "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
+                "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth),
+                         **(dm.card() if hasattr(dm, "card") else {})}}  # sim labels: their version and meshes
         with ex.staged_dir(folder) as tmp:
             est.fit(dm.inputs, dm.targets, quiet=False)
             meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images", "maps"))

@@ -1,0 +1,91 @@
+"""Grasp labels from physics (sim/labels.py, `graspkit sim-labels`) and the grasp2d nets trained
+on them (data=sim_grasps)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from perception.errors import GraspkitError
+from tests.helpers import ROOT, compose_train
+
+TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=4"]
+
+
+@pytest.fixture(scope="module")
+def labels(tmp_path_factory):
+    """Two shards of one scene each, 4 executed grasps per scene."""
+    from graspkit.tasks.sim.label_cli import main
+
+    folder = tmp_path_factory.mktemp("labels")
+    main([str(folder), "--shards", "2", "--jobs", "1", *TINY])
+    return folder
+
+
+def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_path):
+    from graspkit.tasks.sim.label_cli import main
+    from perception.clutter import mesh_split
+
+    manifest = json.loads((labels / "manifest.json").read_text())
+    assert sorted(manifest["shards"]) == ["shard_00000.npz", "shard_00001.npz"] and manifest["version"] == 1
+    test_meshes = set(mesh_split([p.stem for p in (ROOT / "data" / "ycb_meshes").glob("*.ply")])["test"])
+    assert manifest["meshes"] and not set(manifest["meshes"]) & test_meshes  # train meshes only
+    records = [json.loads(line) for line in (labels / "grasps.jsonl").read_text().splitlines()]
+    assert len(records) == sum(s["grasps"] for s in manifest["shards"].values()) == 8
+    assert all(r["cause"] and isinstance(r["success"], bool) and len(r["quaternion_xyzw"]) == 4 for r in records)
+    with np.load(labels / "shard_00000.npz") as z:
+        assert z["rgb"].shape == (1, 480, 640, 3) and z["maps"].shape == (1, 4, 480, 640)
+        assert z["grasp_px"].shape == (4, 5) and len(z["grasp_success"]) == 4
+    # an interrupted run (shard 0 only) finished by a second call: shard 1 is made, shard 0 not again
+    partial = tmp_path / "partial"
+    main([str(partial), "--shards", "1", "--jobs", "1", *TINY])
+    first = (partial / "shard_00000.npz").stat().st_mtime_ns
+    main([str(partial), "--shards", "2", "--jobs", "1", *TINY])
+    again = json.loads((partial / "manifest.json").read_text())
+    assert sorted(again["shards"]) == sorted(manifest["shards"]) and (partial / "shard_00000.npz").stat().st_mtime_ns == first
+    assert len((partial / "grasps.jsonl").read_text().splitlines()) == 8
+    # the same seeds give the same labels
+    assert [s["successes"] for s in again["shards"].values()] == [s["successes"] for s in manifest["shards"].values()]
+    with pytest.raises(GraspkitError, match="other settings"):
+        main([str(partial), "--shards", "1", "--set", "labels.candidates=5"])
+    with pytest.raises(GraspkitError, match="unknown label setting"):
+        main([str(tmp_path / "x"), "--set", "labels.candidatez=5"])
+
+
+def test_targets_of_a_hand_built_grasp():
+    """A successful grasp at (40, 30), closing along the image x axis, 24 px open, 8 px jaws:
+    quality 1 on the middle third of its rectangle, cos 2θ = 1, sin 2θ = 0, width 24 / 32; a
+    failed grasp adds nothing."""
+    from sim.labels import targets
+
+    ok = {"u": 40.0, "v": 30.0, "angle": 0.0, "width_px": 24.0, "jaw_px": 8.0, "success": True}
+    bad = {**ok, "u": 10.0, "success": False}
+    maps = targets([ok, bad], (60, 80), 32.0)
+    on = maps[0] > 0
+    ys, xs = np.nonzero(on)
+    assert 36 <= xs.min() <= 37 and 43 <= xs.max() <= 44 and 26 <= ys.min() <= 27 and 33 <= ys.max() <= 34
+    assert np.allclose(maps[1][on], 1) and np.allclose(maps[2][on], 0) and np.allclose(maps[3][on], 24 / 32)
+    assert not on[:, :20].any()
+
+
+def test_grasp_nets_train_on_sim_labels_and_name_them(labels, tmp_path):
+    """data=sim_grasps through train.py: the grasp2d protocol on the labelled scenes (RGB + depth)
+    and an export whose model card names the label set and its meshes."""
+    from graspkit.training import train
+
+    cfg = compose_train(tmp_path, "task=grasp2d", "data=sim_grasps", f"data.root={labels}", "model=ggcnn2",
+                        "trainer.max_epochs=1", "data.crop=64", "data.image_height=96", "task.protocol.n_splits=2",
+                        "task.runner.overlays=1")
+    train(cfg)
+    meta = json.loads((tmp_path / "export" / "model.json").read_text())
+    assert meta["in_channels"] == 4 and meta["data"]["name"] == "sim_grasps" and meta["data"]["sim_labels_version"] == 1
+    assert meta["data"]["meshes"] == json.loads((labels / "manifest.json").read_text())["meshes"]
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert 0 <= metrics["eval/acc_top1_mean"] <= 1
+
+
+def test_missing_labels_are_a_one_line_error(tmp_path):
+    from datamodules.sim_grasps import SimGraspDataModule
+
+    with pytest.raises(GraspkitError, match="graspkit sim-labels"):
+        SimGraspDataModule(str(tmp_path)).setup()
