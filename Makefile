@@ -78,13 +78,16 @@ paper-%: setup
 	$(PY) train.py -m experiment=paper_$*
 
 # The physics benchmark (README "Grasps that lift"): the planners' exports (trained once, with
-# each model's own defaults; 2-fold CV only, the export is the fit on all the data either way),
+# each model's own defaults; 2-fold CV only, the export is the fit on all the data either way;
+# grasp_unet_sim on grasps labelled by physics on the train meshes, logs/sim_labels, resumable),
 # then every planner through simulated clutter removal.
 SIM_EXPORTS := logs/sim_exports
 sim-exports: setup
 	@for m in ggcnn2 grconvnet grasp_unet; do \
 	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
 	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
+	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
+	@test -f $(SIM_EXPORTS)/grasp_unet_sim/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps model=grasp_unet task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/grasp_unet_sim
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

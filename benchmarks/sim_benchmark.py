@@ -1,7 +1,8 @@
 """The physics benchmark's speed (sim/): ms per stage of an attempt and per round of clutter
 removal, with the trivial `highest` planner on the test meshes (2 threads; printed, never
 asserted). Scene generation, rendering, one grasp execution (with the settle after it) and a
-whole round of 5 objects.
+whole round of 5 objects; and the grasp-label generator (sim/labels.py) on train-mesh scenes:
+executed and labelled grasps per second in one process (`graspkit sim-labels --jobs N` runs N).
 
     python benchmarks/sim_benchmark.py [--rounds 5] [--scene pile]
 """
@@ -64,6 +65,13 @@ def main() -> None:
         run_round(assets, planner, cfg, args.scene, round_seed(98, r), 5, rec)
         rounds.append(time.perf_counter() - t)
         attempts += sum(1 for row in rec.rows if row.get("executed"))
+    from sim.labels import LabelConfig, label_scene
+
+    train, _ = mesh_set(cfg, ROOT / "data" / "ycb_meshes", "train")
+    t, labelled = time.perf_counter(), []
+    for r in range(max(1, args.rounds // 2)):
+        labelled += label_scene(train, cfg, LabelConfig(candidates=16), 77 + r).grasps
+    label_s = time.perf_counter() - t
     ms = lambda xs: f"{1000 * statistics.median(xs):.0f} ms (median of {len(xs)})"  # noqa: E731
     report(f"physics benchmark, {args.scene} scenes of 5 test meshes", [
         ("load the test meshes (decompositions cached)", f"{load_s:.1f} s"),
@@ -71,6 +79,9 @@ def main() -> None:
         ("render one 640x480 RGB-D view", ms(ren)),
         ("execute one grasp, then settle", ms(exe) if exe else "no grasp proposed"),
         ("one round (highest point planner)", f"{ms(rounds)}, {attempts / len(rounds):.1f} attempts a round"),
+        ("grasp labels (generate, render, 16 candidates executed from one state)",
+         f"{len(labelled) / label_s:.2f} grasps/s in one process, {100 * np.mean([g['success'] for g in labelled]):.0f} % "
+         f"successful ({len(labelled)} grasps)"),
     ])
 
 

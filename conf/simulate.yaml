@@ -14,6 +14,7 @@ planners:
   ggcnn2: ${paths.log_dir}/sim_exports/ggcnn2/export
   grconvnet: ${paths.log_dir}/sim_exports/grconvnet/export
   grasp_unet: ${paths.log_dir}/sim_exports/grasp_unet/export
+  grasp_unet_sim: ${paths.log_dir}/sim_exports/grasp_unet_sim/export  # trained on grasps labelled by physics (data=sim_grasps)
   random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
 scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
 rounds: 10  # rounds of clutter removal (pile, packed)
@@ -26,3 +27,13 @@ test_every: 4  # every 4th YCB family is a test family (perception.clutter.mesh_
 view: null  # camera placement: null = the planner's (overhead) | overhead | side
 puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach
 pictures: true  # a JPEG of each observation with the chosen grasp (attempts/)
+# mode labels: instead of a benchmark job, shards first .. first + shards - 1 of a grasp-label
+# folder (sim/labels.py; experiment=sim_labels spreads the shards over jobs or machines)
+mode: benchmark  # benchmark | labels
+labels:
+  folder: ${paths.log_dir}/sim_labels
+  first: 0
+  shards: 10
+  jobs: 2  # joblib processes per job
+  seed: 0
+  settings: {}  # sim.labels.LabelConfig fields, e.g. {candidates: 16}

@@ -2,7 +2,8 @@
 a small U-Net from the depth channels (optionally + RGB) of perception/instance_seg.py to a
 foreground logit, an object-centre heatmap and centre offsets (Panoptic-DeepLab's heads;
 UOIS-Net's role: depth in, objects out, no classes). Losses: binary cross-entropy on the
-foreground, Panoptic-DeepLab's weighted MSE on the heatmap, L1 on the offsets of object pixels."""
+foreground (plus, with `dice_weight`, soft Dice against the class imbalance), Panoptic-DeepLab's
+weighted MSE on the heatmap, L1 on the offsets of object pixels."""
 
 from __future__ import annotations
 
@@ -36,7 +37,8 @@ class InstanceUNet(nn.Module):
 
 class InstanceSegModule(L.LightningModule):
     def __init__(self, in_channels: int = 6, base: int = 16, depth: int = 4, lr: float = 3e-3,
-                 weight_decay: float = 1e-4, heat_weight: float = 200.0, offset_weight: float = 1.0):
+                 weight_decay: float = 1e-4, heat_weight: float = 200.0, offset_weight: float = 1.0,
+                 dice_weight: float = 0.0):
         super().__init__()
         self.save_hyperparameters()
         self.net = InstanceUNet(in_channels, base, depth)
@@ -50,7 +52,13 @@ class InstanceSegModule(L.LightningModule):
         heat = F.mse_loss(maps[:, 1], target[:, 1])
         off = (F.l1_loss(maps[:, 2:], target[:, 2:], reduction="none").sum(1) * fg).sum() / fg.sum().clamp(min=1)
         total = bce + self.hparams.heat_weight * heat + self.hparams.offset_weight * off
-        return {"loss": total, "fg": bce, "heat": heat, "offset": off}
+        parts = {"loss": total, "fg": bce, "heat": heat, "offset": off}
+        if self.hparams.get("dice_weight", 0.0):  # objects are ~5 % of a capture's pixels
+            from models.heatmap_cnn import soft_dice
+
+            parts["dice"] = soft_dice(maps[:, :1], target[:, :1])
+            parts["loss"] = total + self.hparams.dice_weight * parts["dice"]
+        return parts
 
     def training_step(self, batch, batch_idx):
         x, y = batch

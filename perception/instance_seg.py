@@ -158,7 +158,7 @@ class LearnedSegmenter:
     inputs: str = "rgbd"
     stride: int = 2
     decode: Decode = None
-    region: Callable | None = None  # (labels, HxWx3 camera points) -> labels: a workspace filter
+    region: Callable | None = None  # (labels, depth, K) -> labels: a workspace filter
 
     def __post_init__(self):
         self.decode = self.decode if isinstance(self.decode, Decode) else Decode(**(self.decode or {}))
@@ -170,8 +170,6 @@ class LearnedSegmenter:
     def __call__(self, rgb: np.ndarray, depth: np.ndarray | None = None, K: np.ndarray | None = None) -> Segmentation:
         maps = self.maps(rgb, depth, K)
         labels = decode(maps, depth.shape, self.stride, self.decode)
-        if self.region is not None:
-            from perception.geometry import backproject
-
-            labels = self.region(labels, backproject(depth, K))
+        if self.region is not None:  # the rule pipeline's workspace tests (DepthSegmenter.restrict)
+            labels = self.region(labels, depth, K)
         return Segmentation(_components_of_labels(labels, self.decode.min_area, self.decode.max_objects))

@@ -201,6 +201,27 @@ class DepthSegmenter:
             labels = self._in_roi(labels, points)
         return Segmentation(_components_of_labels(labels, min_area, self.max_objects), stages)
 
+    def restrict(self, labels: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
+        """Another segmenter's label image through this one's workspace rules (the table
+        footprint and border tests, then the roi), on its own plane fit of `depth`."""
+        from perception.cloud_segmentation import SegmentationConfig, table_plane
+        from perception.geometry import backproject
+
+        filled = fill_depth(depth, self.fill_holes) if self.fill_holes else depth
+        points = backproject(filled, K)
+        valid = np.isfinite(points[..., 2])
+        s = max(1, int(self.ransac_stride))
+        plane = table_plane(points[::s, ::s][valid[::s, ::s]],
+                            SegmentationConfig(plane_distance=self.plane_distance, plane_iterations=self.ransac_iterations,
+                                               seed=self.seed))
+        height = np.full(depth.shape, np.nan, np.float32)
+        height[valid] = points[valid] @ plane[:3] + plane[3]
+        if self.workspace:
+            labels = self._on_table(labels, points, height, plane, K, {})
+        if self.roi is not None or self.roi_mask is not None:
+            labels = self._in_roi(labels, points)
+        return labels
+
     def _in_roi(self, labels: np.ndarray, points: np.ndarray) -> np.ndarray:
         out = labels.copy()
         if self.roi_mask is not None and np.shape(self.roi_mask) != labels.shape:

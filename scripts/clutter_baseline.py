@@ -7,7 +7,8 @@ cluttered tables (perception/clutter.py), averaged over scenes:
 Arguments: the number of scenes (seeds 0..N-1), the meshes (train or test: perception.clutter.
 mesh_split; settings are chosen on train; `-randomized`: randomized renders with the training
 sensors and distractors of conf/task/scene.yaml's segmenter data, never the held-out ones),
-then one row per comma-separated list of DepthSegmenter settings ("" = the defaults).
+then one row per comma-separated list of DepthSegmenter settings ("" = the defaults), or
+`learned:FOLDER[,decode_key=value...]` for a trained segmenter (graspkit.tasks.scene.segmenter).
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ def settings(spec: str) -> dict:
     out = {}
     for item in filter(None, spec.split(",")):
         key, value = item.split("=")
-        if value in ("True", "False"):
-            out[key] = value == "True"
+        if value in ("True", "False", "true", "false"):
+            out[key] = value in ("True", "true")
         elif key == "split":
             out[key] = value
         else:
@@ -50,7 +51,21 @@ def main() -> None:
         cfg = ClutterConfig(randomize=RandomizeConfig(sensors=tuple(data["sensors"]), distractors=tuple(data["distractors"])))
     scenes = [render_clutter(meshes, cfg, seed=s) for s in range(n)]
     for spec in specs:
-        seg, t = DepthSegmenter(**settings(spec)), time.perf_counter()
+        if spec.startswith("learned:"):
+            from graspkit.tasks.scene.segmenter import load_segmenter
+
+            folder, _, rest = spec.removeprefix("learned:").partition(",")
+            extra = settings(rest)
+            rules = extra.pop("rules", None)  # rules=True: through the depth rules' workspace tests (base settings B)
+            seg = load_segmenter(Path(folder), extra)
+            if rules:
+                import yaml
+
+                depth = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["depth"]
+                seg.region = DepthSegmenter(**{**depth, "seed": 0}).restrict
+        else:
+            seg = DepthSegmenter(**settings(spec))
+        t = time.perf_counter()
         masks = [[i.mask for i in seg(sc.rgb, sc.depth, sc.K).instances] for sc in scenes]
         ms = 1000 * (time.perf_counter() - t) / n
         a = average([score(m, sc.labels) for m, sc in zip(masks, scenes)])

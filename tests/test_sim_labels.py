@@ -89,3 +89,27 @@ def test_missing_labels_are_a_one_line_error(tmp_path):
 
     with pytest.raises(GraspkitError, match="graspkit sim-labels"):
         SimGraspDataModule(str(tmp_path)).setup()
+
+
+def test_label_jobs_compose_for_machines_and_run_a_shard_range(tmp_path):
+    """experiment=sim_labels: shard ranges of one folder as joblib or SLURM jobs; one job's range
+    through simulate.py's job function."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import open_dict
+
+    import graspkit.config  # noqa: F401  (resolvers)
+    from graspkit.tasks.sim.bench import hydra_job
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("simulate", overrides=["experiment=sim_labels"], return_hydra_config=True)
+        assert cfg.hydra.sweeper.params["labels.first"] == "0,10,20" and cfg.mode == "labels"
+        slurm = compose("simulate", overrides=["experiment=sim_labels", "hydra/launcher=slurm"], return_hydra_config=True)
+        assert "submitit" in slurm.hydra.launcher._target_
+        job = compose("simulate", overrides=["mode=labels", f"labels.folder={tmp_path}", "labels.first=3", "labels.shards=1",
+                                             "labels.jobs=1", "+labels.settings.scenes_per_shard=1",
+                                             "+labels.settings.candidates=2"])
+    with open_dict(job):
+        job.paths.output_dir = str(tmp_path / "job")
+    assert hydra_job(job) == 1.0
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert list(manifest["shards"]) == ["shard_00003.npz"] and manifest["labels"]["candidates"] == 2

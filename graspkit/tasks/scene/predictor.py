@@ -34,10 +34,14 @@ def make_segmenter(settings: dict, has_depth: bool, base: Path | None = None):
         if learned.get("path") and base is not None and not Path(learned["path"]).is_absolute():
             learned["path"] = str(Path(base) / learned["path"])
         segmenter = load_segmenter(trained_segmenter(learned), learned.get("decode"))
+        # the depth section's table workspace tests (learned.workspace) and roi restrict its objects too
         depth = settings.get("depth", {})
-        if depth.get("roi") is not None or depth.get("roi_mask") is not None:
-            segmenter.region = DepthSegmenter(roi=depth.get("roi"), roi_frame=depth.get("roi_frame"),
-                                              roi_mask=depth.get("roi_mask"))._in_roi
+        rules = {k: depth[k] for k in ("fill_holes", "plane_distance", "ransac_iterations", "ransac_stride", "seed",
+                                       "min_on_table", "contact_height", "contact_quantile", "roi", "roi_frame", "roi_mask")
+                 if k in depth}
+        rules["workspace"] = bool(learned.get("workspace", True))
+        if rules["workspace"] or rules.get("roi") is not None or rules.get("roi_mask") is not None:
+            segmenter.region = DepthSegmenter(**rules).restrict
         return segmenter
     raise GraspkitError(f"unknown segmentation variant '{variant}' (auto, edge, depth or learned)")
 

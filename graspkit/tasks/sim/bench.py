@@ -276,6 +276,21 @@ def _slug(name: str) -> str:
 
 
 # ---------------------------------------------------------------------- the Hydra job
+def label_job(cfg, sim_cfg: SimConfig) -> float:
+    """simulate.py mode=labels: one range of shards of a grasp-label folder (train meshes)."""
+    from omegaconf import OmegaConf
+
+    from sim.labels import LabelConfig, generate
+
+    lab = OmegaConf.to_container(cfg.labels, resolve=True)
+    lc = LabelConfig.from_dict(lab.get("settings"))
+    assets, _ = mesh_set(sim_cfg, Path(cfg.meshes_dir), "train", int(cfg.test_every))
+    first, n = int(lab["first"]), int(lab["shards"])
+    manifest = generate(Path(lab["folder"]), range(first, first + n), Path(cfg.meshes_dir), sorted(assets), sim_cfg, lc,
+                        top_down(sim_cfg), int(lab.get("seed", 0)), int(lab.get("jobs", 2)), CACHE)
+    return float(len(manifest["shards"]))
+
+
 def hydra_job(cfg) -> float:
     """simulate.py: one planner, one scene type, one seed, into the Hydra run folder."""
     from omegaconf import OmegaConf
@@ -284,6 +299,10 @@ def hydra_job(cfg) -> float:
 
     section = OmegaConf.to_container(cfg.sim, resolve=True)
     sim_cfg = SimConfig.from_dict(section)
+    if cfg.get("mode", "benchmark") == "labels":
+        return label_job(cfg, sim_cfg)
+    if cfg.get("mode", "benchmark") != "benchmark":
+        raise GraspkitError(f"mode must be benchmark or labels, not {cfg.mode!r}")
     spec = str(cfg.planners.get(cfg.planner, cfg.planner)) if cfg.get("planners") else str(cfg.planner)
     planner = load_planner(spec, top_down(sim_cfg))
     if cfg.get("view"):
@@ -318,6 +337,8 @@ class SimSummary(Callback):
     """At the end of a simulate.py multirun: sim_table.md and summary.json in the sweep folder."""
 
     def on_multirun_end(self, config, **kwargs) -> None:
+        if config.get("mode", "benchmark") != "benchmark":  # label jobs write their manifest, not a table
+            return
         try:
             path = write_summary(Path(config.hydra.sweep.dir))
         except GraspkitError as exc:
