@@ -87,7 +87,7 @@ sim-exports: setup
 	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
 	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
 	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
-	@test -f $(SIM_EXPORTS)/grasp_unet_sim/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps model=grasp_unet task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/grasp_unet_sim
+	@test -f $(SIM_EXPORTS)/grasp_unet_sim/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_EXPORTS)/grasp_unet_sim
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

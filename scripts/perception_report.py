@@ -4,7 +4,8 @@ edges vs. the depth variant), the depth noise of the real captures (what the ren
 calibrated to) and, given a shape3d export, the grasp type predicted for every real capture.
 
     python scripts/perception_report.py [--shape3d-export DIR] [--readme]
---readme puts the report into README.md between <!-- results:perception:start/end -->.
+--readme puts the report into docs/experiments/scene.md between <!-- results:perception:start/end -->
+(the README links it).
 """
 
 from __future__ import annotations
@@ -64,7 +65,7 @@ def report(shape3d_export: str | None) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--shape3d-export", help="a shape3d export folder: also classify every real capture")
-    ap.add_argument("--readme", action="store_true", help="write the report into README.md")
+    ap.add_argument("--readme", action="store_true", help="write the report into docs/experiments/scene.md")
     args = ap.parse_args()
     text = report(args.shape3d_export)
     print(text)
@@ -73,8 +74,9 @@ def main() -> None:
 
         cmd = "python scripts/perception_report.py" + (f" --shape3d-export {args.shape3d_export}" if args.shape3d_export else "") + " --readme"
         short = text if args.shape3d_export else compact(text)
-        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}`.\n\n{short}<!-- results:perception:end -->")
-        print("README.md: perception report")
+        doc = ROOT / "docs" / "experiments" / "scene.md"
+        replace_block("perception", f"<!-- results:perception:start -->\nProduced by `{cmd}`.\n\n{short}<!-- results:perception:end -->", doc)
+        print(f"{doc.relative_to(ROOT)}: perception report")
 
 
 def compact(text: str) -> str:

@@ -125,6 +125,7 @@ def test_learned_variant_errors_are_one_line(tmp_path):
         make_segmenter({"variant": "unet"}, True)
 
 
+@pytest.mark.slow
 def test_renders_are_cached_by_their_settings(tmp_path, monkeypatch):
     """A second datamodule with the same settings reads the cached renders (it renders
     nothing); other settings render again. The crops flip the offsets with the image."""

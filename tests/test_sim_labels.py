@@ -22,6 +22,7 @@ def labels(tmp_path_factory):
     return folder
 
 
+@pytest.mark.slow
 def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_path):
     from graspkit.tasks.sim.label_cli import main
     from perception.clutter import mesh_split
@@ -68,6 +69,7 @@ def test_targets_of_a_hand_built_grasp():
     assert not on[:, :20].any()
 
 
+@pytest.mark.slow
 def test_grasp_nets_train_on_sim_labels_and_name_them(labels, tmp_path):
     """data=sim_grasps through train.py: the grasp2d protocol on the labelled scenes (RGB + depth)
     and an export whose model card names the label set and its meshes."""
@@ -91,6 +93,7 @@ def test_missing_labels_are_a_one_line_error(tmp_path):
         SimGraspDataModule(str(tmp_path)).setup()
 
 
+@pytest.mark.slow
 def test_label_jobs_compose_for_machines_and_run_a_shard_range(tmp_path):
     """experiment=sim_labels: shard ranges of one folder as joblib or SLURM jobs; one job's range
     through simulate.py's job function."""

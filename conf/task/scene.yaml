@@ -51,6 +51,7 @@ runner:
       grow_height: 0.004
     learned:  # beyond the paper: a U-Net with Panoptic-DeepLab heads on randomized renders
       path: null  # a trained segmenter folder; null: trained by the run (cached by these settings)
+      workspace: true  # its objects also pass the depth section's table tests (footprint, border)
       cache_dir: ${paths.root_dir}/.cache/segmenter
       seed: ${seed}
       max_epochs: 20
