@@ -22,6 +22,8 @@ TABLETOP = sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))
 
 @pytest.fixture(scope="module")
 def segmentation_cfg():
+    import graspkit.config  # noqa: F401  (resolvers: the learned segmenter's cache paths)
+
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("train", overrides=["task=scene"])
     from omegaconf import OmegaConf
