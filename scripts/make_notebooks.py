@@ -114,17 +114,17 @@ for capture in ['red_mug', 'blue_mug', 'green_bowl']:
     found = json.loads(predict(export, '--image', ROOT / f'data/rgbd_tabletop/{capture}.npz', '--out', tmp / capture, '--json').stdout)
     print(capture, [(o['label'], round(o['score'], 2)) for o in found])"""),
         new_markdown_cell("""## Cluttered tables
-The depth variant as configured (table workspace, touching objects split at depth steps, creases and colour edges) on rendered tables of held-out YCB meshes, scored with the UOIS metrics; every real `rgbd_tabletop` capture; and open-set rejection of classes the crop classifier never saw.
+The depth rules as configured (table workspace, touching objects split at depth steps, creases and colour edges) and the learned segmenter on rendered tables of held-out YCB meshes (calibrated and with held-out sensors and distractors), scored with the UOIS metrics and failure counts; every real `rgbd_tabletop` capture; and open-set rejection of classes the crop classifier never saw.
 
-Full experiment: `python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v1`."""),
+Full experiment: `python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v3`."""),
         new_code_cell("""import os
 from graspkit.notebook import paper_run
 # quick mode: the small sweep above ran the clutter benchmark too
-RUN = next(SWEEP.glob('*_bovw_svm')) if os.environ.get('GRASPKIT_NOTEBOOK_QUICK') == '1' else paper_run('scene_clutter', 'logs/scene_clutter_v1',
+RUN = next(SWEEP.glob('*_bovw_svm')) if os.environ.get('GRASPKIT_NOTEBOOK_QUICK') == '1' else paper_run('scene_clutter', 'logs/scene_clutter_v3',
                 ['experiment=scene_clutter', 'model=bovw_svm', 'data=trashnet', 'data.classes=[glass,metal]',
                  'data.max_side=128', 'model.estimator.vocabulary_size=64', 'model.estimator.max_side=128',
                  'task.protocol.n_repeats=1', 'task.runner.open_set.unknown_classes=[plastic]',
-                 'task.runner.clutter.scenes=2',
+                 'task.runner.clutter.scenes=2', 'task.runner.clutter.segmenters=[depth]',
                  'task.runner.clutter.overlays=2', 'export=false'])
 EXPORT = RUN / 'export' if (RUN / 'export').is_dir() else next(SWEEP.glob('*_bovw_svm/export'))
 display(Markdown((RUN / 'clutter.md').read_text()))
