@@ -195,8 +195,8 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
         raise GraspkitError(f"no benchmark jobs (metrics.json with gsr) under {sweep}")
     seconds = sum(j.get("seconds", 0) for j in jobs)
     recorded = [j["reference_gflops"] for j in jobs if "reference_gflops" in j]  # measured beside the jobs
-    reference = (f"reference: 2048² fp32 matmul on 2 threads, {np.median(recorded):.0f} GFLOP/s (median over the jobs)"
-                 if recorded else reference_line())
+    reference = (f"reference: 2048² fp32 matmul on 2 threads, {np.median(recorded):.0f} GFLOP/s (median of the "
+                 f"{len(recorded)} jobs that recorded it)" if recorded else reference_line())
     footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference}\n"
     text = table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs) + footer
     (sweep / "sim_table.md").write_text(text)

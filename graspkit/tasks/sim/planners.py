@@ -110,7 +110,10 @@ class Grasp2DPlanner:
         from graspkit.tasks.grasp2d.predictor import Grasp2DPredictor
 
         self.predictor = Grasp2DPredictor(export_dir)
-        self.name = str(self.predictor.meta.get("model", "grasp2d"))
+        meta = self.predictor.meta
+        data = (meta.get("data") or {}).get("name", "cornell")
+        # a net trained on other data than Cornell is another planner: its data names it
+        self.name = str(meta.get("model", "grasp2d")) + ("" if data == "cornell" else f" ({data})")
         self.top_down = top_down or TopDown()
         self.top_k = top_k
 
