@@ -37,3 +37,4 @@ labels:
   jobs: 2  # joblib processes per job
   seed: 0
   settings: {}  # sim.labels.LabelConfig fields, e.g. {candidates: 16}
+  only: null  # a list of train meshes (null: all of them)

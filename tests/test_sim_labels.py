@@ -9,7 +9,9 @@ import pytest
 from perception.errors import GraspkitError
 from tests.helpers import ROOT, compose_train
 
-TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=4"]
+# three train meshes (their convex decompositions are built once, a few seconds each on a fresh clone)
+TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=8",
+        "--only", "010_potted_meat_can", "026_sponge", "058_golf_ball"]
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +32,14 @@ def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_pat
     manifest = json.loads((labels / "manifest.json").read_text())
     assert sorted(manifest["shards"]) == ["shard_00000.npz", "shard_00001.npz"] and manifest["version"] == 1
     test_meshes = set(mesh_split([p.stem for p in (ROOT / "data" / "ycb_meshes").glob("*.ply")])["test"])
-    assert manifest["meshes"] and not set(manifest["meshes"]) & test_meshes  # train meshes only
+    assert manifest["meshes"] == ["010_potted_meat_can", "026_sponge", "058_golf_ball"]
+    assert not set(manifest["meshes"]) & test_meshes  # train meshes only
     records = [json.loads(line) for line in (labels / "grasps.jsonl").read_text().splitlines()]
-    assert len(records) == sum(s["grasps"] for s in manifest["shards"].values()) == 8
+    assert len(records) == sum(s["grasps"] for s in manifest["shards"].values()) == 16
     assert all(r["cause"] and isinstance(r["success"], bool) and len(r["quaternion_xyzw"]) == 4 for r in records)
     with np.load(labels / "shard_00000.npz") as z:
         assert z["rgb"].shape == (1, 480, 640, 3) and z["maps"].shape == (1, 4, 480, 640)
-        assert z["grasp_px"].shape == (4, 5) and len(z["grasp_success"]) == 4
+        assert z["grasp_px"].shape == (8, 5) and len(z["grasp_success"]) == 8
     # an interrupted run (shard 0 only) finished by a second call: shard 1 is made, shard 0 not again
     partial = tmp_path / "partial"
     main([str(partial), "--shards", "1", "--jobs", "1", *TINY])
@@ -44,13 +47,15 @@ def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_pat
     main([str(partial), "--shards", "2", "--jobs", "1", *TINY])
     again = json.loads((partial / "manifest.json").read_text())
     assert sorted(again["shards"]) == sorted(manifest["shards"]) and (partial / "shard_00000.npz").stat().st_mtime_ns == first
-    assert len((partial / "grasps.jsonl").read_text().splitlines()) == 8
+    assert len((partial / "grasps.jsonl").read_text().splitlines()) == 16
     # the same seeds give the same labels
     assert [s["successes"] for s in again["shards"].values()] == [s["successes"] for s in manifest["shards"].values()]
     with pytest.raises(GraspkitError, match="other settings"):
-        main([str(partial), "--shards", "1", "--set", "labels.candidates=5"])
+        main([str(partial), "--shards", "1", *TINY, "--set", "labels.candidates=5"])
     with pytest.raises(GraspkitError, match="unknown label setting"):
         main([str(tmp_path / "x"), "--set", "labels.candidatez=5"])
+    with pytest.raises(GraspkitError, match="not train meshes: 005_tomato_soup_can"):
+        main([str(tmp_path / "x"), "--only", "005_tomato_soup_can"])
 
 
 def test_targets_of_a_hand_built_grasp():
@@ -110,7 +115,7 @@ def test_label_jobs_compose_for_machines_and_run_a_shard_range(tmp_path):
         assert "submitit" in slurm.hydra.launcher._target_
         job = compose("simulate", overrides=["mode=labels", f"labels.folder={tmp_path}", "labels.first=3", "labels.shards=1",
                                              "labels.jobs=1", "+labels.settings.scenes_per_shard=1",
-                                             "+labels.settings.candidates=2"])
+                                             "+labels.settings.candidates=2", "labels.only=[026_sponge]"])
     with open_dict(job):
         job.paths.output_dir = str(tmp_path / "job")
     assert hydra_job(job) == 1.0

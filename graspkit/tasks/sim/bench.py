@@ -284,7 +284,14 @@ def label_job(cfg, sim_cfg: SimConfig) -> float:
 
     lab = OmegaConf.to_container(cfg.labels, resolve=True)
     lc = LabelConfig.from_dict(lab.get("settings"))
-    assets, _ = mesh_set(sim_cfg, Path(cfg.meshes_dir), "train", int(cfg.test_every))
+    only = lab.get("only")
+    if only:
+        from perception.clutter import mesh_split
+
+        train = mesh_split([p.stem for p in Path(cfg.meshes_dir).glob("*.ply")], int(cfg.test_every))["train"]
+        if any(n not in train for n in only):
+            raise GraspkitError(f"labels.only takes train meshes, not {[n for n in only if n not in train]}")
+    assets, _ = mesh_set(sim_cfg, Path(cfg.meshes_dir), "train", int(cfg.test_every), names=list(only) if only else None)
     first, n = int(lab["first"]), int(lab["shards"])
     manifest = generate(Path(lab["folder"]), range(first, first + n), Path(cfg.meshes_dir), sorted(assets), sim_cfg, lc,
                         top_down(sim_cfg), int(lab.get("seed", 0)), int(lab.get("jobs", 2)), CACHE)

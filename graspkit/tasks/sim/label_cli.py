@@ -23,6 +23,7 @@ def main(argv=None) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--jobs", type=int, default=2, help="processes (joblib)")
     p.add_argument("--meshes-dir", default=str(REPO_ROOT / "data" / "ycb_meshes"))
+    p.add_argument("--only", nargs="+", default=None, metavar="MESH", help="these train meshes only (default: all)")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="a label setting (labels.candidates=16) or a sim setting (gripper.finger_force=30); repeatable")
     args = p.parse_args(argv)
@@ -40,7 +41,16 @@ def main(argv=None) -> None:
         target[name] = yaml.safe_load(value)
     cfg = read_sim_config(None, sim_over)
     lc = LabelConfig.from_dict(label_over)
-    assets, left_out = mesh_set(cfg, Path(args.meshes_dir), "train")
+    names = None
+    if args.only:
+        from perception.clutter import mesh_split
+
+        train = mesh_split([p.stem for p in Path(args.meshes_dir).glob("*.ply")])["train"]
+        bad = [n for n in args.only if n not in train]
+        if bad:
+            raise GraspkitError(f"--only takes train meshes; not train meshes: {', '.join(bad)}")
+        names = list(args.only)
+    assets, left_out = mesh_set(cfg, Path(args.meshes_dir), "train", names=names)
     started = time.perf_counter()
     manifest = generate(Path(args.folder), range(args.first, args.first + args.shards), Path(args.meshes_dir),
                         sorted(assets), cfg, lc, top_down(cfg), args.seed, args.jobs, CACHE)
