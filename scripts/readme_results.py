@@ -33,8 +33,13 @@ SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene
                "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}")}
 
 
+# single runs whose block lives in an experiment record rather than the README
+DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md"}
+
+
 def single_run(name: str, run: Path, readme: Path | None = None) -> None:
     file, command = SINGLE_RUNS[name]
+    readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
     table = run / file
     if not table.is_file():
