@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock train test test-fast test-slow test-newest benchmark sim-exports sim-table clean
+.PHONY: setup debs lock lock-check train test test-fast test-slow test-newest benchmark sim-exports sim-table clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -43,6 +43,14 @@ lock:
 	@test -x $(VENV)/bin/uv || { test -x $(PY) || $(PYTHON) -m venv $(VENV); $(PY) -m pip install -q $(UV); }
 	printf 'setuptools>=68\n$(UV)\n' | $(UVPIP) compile --python $(PY) pyproject.toml - --extra test --upgrade \
 	  --generate-hashes --custom-compile-command "make lock" -o $(LOCK)
+
+# Re-resolve pyproject.toml with the lock's pins as preferences (registry access, nothing upgraded):
+# fails when pyproject.toml asks for something the lock does not hold.
+lock-check: $(STAMP)
+	cp $(LOCK) $(VENV)/lock-check.txt
+	printf 'setuptools>=68\n$(UV)\n' | $(UVPIP) compile --python $(PY) -q pyproject.toml - --extra test \
+	  --generate-hashes --custom-compile-command "make lock" -o $(VENV)/lock-check.txt
+	diff -q $(LOCK) $(VENV)/lock-check.txt && echo "requirements.lock matches pyproject.toml"
 
 $(WORDNET): | $(STAMP)
 	$(PY) -m datamodules.wordnet
