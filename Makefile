@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock lock-check train test test-fast test-slow test-newest benchmark sim-exports sim-table clean
+.PHONY: setup debs lock lock-check cornell-pretrained train test test-fast test-notebooks test-slow test-newest benchmark sim-exports sim-table clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -60,11 +60,15 @@ train: setup
 
 # The suite on both cores (pytest-xdist; --dist loadscope keeps a module on one worker, so its
 # module-scoped training runs are set up once); `make test-fast` skips the slow tests (subprocess CLIs,
-# multiruns, DDP, notebooks) for the inner loop.
+# multiruns, DDP, notebooks) for the inner loop; `make test-notebooks` executes every notebook
+# (.ci/run runs it after `make test`).
 PYTEST := $(PY) -m pytest -q -n 2 --dist loadscope --durations=15
 
 test: setup
-	$(PYTEST)
+	$(PYTEST) -m "not notebook"
+
+test-notebooks: setup
+	$(PYTEST) -m notebook
 
 test-fast: setup
 	$(PYTEST) -m "not slow"
@@ -96,6 +100,16 @@ sim-exports: setup
 	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
 	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
 	@test -f $(SIM_EXPORTS)/grasp_unet_sim/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_EXPORTS)/grasp_unet_sim
+
+# Sim pre-training, then Cornell fine-tuning at the paper table's budget (30 epochs, image-wise 5-fold):
+# grasp_unet on the physics labels, RGB only (Cornell folder 01 has no point clouds)
+SIM_RGB := $(SIM_EXPORTS)/grasp_unet_sim_rgb
+cornell-pretrained: setup
+	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
+	@test -f $(SIM_RGB)/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps data.use_depth=false \
+	  model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_RGB)
+	$(PY) train.py -m experiment=paper_grasp2d model=grasp_unet model.module.init_from=$(abspath $(SIM_RGB)) \
+	  export=false hydra.sweep.dir=logs/grasp2d_sim_pretrained
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

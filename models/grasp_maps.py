@@ -13,7 +13,8 @@ depth) -> four maps at the input resolution, [quality, cos 2θ, sin 2θ, opening
   EfficientNet-Lite0 feature pyramid (models/backbones.py), maps at stride 2 upsampled bilinearly.
 
 `GraspMapModule` trains any of them on the four maps with the configured regression loss
-(GG-CNN: mean squared error; GR-ConvNet: smooth L1).
+(GG-CNN: mean squared error; GR-ConvNet: smooth L1). `init_from` starts it from another run's
+weights (pre-training on the physics-labelled scenes, then fine-tuning on Cornell).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from perception.errors import GraspkitError
 from models import backbones
 from models.augment import colour_jitter
 from models.heatmap_cnn import decode_pyramid, pyramid_decoder
@@ -133,6 +135,32 @@ def build_net(arch: str, in_channels: int, **kw) -> nn.Module:
     raise ValueError(f"unknown grasp-map architecture {arch!r}; one of {', '.join(ARCHS)}")
 
 
+def initial_state(path: str, net: nn.Module) -> dict:
+    """The net's weights from a grasp2d run's Lightning checkpoint (a .ckpt file, or a run folder:
+    its checkpoints/last.ckpt, the final fit on all the run's data), checked against `net`."""
+    from pathlib import Path
+
+    file = Path(path)
+    if file.is_dir():
+        file = file / "checkpoints" / "last.ckpt"
+    if not file.is_file():
+        raise GraspkitError(f"init_from: no checkpoint at {file}")
+    try:
+        ckpt = torch.load(file, map_location="cpu", weights_only=True)
+    except Exception as exc:  # truncated, or not a checkpoint
+        raise GraspkitError(f"init_from: cannot read {file} as a checkpoint ({type(exc).__name__})") from None
+    state = {k[len("net."):]: v for k, v in (ckpt.get("state_dict") or {}).items() if k.startswith("net.")}
+    own = net.state_dict()
+    if set(state) != set(own):
+        raise GraspkitError(f"init_from: {file} holds another architecture ({len(state)} tensors, "
+                            f"this net has {len(own)}); pre-train with the same model config")
+    for k, v in state.items():
+        if v.shape != own[k].shape:
+            raise GraspkitError(f"init_from: {file} has {k} of shape {tuple(v.shape)}, this net {tuple(own[k].shape)} "
+                                "(the input channels: pre-train with the same data.use_depth)")
+    return state
+
+
 class GraspMapModule(backbones.BackboneFineTuning, L.LightningModule):
     outputs = ("maps",)
 
@@ -140,13 +168,15 @@ class GraspMapModule(backbones.BackboneFineTuning, L.LightningModule):
                  weight_decay: float = 0.0, jitter: float = 0.2, filters: tuple | None = None, channels: int = 32,
                  residual_blocks: int = 5, dropout: float = 0.1, backbone: str = "efficientnet_lite0",
                  pretrained: bool = True, decoder: tuple | None = None, freeze: bool = False,
-                 backbone_lr_scale: float = 0.1, bn_eval: bool = True):
+                 backbone_lr_scale: float = 0.1, bn_eval: bool = True, init_from: str | None = None):
         super().__init__()
         if loss not in ("mse", "smooth_l1"):
             raise ValueError(f"loss must be mse or smooth_l1, not {loss!r}")
         self.save_hyperparameters()
         self.net = build_net(arch, in_channels, filters=filters, channels=channels, residual_blocks=residual_blocks,
                              dropout=dropout, backbone=backbone, pretrained=pretrained, decoder=decoder)
+        if init_from:
+            self.net.load_state_dict(initial_state(init_from, self.net))
         if arch == "unet" and freeze:
             self.net.encoder.requires_grad_(False)
 

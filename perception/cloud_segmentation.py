@@ -1,6 +1,6 @@
 """From a capture to the object's point cloud (cognitive-grasp paper, Sec. 6.2 and Fig. 6c):
 bi-layer (foreground / background) segmentation from depth continuity in each view, then
-plane reduction: RANSAC finds the table (open3d `segment_plane`) and the table and everything
+plane reduction: RANSAC finds the table (`table_plane`) and the table and everything
 under it is removed; the largest remaining cluster is the object.
 """
 
@@ -54,18 +54,43 @@ def foreground_mask(depth: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
     return (mask | (grown & valid))
 
 
+SCORE_POINTS = 4096  # RANSAC hypotheses are counted on this many of the points
+
+
 def table_plane(points: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
     """(a, b, c, d) with unit normal pointing to the camera side (the origin of the first
-    view's frame), so heights above the table are positive."""
-    import open3d as o3d
+    view's frame), so heights above the table are positive.
 
-    if len(points) < 3:
+    RANSAC written here rather than open3d's `segment_plane`, whose parallel sampling gives
+    another plane from run to run with the same seed (measured: 3 of 26 segmentations differed
+    between two runs). `plane_iterations` planes through random point triples are counted on a
+    seeded sample of SCORE_POINTS points; the best one's inliers among all points are refit by
+    least squares (as open3d does)."""
+    pts = np.asarray(points, np.float64).reshape(-1, 3)
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    if len(pts) < 3:
         raise GraspkitError("point cloud is empty: nothing to segment")
-    o3d.utility.random.seed(cfg.seed)
-    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points.astype(np.float64)))
-    plane, inliers = pc.segment_plane(cfg.plane_distance, 3, cfg.plane_iterations)
-    plane = np.asarray(plane, float)
-    plane /= np.linalg.norm(plane[:3])
+    rng = np.random.default_rng(cfg.seed)
+    score = pts if len(pts) <= SCORE_POINTS else pts[rng.choice(len(pts), SCORE_POINTS, replace=False)]
+    tri = pts[rng.integers(0, len(pts), size=(max(1, int(cfg.plane_iterations)), 3))]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    length = np.linalg.norm(normal, axis=1)
+    ok = length > 1e-12
+    if not ok.any():
+        raise GraspkitError("the points lie on a line: no table plane")
+    normal, origin = normal[ok] / length[ok, None], tri[ok, 0]
+    offset = -(normal * origin).sum(axis=1)
+    distance = normal.astype(np.float32) @ score.T.astype(np.float32)  # (hypotheses, points)
+    distance += offset.astype(np.float32)[:, None]
+    count = (np.abs(distance, out=distance) < cfg.plane_distance).sum(axis=1, dtype=np.int32)
+    best = int(np.argmax(count))
+    inliers = pts[np.abs(pts @ normal[best] + offset[best]) < cfg.plane_distance]
+    plane = np.append(normal[best], offset[best])
+    if len(inliers) >= 3:
+        centre = inliers.mean(axis=0)
+        q = inliers - centre
+        n = np.linalg.eigh(q.T @ q)[1][:, 0]  # the direction of least spread
+        plane = np.append(n, -n @ centre)
     return plane if plane[3] > 0 else -plane
 
 

@@ -21,6 +21,7 @@ from scipy import ndimage
 from skimage.segmentation import clear_border
 
 from perception.errors import GraspkitError
+from perception.stages import Stages
 
 
 @dataclass
@@ -34,6 +35,7 @@ class Instance:
 class Segmentation:
     instances: list[Instance]
     stages: dict[str, np.ndarray] = field(default_factory=dict)  # intermediate binary images (paper Fig. 1)
+    timings: dict[str, float] = field(default_factory=dict)  # ms per stage (the scene benchmark's profile)
 
 
 def _components(binary: np.ndarray, min_area: float, max_objects: int) -> list[Instance]:
@@ -166,40 +168,52 @@ class DepthSegmenter:
         from perception.cloud_segmentation import SegmentationConfig, table_plane
         from perception.geometry import backproject
 
-        if self.fill_holes:
-            depth = fill_depth(depth, self.fill_holes)
-        points = backproject(depth, K)  # HxWx3, NaN where no reading
-        valid = np.isfinite(points[..., 2])
-        s = max(1, int(self.ransac_stride))
-        sample = points[::s, ::s][valid[::s, ::s]]
-        plane = table_plane(sample, SegmentationConfig(plane_distance=self.plane_distance,
-                                                       plane_iterations=self.ransac_iterations, seed=self.seed))
-        height = np.full(depth.shape, np.nan, np.float32)
-        height[valid] = points[valid] @ plane[:3] + plane[3]
-        with np.errstate(invalid="ignore"):
-            above = (height > self.min_height) & (height < self.max_height)
-        opened = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, _disk(self.disk_radius))
-        closed = cv2.morphologyEx(opened, cv2.MORPH_CLOSE, _disk(self.close_radius)) if self.close_radius else opened
-        filled = ndimage.binary_fill_holes(closed)
+        t = Stages()
+        with t("hole filling"):
+            if self.fill_holes:
+                depth = fill_depth(depth, self.fill_holes)
+        with t("plane fit"):
+            points = backproject(depth, K)  # HxWx3, NaN where no reading
+            valid = np.isfinite(points[..., 2])
+            s = max(1, int(self.ransac_stride))
+            sample = points[::s, ::s][valid[::s, ::s]]
+            plane = table_plane(sample, SegmentationConfig(plane_distance=self.plane_distance,
+                                                           plane_iterations=self.ransac_iterations, seed=self.seed))
+            height = np.full(depth.shape, np.nan, np.float32)
+            height[valid] = points[valid] @ plane[:3] + plane[3]
+        with t("object mask"):
+            with np.errstate(invalid="ignore"):
+                above = (height > self.min_height) & (height < self.max_height)
+            opened = cv2.morphologyEx(above.astype(np.uint8), cv2.MORPH_OPEN, _disk(self.disk_radius))
+            closed = cv2.morphologyEx(opened, cv2.MORPH_CLOSE, _disk(self.close_radius)) if self.close_radius else opened
+            filled = fill_holes(closed)
         stages = {"above_plane": above, "opened": filled} if self.keep_stages else {}
         min_area = max(self.min_area, self.min_area_fraction * depth.size)
         if self.split == "watershed":
-            self._K = K
-            labels = self._split(filled, points, rgb, stages)
+            labels = self._split(filled, points, rgb, stages, K, t)
         else:
-            labels = cv2.connectedComponents(filled.astype(np.uint8), connectivity=8)[1]
+            with t("connected components"):
+                labels = cv2.connectedComponents(filled.astype(np.uint8), connectivity=8)[1]
         if self.grow:  # the object's lowest band, below min_height, back to each object
             from skimage.segmentation import expand_labels
 
-            with np.errstate(invalid="ignore"):
-                low = height > self.grow_height
-            grown = expand_labels(labels, self.grow)
-            labels = np.where((labels == 0) & low, grown, labels)
+            with t("grow"):
+                if labels.any():  # on the labels' box plus the growth: the same labels, faster
+                    y0, y1, x0, x1 = _box(labels > 0, self.grow + 1)
+                    sub = labels[y0:y1, x0:x1]
+                    with np.errstate(invalid="ignore"):
+                        low = height[y0:y1, x0:x1] > self.grow_height
+                    labels = labels.copy()
+                    labels[y0:y1, x0:x1] = np.where((sub == 0) & low, expand_labels(sub, self.grow), sub)
         if self.workspace:
-            labels = self._on_table(labels, points, height, plane, K, stages)
+            with t("table tests"):
+                labels = self._on_table(labels, points, height, plane, K, stages)
         if self.roi is not None or self.roi_mask is not None:
-            labels = self._in_roi(labels, points)
-        return Segmentation(_components_of_labels(labels, min_area, self.max_objects), stages)
+            with t("workspace box"):
+                labels = self._in_roi(labels, points)
+        with t("instances"):
+            instances = _components_of_labels(labels, min_area, self.max_objects)
+        return Segmentation(instances, stages, t.ms)
 
     def restrict(self, labels: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
         """Another segmenter's label image through this one's workspace rules (the table
@@ -279,13 +293,53 @@ class DepthSegmenter:
                 out[mask] = 0
         return out
 
-    def _split(self, mask: np.ndarray, points: np.ndarray, rgb: np.ndarray, stages: dict) -> np.ndarray:
+    def _split(self, mask: np.ndarray, points: np.ndarray, rgb: np.ndarray, stages: dict, K: np.ndarray,
+               t: Stages) -> np.ndarray:
         from skimage.segmentation import watershed
 
+        out = np.zeros(mask.shape, np.int32)
         z = points[..., 2]
-        if not np.isfinite(z).any():
-            return np.zeros(mask.shape, np.int32)
-        zs = z.astype(np.float32) if self.fill_holes and np.isfinite(z).all() else fill_depth(z, None)
+        if not mask.any() or not np.isfinite(z).any():
+            return out
+        with t("elevation map"):
+            # Everything below runs on the mask's bounding box plus a margin wider than every
+            # filter's reach (smoothing 6 px, gradients 1, creases 2): the same labels as on the
+            # whole image, in a fraction of the time when the objects cover a small part of it.
+            y0, y1, x0, x1 = _box(mask, SPLIT_MARGIN)
+            if self.fill_holes and np.isfinite(z).all():
+                zs = z.astype(np.float32)
+            else:  # every hole filled from its nearest reading, on a wider box (the fill reaches in)
+                b0, b1, a0, a1 = _box(mask, 3 * SPLIT_MARGIN)
+                zs = np.zeros(z.shape, np.float32)
+                zs[b0:b1, a0:a1] = fill_depth(z[b0:b1, a0:a1], None)
+            K = np.array(K, float)
+            K[0, 2] -= x0
+            K[1, 2] -= y0
+            mask = mask[y0:y1, x0:x1]
+            elevation, p, n = self._elevation(mask, zs[y0:y1, x0:x1], rgb[y0:y1, x0:x1], K)
+        with t("watershed"):
+            boundary = (elevation >= 1.0) & mask
+            seeds = cv2.erode((mask & ~boundary).astype(np.uint8), _disk(self.seed_erosion))
+            markers = cv2.connectedComponents(seeds, connectivity=4)[1]
+            if self.keep_stages:
+                stages["boundaries"] = boundary
+            labels = watershed(elevation, markers, mask=mask)
+            # a part of the mask with no seed (small, or all boundary) stays one object
+            rest = cv2.connectedComponents((mask & (labels == 0)).astype(np.uint8), connectivity=8)[1]
+            labels[rest > 0] = rest[rest > 0] + labels.max()
+        with t("merge rules"):
+            if self.convex > 0 and labels.max() > 1:
+                n *= -np.sign((n * p).sum(-1, keepdims=True) + 1e-12)  # normals toward the camera
+                labels = merge_convex(labels, p, n, self.convex)
+            if self.enclosed > 0 and labels.max() > 1:
+                labels = merge_enclosed(labels, self.enclosed)
+        out[y0:y1, x0:x1] = labels
+        return out
+
+    def _elevation(self, mask: np.ndarray, zs: np.ndarray, rgb: np.ndarray, K: np.ndarray):
+        """The watershed's elevation map (depth steps, normal creases, colour edges; 1 = a
+        boundary) of the hole-filled depth `zs`, with the smoothed points and normals the merge
+        rules use."""
         # depth steps across 2 px, in units of depth_step
         step = np.zeros_like(zs)
         step[:, 1:-1] = np.abs(zs[:, 2:] - zs[:, :-2])
@@ -294,7 +348,6 @@ class DepthSegmenter:
         # normal creases: normals of the smoothed surface, the angle between normals 4 px apart
         h, w = zs.shape
         u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-        K = self._K
         p = np.stack([(u - K[0, 2]) * zs / K[0, 0], (v - K[1, 2]) * zs / K[1, 1], zs], axis=-1)
         p = cv2.GaussianBlur(p, (0, 0), 1.5)
         n = np.cross(np.gradient(p, axis=1), np.gradient(p, axis=0))
@@ -310,21 +363,17 @@ class DepthSegmenter:
                  for c in range(3) for dx, dy in ((1, 0), (0, 1))]
         colour = np.sqrt(sum(g * g for g in grads)) * self.colour_weight
         elevation = np.maximum.reduce([step, crease, colour])
-        boundary = (elevation >= 1.0) & mask
-        seeds = cv2.erode((mask & ~boundary).astype(np.uint8), _disk(self.seed_erosion))
-        markers = cv2.connectedComponents(seeds, connectivity=4)[1]
-        if self.keep_stages:
-            stages["boundaries"] = boundary
-        labels = watershed(elevation, markers, mask=mask)
-        # a part of the mask with no seed (small, or all boundary) stays one object
-        rest = cv2.connectedComponents((mask & (labels == 0)).astype(np.uint8), connectivity=8)[1]
-        labels[rest > 0] = rest[rest > 0] + labels.max()
-        if self.convex > 0 and labels.max() > 1:
-            n *= -np.sign((n * p).sum(-1, keepdims=True) + 1e-12)  # normals toward the camera
-            labels = merge_convex(labels, p, n, self.convex)
-        if self.enclosed > 0 and labels.max() > 1:
-            labels = merge_enclosed(labels, self.enclosed)
-        return labels
+        return elevation, p, n
+
+
+SPLIT_MARGIN = 16  # px around the objects' mask: more than the elevation map's filters reach
+
+
+def _box(mask: np.ndarray, margin: int) -> tuple[int, int, int, int]:
+    """Rows y0:y1 and columns x0:x1 of the mask's bounding box grown by `margin`, in the image."""
+    x, y, w, h = cv2.boundingRect(mask.astype(np.uint8))
+    rows, cols = mask.shape
+    return max(0, y - margin), min(rows, y + h + margin), max(0, x - margin), min(cols, x + w + margin)
 
 
 def merge_convex(labels: np.ndarray, points: np.ndarray, normals: np.ndarray, sharpness: float,
@@ -405,13 +454,27 @@ def fill_depth(depth: np.ndarray, radius: int | None) -> np.ndarray:
     return filled
 
 
+def fill_holes(binary: np.ndarray) -> np.ndarray:
+    """scipy's binary_fill_holes (background 4-connected to the border stays, the rest is
+    filled) by one flood fill from the border: the same mask in a fifth of the time."""
+    pad = np.zeros((binary.shape[0] + 2, binary.shape[1] + 2), np.uint8)
+    pad[1:-1, 1:-1] = binary != 0
+    cv2.floodFill(pad, None, (0, 0), 2, flags=4)
+    return pad[1:-1, 1:-1] != 2
+
+
 def _components_of_labels(labels: np.ndarray, min_area: float, max_objects: int) -> list[Instance]:
     """Instances of a label image (0 = background), largest first up to max_objects, in
-    reading order; each label's largest connected part."""
+    reading order; each label's largest connected part (found in the label's bounding box)."""
     out = []
-    for k in np.unique(labels[labels > 0]):
-        part = _components(labels == k, min_area, 1)
-        out.extend(part)
+    for k, box in enumerate(ndimage.find_objects(labels), start=1):
+        if box is None:
+            continue
+        for inst in _components(labels[box] == k, min_area, 1):
+            mask = np.zeros(labels.shape, bool)
+            mask[box] = inst.mask
+            x, y, w, h = inst.bbox
+            out.append(Instance(mask, (x + box[1].start, y + box[0].start, w, h), inst.area))
     out.sort(key=lambda inst: -inst.area)
     out = out[:max_objects]
     out.sort(key=lambda inst: (inst.bbox[1] + inst.bbox[3] / 2, inst.bbox[0]))

@@ -14,8 +14,8 @@ TEXT = "a round fruit with a thick peel"
 @pytest.fixture(scope="module")
 def cnn_run(tmp_path_factory):
     run = tmp_path_factory.mktemp("text_cnn_run")
-    proc = run_cli("train.py", "model=text_cnn", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
-                   "trainer.max_epochs=3", f"hydra.run.dir={run}")
+    proc = run_cli("train.py", "model=text_cnn", "model.module.members=1", "model.module.channels=16",
+                   "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=3", f"hydra.run.dir={run}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     return run
 
@@ -31,9 +31,10 @@ def crop_run(tmp_path_factory):
 
 
 def _predict(export):
-    proc = run_cli("predict.py", export, "--text", TEXT, "--json")
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(proc.stdout)["probabilities"]
+    """predict.py's main in this process (the CLI as a process: tests/test_train_runs.py)."""
+    from graspkit.notebook import predict
+
+    return json.loads(predict(export, "--text", TEXT, "--json").stdout)["probabilities"]
 
 
 @pytest.mark.slow
@@ -52,8 +53,9 @@ def test_export_of_an_estimator_run(tmp_path):
     run = tmp_path / "run"
     assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3",
                    f"hydra.run.dir={run}").returncode == 0
-    proc = run_cli("export.py", run, "--out", tmp_path / "deploy")
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    import export
+
+    export.main([str(run), "--out", str(tmp_path / "deploy")])  # as a process: the test above
     assert _predict(tmp_path / "deploy") == _predict(run / "export")
 
 

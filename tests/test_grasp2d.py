@@ -302,3 +302,28 @@ def test_grasp2d_export_plans_in_the_simulator_and_reports_puma560_joints(tiny_r
     arm = result["grasps"][0]["robot_grasp"]["puma560"]
     assert set(arm) == {"reachable", "joints_deg", "configuration"}
     assert "PUMA560" in Grasp2DPredictor.describe(result)
+
+
+def test_init_from_a_run_starts_from_its_weights_and_refuses_other_nets(tiny_run, tmp_path):
+    """Sim pre-training then fine-tuning: model.module.init_from=RUN loads the run's final fit
+    (checkpoints/last.ckpt); another input-channel count or architecture is a one-line error."""
+    import torch
+
+    from models.grasp_maps import GraspMapModule
+
+    ckpt = torch.load(tiny_run / "checkpoints" / "last.ckpt", map_location="cpu", weights_only=True)
+    hp = {k: ckpt["hyper_parameters"][k] for k in ("arch", "in_channels", "filters")}
+    module = GraspMapModule(**hp, init_from=str(tiny_run))
+    for k, v in module.net.state_dict().items():
+        assert torch.equal(v, ckpt["state_dict"][f"net.{k}"]), k
+    first = next(k for k in module.net.state_dict() if k.endswith("weight"))
+    assert not torch.equal(GraspMapModule(**hp).net.state_dict()[first], module.net.state_dict()[first])  # a fresh net differs
+    with pytest.raises(GraspkitError, match="input channels"):
+        GraspMapModule(**{**hp, "in_channels": hp["in_channels"] + 1}, init_from=str(tiny_run))
+    with pytest.raises(GraspkitError, match="another architecture"):
+        GraspMapModule(arch="grconvnet", in_channels=hp["in_channels"], channels=8, init_from=str(tiny_run))
+    with pytest.raises(GraspkitError, match="no checkpoint"):
+        GraspMapModule(**hp, init_from=str(tmp_path))
+    (tmp_path / "bad.ckpt").write_bytes(b"not a checkpoint")
+    with pytest.raises(GraspkitError, match="cannot read"):
+        GraspMapModule(**hp, init_from=str(tmp_path / "bad.ckpt"))

@@ -1,5 +1,8 @@
 """Every task notebook, and the physics benchmark's, runs top to bottom on the vendored data (a
-small version of its experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs."""
+small version of its experiment, GRASPKIT_NOTEBOOK_QUICK=1), and is committed without outputs.
+The executions (marker `notebook`) run in their own lane, `make test-notebooks`, which .ci/run
+runs after `make test`: they re-run experiments the suite already covers piece by piece, and
+take about 5 min of the 2 cores."""
 
 
 import nbformat
@@ -39,6 +42,7 @@ def _execute(path):
 
 def _notebook_test(path):
     @pytest.mark.slow
+    @pytest.mark.notebook
     def test_executes(self, monkeypatch):
         monkeypatch.setenv("GRASPKIT_NOTEBOOK_QUICK", "1")
         _execute(path)

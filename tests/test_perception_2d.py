@@ -205,6 +205,32 @@ def test_fill_depth_fills_near_holes_only():
     assert np.isfinite(fill_depth(d, None)).all()
 
 
+def test_fill_holes_is_scipys_binary_fill_holes():
+    from scipy import ndimage
+
+    from perception.segmentation import fill_holes
+
+    rng = np.random.default_rng(0)
+    for density in (0.3, 0.5, 0.7):  # random masks: holes of every shape, touching the border or not
+        mask = rng.random((60, 80)) < density
+        np.testing.assert_array_equal(fill_holes(mask), ndimage.binary_fill_holes(mask))
+    ring = np.zeros((20, 20), bool)
+    ring[5:15, 5:15], ring[7:13, 7:13] = True, False
+    assert fill_holes(ring)[7:13, 7:13].all() and not fill_holes(ring)[0].any()
+
+
+@pytest.mark.parametrize("path", TABLETOP[:1], ids=lambda p: p.rsplit("/", 1)[-1])
+def test_depth_segmenter_times_its_stages_and_is_deterministic(segmentation_cfg, path):
+    """The profile the scene benchmark prints (ms per stage); one seed, the same masks."""
+    capture = np.load(path, allow_pickle=False)
+    segment = make_segmenter(segmentation_cfg, has_depth=True)
+    first, again = (segment(capture["rgb"], capture["depth"], capture["K"]) for _ in range(2))
+    assert {"hole filling", "plane fit", "object mask", "elevation map", "watershed", "merge rules",
+            "table tests", "instances"} <= set(first.timings) and all(v >= 0 for v in first.timings.values())
+    assert [i.bbox for i in first.instances] == [i.bbox for i in again.instances]
+    assert all(np.array_equal(a.mask, b.mask) for a, b in zip(first.instances, again.instances))
+
+
 def test_parts_join_across_convex_edges_and_when_enclosed():
     from perception.segmentation import merge_convex, merge_enclosed
 

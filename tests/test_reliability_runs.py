@@ -34,16 +34,9 @@ def uninterrupted(tmp_path_factory):
 
 
 @pytest.mark.slow
-def test_two_runs_with_one_seed_give_identical_metrics(uninterrupted, tmp_path):
-    proc = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert (tmp_path / "metrics.json").read_text() == (uninterrupted / "metrics.json").read_text()
-    np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
-    assert "time/cv_seconds" in json.loads((tmp_path / "timing.json").read_text())
-
-
-@pytest.mark.slow
 def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_path):
+    """Also the seed's determinism: the killed run trains split 0 afresh in a second process, and
+    the resumed run's metrics and predictions equal the uninterrupted run's to the bit."""
     ckpt = tmp_path / "protocol_state" / "cv" / "split_001" / "last.ckpt"
     proc = subprocess.Popen([sys.executable, *CNN_RUN, f"hydra.run.dir={tmp_path}"], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -62,13 +55,14 @@ def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     assert _metrics(tmp_path) == _metrics(uninterrupted)
     np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
+    assert "time/cv_seconds" in json.loads((tmp_path / "timing.json").read_text())
 
 
 @pytest.mark.slow
 def test_ddp_two_cpu_processes_leave_one_set_of_outputs(tmp_path):
     before = set(Path(tempfile.gettempdir()).glob("graspkit-rank*"))
-    proc = run_cli("train.py", "model=text_cnn", "trainer=ddp", "trainer.accelerator=cpu", "trainer.devices=2",
-                   "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=2",
+    proc = run_cli("train.py", "model=text_cnn", "model.module.members=1", "model.module.channels=16",
+                   "trainer=ddp", "trainer.accelerator=cpu", "trainer.devices=2", "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=2",
                    f"hydra.run.dir={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (tmp_path / "train_ddp_process_1.log").is_file()  # a second rank really ran

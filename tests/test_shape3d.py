@@ -10,6 +10,7 @@ from perception.geometry import backproject
 from perception.projection import ProjectionConfig, project
 from perception.registration import RegistrationConfig, kabsch, merge_views, ransac_rigid, registration_errors
 from perception.render import CaptureConfig, load_mesh, render_capture
+from perception.errors import GraspkitError
 from tests.helpers import ROOT
 
 NOISELESS = dict(depth_noise_a=0.0, depth_noise_b=0.0, hole_fraction=0.0, edge_holes=0.0, max_yaw_deg=0.0, max_offset=0.0)
@@ -78,6 +79,12 @@ def test_ransac_removes_the_table_under_an_object():
     assert np.allclose(np.abs(plane[:3]), [0, 0, 1], atol=1e-2)
     obj, _, clusters = remove_table(pts, cfg, plane)
     assert clusters == 1 and abs(len(obj) - 3000) < 50
+    # seeded and deterministic (open3d's parallel RANSAC was not): the same plane to the bit
+    for _ in range(3):
+        np.testing.assert_array_equal(table_plane(pts, cfg), plane)
+    assert plane[3] > 0  # normal toward the camera: heights above the table are positive
+    with pytest.raises(GraspkitError, match="line"):
+        table_plane(np.column_stack([np.linspace(0, 1, 50)] * 3), cfg)
 
 
 def test_projection_normalises_size_and_position():

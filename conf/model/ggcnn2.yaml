@@ -13,3 +13,4 @@ module:
   lr: 0.003  # peak of the one-cycle schedule (AdamW)
   weight_decay: 0.0
   jitter: 0.2  # colour jitter (brightness, contrast, saturation)
+  init_from: null  # a grasp2d run folder or .ckpt to start from (sim pre-training: the same model and data.use_depth)

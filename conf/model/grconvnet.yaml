@@ -15,3 +15,4 @@ module:
   lr: 0.002
   weight_decay: 0.0
   jitter: 0.2
+  init_from: null  # a grasp2d run folder or .ckpt to start from (sim pre-training: the same model and data.use_depth)
