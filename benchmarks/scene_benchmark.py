@@ -3,15 +3,19 @@ configured, with the table workspace and touching-object split, on the real tabl
 on rendered cluttered tables; and the plain connected-components depth variant),
 the learned segmenter (ONNX Runtime: encoding, net, decoding; the newest trained one in
 .cache/segmenter, else the configured net untrained, which times the same), BoVW ms per crop, and crops/s of the crop CNNs (the pretrained EfficientNet-Lite0 at 224 px
-and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches of 16).
+and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches of 16); then the
+profile of a whole scene parse (`predict`'s stages, p50 / p95 ms) on the 10 real table captures and on
+8 rendered 8-object clutter captures, with the crop CNN export of the serving benchmark.
 
-    python benchmarks/scene_benchmark.py
+    python benchmarks/scene_benchmark.py [--profile-only]
 """
 
 from __future__ import annotations
 
 import glob
+import sys
 import tempfile
+import time
 from pathlib import Path
 
 from common import ROOT, onnx_session_for, per_call_ms, report
@@ -29,6 +33,46 @@ from perception.segmentation import DepthSegmenter, EdgeSegmenter  # noqa: E402
 
 
 def main() -> None:
+    if "--profile-only" not in sys.argv:
+        speeds()
+    profile()
+
+
+def profile() -> None:
+    """ms per stage of ScenePredictor.predict (the segmenter's stages, crops, classification,
+    region properties, grasp and collision check), p50 / p95 over captures (3 calls each)."""
+    from serving_benchmark import export_for
+
+    from graspkit.tasks.scene.predictor import ScenePredictor
+    from perception.clutter import ClutterConfig, mesh_split
+    from perception.grasp_pose import CameraConfig
+
+    predictor = ScenePredictor(export_for("scene"))
+    caps = [np.load(p) for p in sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))]
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
+    test = {k: meshes[k] for k in mesh_split(meshes)["test"]}
+    eight = ClutterConfig(min_objects=8, max_objects=8)
+    tables = [render_clutter(test, eight, seed=1000 + k) for k in range(8)]
+    rows = []
+    for name, inputs in (("real table captures", [(c["rgb"], c["depth"], c["K"]) for c in caps]),
+                         ("rendered 8-object clutter", [(c.rgb, c.depth, c.K) for c in tables])):
+        runs = []
+        for rgb, depth, K in inputs:
+            camera = CameraConfig.from_dict({"K": K, "T_base_camera": np.eye(4)})
+            predictor.predict(rgb, depth, camera)  # warm
+            for _ in range(3):
+                t: dict = {}
+                started = time.perf_counter()
+                predictor.predict(rgb, depth, camera, timings=t)
+                t["whole parse"] = 1000 * (time.perf_counter() - started)
+                runs.append(t)
+        for stage in dict.fromkeys(k for r in runs for k in r):
+            ms = np.array([r.get(stage, 0.0) for r in runs])
+            rows.append((f"{name}: {stage}", f"p50 {np.median(ms):.1f} ms, p95 {np.percentile(ms, 95):.1f} ms"))
+    report(f"scene parse profile (ScenePredictor.predict), torch threads {torch.get_num_threads()}", rows)
+
+
+def speeds() -> None:
     caps = [np.load(p) for p in sorted(glob.glob(str(ROOT / "data" / "rgbd_tabletop" / "*.npz")))]
     settings = OmegaConf.to_container(OmegaConf.load(ROOT / "conf" / "task" / "scene.yaml").runner.segmentation.depth)
     edge, plain, depth = EdgeSegmenter(), DepthSegmenter(), DepthSegmenter(**{**settings, "seed": 0})

@@ -57,6 +57,7 @@ def test_scene_defaults_compose():
     assert cfg.trainer.max_epochs == cfg.model.max_epochs and cfg.data.name == "trashnet"
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_bovw_run_outputs(bovw_run):
     out, value = bovw_run
     metrics = json.loads((out / "metrics.json").read_text())
@@ -67,6 +68,7 @@ def test_bovw_run_outputs(bovw_run):
     assert meta["task"] == "scene" and meta["format"] == "skops" and meta["segmentation"]["variant"] == "auto"
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_clutter_experiment_outputs(bovw_run):
     """The clutter table, per-scene scores, the open-set figures and the export's calibrated
     rejection threshold; every real table capture holds exactly one object."""
@@ -108,6 +110,7 @@ def test_clutter_experiment_outputs(bovw_run):
     assert "active_stereo" not in card["data"]["randomize"]["sensors"] and "franka" not in card["data"]["randomize"]["distractors"]
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_low_confidence_objects_are_unknown(bovw_run):
     """Above the calibrated threshold the class, below it 'unknown' with the closest class;
     geometry and grasp stay either way."""
@@ -333,6 +336,7 @@ def test_batch_images_folder_glob_and_a_corrupt_file(bovw_run, tmp_path):
     assert (tmp_path / "pics" / "glass1_objects.png").is_file()
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_scene_export_plans_top_down_grasps_in_the_simulator(bovw_run, sim_boxes):
     """The physics benchmark's scene planner: the paper's pipeline on a rendered table of two
     boxes gives a top-down grasp on each, across its major axis, at its depth."""
@@ -352,6 +356,7 @@ def test_scene_export_plans_top_down_grasps_in_the_simulator(bovw_run, sim_boxes
     assert grasps[0] is tall  # the highest object first
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_exported_segmenter_matches_its_checkpoint_and_predicts(bovw_run):
     """The export's learned segmenter: ONNX Runtime gives the checkpoint's maps on a real
     capture (any padded size), and predict runs the learned variant from the export alone."""

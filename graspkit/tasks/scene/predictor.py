@@ -14,6 +14,7 @@ from perception.draw import annotate
 from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, read_camera_file, robot_grasp
 from perception.regionprops import region_props
 from perception.segmentation import DepthSegmenter, EdgeSegmenter, crop
+from perception.stages import Stages
 
 
 def make_segmenter(settings: dict, has_depth: bool, base: Path | None = None):
@@ -67,27 +68,35 @@ class ScenePredictor:
         return self.estimator.predict_proba(crops)
 
     def predict(self, rgb: np.ndarray, depth: np.ndarray | None = None, camera: CameraConfig | None = None,
-                workspace_mask: np.ndarray | None = None) -> list[dict]:
+                workspace_mask: np.ndarray | None = None, timings: dict | None = None) -> list[dict]:
         """Every object found: label ('unknown' below the export's calibrated confidence),
         region properties, the planar grasp with its collision flag, and with a camera the
         gripper pose. The camera's workspace_box (base frame) and `workspace_mask` (HxW bool)
-        keep only objects whose centre lies inside them (RGB-D only)."""
+        keep only objects whose centre lies inside them (RGB-D only). `timings`, when given,
+        receives ms per stage (the segmenter's own stages, then crops, classification, region
+        properties, grasp and collision check)."""
+        t = Stages()
         settings = self.segmentation
         if depth is not None and (workspace_mask is not None or (camera is not None and camera.workspace_box is not None)):
             extra = {"roi_mask": workspace_mask}
             if camera is not None and camera.workspace_box is not None:
                 extra.update(roi=camera.workspace_box.tolist(), roi_frame=camera.T_base_camera.tolist())
             settings = {**settings, "depth": {**settings.get("depth", {}), **extra}}
-        segmenter = make_segmenter(settings, depth is not None, self.folder)
-        seg = segmenter(rgb, depth, None if camera is None else camera.K)
+        with t("segmentation"):
+            segmenter = make_segmenter(settings, depth is not None, self.folder)
+            seg = segmenter(rgb, depth, None if camera is None else camera.K)
         margin = float(self.segmentation.get("crop_margin", 0.1))
-        probs = self.classify([crop(rgb, inst, margin) for inst in seg.instances])
+        with t("crops"):
+            crops = [crop(rgb, inst, margin) for inst in seg.instances]
+        with t("classification"):
+            probs = self.classify(crops)  # every crop of the scene in one batched run
         objects = []
         labels = np.zeros(rgb.shape[:2], np.int32)
         for k, inst in enumerate(seg.instances, start=1):
             labels[inst.mask] = k
         for k, (inst, p) in enumerate(zip(seg.instances, probs), start=1):
-            props = region_props(inst.mask, label=k)
+            with t("region properties"):
+                props = region_props(inst.mask, label=k)
             best = int(np.argmax(p))
             known = self.reject is None or float(p[best]) >= float(self.reject["threshold"])
             entry = {
@@ -99,13 +108,17 @@ class ScenePredictor:
             }
             if not known:
                 entry["closest_class"] = self.labels[best]
-            hits = jaw_collisions(entry["grasp"], labels, k, **self.gripper)
-            entry["grasp"]["collides_with"] = hits
-            entry["grasp"]["collision"] = bool(hits)
-            if camera is not None:
-                entry["robot_grasp"] = robot_grasp(entry["grasp"], object_depth(inst.mask, depth, camera), camera)
+            with t("grasp and collision check"):
+                hits = jaw_collisions(entry["grasp"], labels, k, **self.gripper)
+                entry["grasp"]["collides_with"] = hits
+                entry["grasp"]["collision"] = bool(hits)
+                if camera is not None:
+                    entry["robot_grasp"] = robot_grasp(entry["grasp"], object_depth(inst.mask, depth, camera), camera)
             entry["_mask"] = inst.mask
             objects.append(entry)
+        if timings is not None:
+            timings.update({f"segmentation: {k}": v for k, v in getattr(seg, "timings", {}).items()})
+            timings.update(t.ms)
         return objects
 
     # ------------------------------------------------------------------ the Predictor contract
