@@ -32,6 +32,7 @@ class ClutterConfig:
     distractor: str = "random"  # random | wall | gripper | none
     capture: CaptureConfig = field(default_factory=lambda: CaptureConfig(max_range=2.0))
     randomize: "RandomizeConfig | None" = None  # domain randomization (None: the calibrated renderer above)
+    flat_long: float = 0.0  # share of objects drawn from the flat and long families (FLAT_LONG), lying against another
 
 
 @dataclass
@@ -86,16 +87,34 @@ def _box(lo, hi) -> tuple[np.ndarray, np.ndarray]:
     return v, f
 
 
-def place_objects(meshes: dict, cfg: ClutterConfig, rng) -> list[tuple[str, np.ndarray, np.ndarray]]:
+# YCB families that lie flat or long on a table: plate, cutlery, spatula, banana, scissors, marker,
+# wrench, screwdrivers, hammer (the segmenters split them along their length or miss them)
+FLAT_LONG = ("011", "029", "030", "031", "032", "033", "037", "040", "042", "043", "044", "048")
+
+
+def place_objects(meshes: dict, cfg: ClutterConfig, rng, seed: int = 0) -> list[tuple[str, np.ndarray, np.ndarray]]:
     """(name, world vertices, triangles) per placed object: resting on the table, footprints
-    (axis-aligned in x, y) apart, or against an earlier object (1-4 mm gap) for `touching`."""
+    (axis-aligned in x, y) apart, or against an earlier object (1-4 mm gap) for `touching`.
+    With `flat_long`, that share of the objects (drawn from the scene's second stream, so the
+    others are as without it) are flat or long ones in their resting pose, against another."""
     names = sorted(meshes)
     n = int(rng.integers(cfg.min_objects, cfg.max_objects + 1))
     hx, hy = cfg.table_size[0] / 2, cfg.table_size[1] / 2
     placed, boxes = [], []
-    for name in rng.choice(names, size=n, replace=len(names) < n):
+    chosen = [str(name) for name in rng.choice(names, size=n, replace=len(names) < n)]
+    flat = [name for name in names if name.split("_")[0] in FLAT_LONG]
+    forced = set()
+    if cfg.flat_long > 0 and flat:
+        extra = np.random.default_rng([seed, 2])
+        for i in range(n):
+            if extra.random() < cfg.flat_long:
+                chosen[i] = str(extra.choice(flat))
+                forced.add(i)
+    for i, name in enumerate(chosen):
         v = np.asarray(meshes[name].vertices)
-        R = _rotation(rng.uniform(-np.pi, np.pi), rng.random() < cfg.lying, rng)
+        yaw = rng.uniform(-np.pi, np.pi)
+        lying = rng.random() < cfg.lying and i not in forced  # drawn for every object: the same stream
+        R = _rotation(yaw, lying, rng)
         w = v @ R.T
         w[:, :2] -= (w[:, :2].min(0) + w[:, :2].max(0)) / 2
         w[:, 2] -= w[:, 2].min()
@@ -103,7 +122,7 @@ def place_objects(meshes: dict, cfg: ClutterConfig, rng) -> list[tuple[str, np.n
         if (half > [hx * 0.8, hy * 0.8]).any():
             continue
         for _ in range(60):
-            if boxes and rng.random() < cfg.touching:  # against an earlier object, on one side
+            if boxes and (rng.random() < cfg.touching or i in forced):  # against an earlier object, on one side
                 bx0, by0, bx1, by1 = boxes[int(rng.integers(len(boxes)))]
                 gap = rng.uniform(0.001, 0.004)
                 side = int(rng.integers(4))
@@ -182,7 +201,7 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     def add(v, f) -> int:
         return add_mesh(scene, v, f)
 
-    objects = place_objects(meshes, cfg, rng)
+    objects = place_objects(meshes, cfg, rng, seed)
     ids = [add(v, f) for _, v, f in objects]
     hx, hy = cfg.table_size[0] / 2, cfg.table_size[1] / 2
     table = add(*_box((-hx, -hy, -0.03), (hx, hy, 0.0)))

@@ -74,3 +74,30 @@ def test_every_distractor_kind_builds(meshes):
         assert parts and all(v.shape[1] == 3 and f.shape[1] == 3 for v, f in parts), kind
     with pytest.raises(GraspkitError, match="unknown distractor"):
         distractor_meshes("robot", 0.45, 0.35, 0.7, rng)
+
+
+def test_flat_and_long_objects_lie_against_others_and_leave_other_scenes_as_they_were():
+    from perception.clutter import FLAT_LONG, ClutterConfig, load_meshes, place_objects
+
+    names = ["002_master_chef_can", "004_sugar_box", "030_fork", "032_knife", "048_hammer"]
+    meshes = load_meshes([ROOT / "data" / "ycb_meshes" / f"{n}.ply" for n in names])
+    import hashlib
+
+    digest = hashlib.sha1()  # the calibrated placements as they were before flat_long existed
+    for seed in range(3):
+        for n, v, _ in place_objects(meshes, ClutterConfig(), np.random.default_rng(seed)):
+            digest.update(n.encode())
+            digest.update(np.round(v.astype(np.float64), 4).tobytes())
+    assert digest.hexdigest()[:16] == "734851d25584e322"
+    for seed in range(3):
+        plain = place_objects(meshes, ClutterConfig(), np.random.default_rng(seed), seed)
+        off = place_objects(meshes, ClutterConfig(flat_long=0.0), np.random.default_rng(seed), seed)
+        assert [(n, v.tobytes()) for n, v, _ in plain] == [(n, v.tobytes()) for n, v, _ in off]
+        flat = place_objects(meshes, ClutterConfig(flat_long=1.0, min_objects=4, max_objects=4),
+                             np.random.default_rng(seed), seed)
+        assert flat and all(n.split("_")[0] in FLAT_LONG for n, _, _ in flat)
+        assert all(np.ptp(v[:, 2]) < 0.05 for _, v, _ in flat)  # in their resting pose, not stood on end
+        boxes = [(v[:, 0].min(), v[:, 1].min(), v[:, 0].max(), v[:, 1].max()) for _, v, _ in flat]
+        for k, b in enumerate(boxes[1:], start=1):  # each later one within 5 mm of an earlier one
+            gaps = [max(c[0] - b[2], b[0] - c[2], c[1] - b[3], b[1] - c[3]) for c in boxes[:k]]
+            assert min(gaps) < 0.005

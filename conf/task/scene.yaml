@@ -109,6 +109,7 @@ runner:
     heldout:
       sensors: [active_stereo]  # RealSense-like; training renders use calibrated and structured_light
       distractors: [franka, shelf]  # training renders use wall, gripper, bin and kuka
+      flat_long: 0.3  # a third of the objects flat or long (cutlery, marker, hammer), lying against another
   # the gripper's fingers in the image, for the collision flag of each grasp
   gripper:
     finger_px: 10  # finger thickness along the closing direction

@@ -37,15 +37,18 @@ def segmenters(cfg: dict, segmentation: dict) -> dict:
 
 
 def heldout_config(cfg: dict):
-    """The randomized renders of the evaluation set with held-out sensors and distractors
-    (task.runner.clutter.heldout: perception.clutter.RandomizeConfig's fields)."""
-    from perception.clutter import RandomizeConfig
+    """The renders of the evaluation set with held-out sensors and distractors
+    (task.runner.clutter.heldout: perception.clutter.RandomizeConfig's fields, and `flat_long`,
+    the share of flat and long objects lying against others)."""
+    from perception.clutter import ClutterConfig, RandomizeConfig
 
     section = dict(cfg.get("heldout") or {})
+    flat_long = float(section.pop("flat_long", 0.0))
     try:
-        return RandomizeConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in section.items()})
+        randomize = RandomizeConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in section.items()})
     except TypeError as exc:
         raise GraspkitError(f"task.runner.clutter.heldout: {exc}") from None
+    return ClutterConfig(randomize=randomize, flat_long=flat_long)
 
 
 def _score_scenes(meshes, segs: dict, clutter_cfg, seed0: int, n: int, overlays: int, desc: str):
@@ -112,7 +115,7 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
     _write_scenes(rows, shown, out, "clutter")
     n_held = int(cfg.get("heldout_scenes", 0) or 0)
     if n_held > 0:  # the same test meshes, rendered by sensors and with distractors no setting was chosen on
-        held_cfg = ClutterConfig(randomize=heldout_config(cfg))
+        held_cfg = heldout_config(cfg)
         rows, scores, fails, shown = _score_scenes(meshes, segs, held_cfg, seed0 + 50_000, n_held, shown_n,
                                                    "held-out renders")
         metrics.update(_summarize(segs, "heldout", rows, scores, fails))
