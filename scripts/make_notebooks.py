@@ -120,7 +120,7 @@ Full experiment: `python train.py experiment=scene_clutter hydra.run.dir=logs/sc
         new_code_cell("""import os
 from graspkit.notebook import paper_run
 # quick mode: the small sweep above ran the clutter benchmark too
-RUN = next(SWEEP.glob('*_bovw_svm')) if os.environ.get('GRASPKIT_NOTEBOOK_QUICK') == '1' else paper_run('scene_clutter', 'logs/scene_clutter_v3',
+RUN = next(SWEEP.glob('*_bovw_svm')) if os.environ.get('GRASPKIT_NOTEBOOK_QUICK') == '1' else paper_run('scene_clutter', 'logs/scene_clutter_v4',
                 ['experiment=scene_clutter', 'model=bovw_svm', 'data=trashnet', 'data.classes=[glass,metal]',
                  'data.max_side=128', 'model.estimator.vocabulary_size=64', 'model.estimator.max_side=128',
                  'task.protocol.n_repeats=1', 'task.runner.open_set.unknown_classes=[plastic]',
