@@ -150,6 +150,7 @@ class DepthSegmenter:
     grow: int = 0  # px: objects grow this far into pixels higher than grow_height (0 = off)
     grow_height: float = 0.004  # m
     convex: float = 0.0  # parts meeting at a convex edge this sharp ((n1 - n2) . d, LCCP) join (0 = off)
+    continuous: float = 0.0  # m: parts whose shared boundary has a median depth step below this join (0 = off)
     enclosed: float = 0.0  # a part with this share of its outline on one other part joins it (0 = off)
 
     def __post_init__(self):
@@ -328,6 +329,8 @@ class DepthSegmenter:
             rest = cv2.connectedComponents((mask & (labels == 0)).astype(np.uint8), connectivity=8)[1]
             labels[rest > 0] = rest[rest > 0] + labels.max()
         with t("merge rules"):
+            if self.continuous > 0 and labels.max() > 1:
+                labels = merge_continuous(labels, zs[y0:y1, x0:x1], self.continuous)
             if self.convex > 0 and labels.max() > 1:
                 n *= -np.sign((n * p).sum(-1, keepdims=True) + 1e-12)  # normals toward the camera
                 labels = merge_convex(labels, p, n, self.convex)
@@ -364,6 +367,44 @@ class DepthSegmenter:
         colour = np.sqrt(sum(g * g for g in grads)) * self.colour_weight
         elevation = np.maximum.reduce([step, crease, colour])
         return elevation, p, n
+
+
+def merge_continuous(labels: np.ndarray, depth: np.ndarray, step: float, min_pixels: int = 10) -> np.ndarray:
+    """Adjacent parts joined where the depth surface runs on across their shared boundary (the
+    median depth difference of its 4-neighbour pixel pairs below `step` m, over at least
+    `min_pixels` pairs): a drill's handle and body, a banana cut at a crease, stay one object;
+    objects side by side meet at a depth step."""
+    keys, diffs = [], []
+    for a, b, za, zb in ((labels[:, 1:], labels[:, :-1], depth[:, 1:], depth[:, :-1]),
+                         (labels[1:], labels[:-1], depth[1:], depth[:-1])):
+        touch = (a != b) & (a > 0) & (b > 0)
+        lo, hi = np.minimum(a[touch], b[touch]).astype(np.int64), np.maximum(a[touch], b[touch]).astype(np.int64)
+        keys.append(lo * (int(labels.max()) + 1) + hi)
+        diffs.append(np.abs(za[touch] - zb[touch]))
+    keys, diffs = np.concatenate(keys), np.concatenate(diffs)
+    if not keys.size:
+        return labels
+    order = np.lexsort((diffs, keys))
+    keys, diffs = keys[order], diffs[order]
+    pairs, start, count = np.unique(keys, return_index=True, return_counts=True)
+    median = diffs[start + count // 2]
+    parent = {int(k): int(k) for k in np.unique(labels[labels > 0])}
+
+    def root(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    base = int(labels.max()) + 1
+    for key, n, m in zip(pairs, count, median):
+        if n >= min_pixels and np.isfinite(m) and m < step:
+            a, b = divmod(int(key), base)
+            parent[root(b)] = root(a)
+    lut = np.arange(base)
+    for k in parent:
+        lut[k] = root(k)
+    return lut[labels]
 
 
 SPLIT_MARGIN = 16  # px around the objects' mask: more than the elevation map's filters reach

@@ -231,6 +231,19 @@ def test_depth_segmenter_times_its_stages_and_is_deterministic(segmentation_cfg,
     assert all(np.array_equal(a.mask, b.mask) for a, b in zip(first.instances, again.instances))
 
 
+def test_parts_join_where_the_depth_surface_runs_on():
+    from perception.segmentation import merge_continuous
+
+    labels = np.zeros((20, 40), np.int32)
+    labels[5:15, 5:20], labels[5:15, 20:35] = 1, 2
+    depth = np.full(labels.shape, 0.8, np.float32)
+    assert set(np.unique(merge_continuous(labels, depth, 0.005))) == {0, 1}  # one surface: one object
+    depth[:, 20:] = 0.75  # a 5 cm step between them: two objects
+    np.testing.assert_array_equal(merge_continuous(labels, depth, 0.005), labels)
+    depth[:, 20:] = 0.798
+    assert merge_continuous(labels, depth, 0.001).max() == 2 and merge_continuous(labels, depth, 0.003).max() == 1
+
+
 def test_parts_join_across_convex_edges_and_when_enclosed():
     from perception.segmentation import merge_convex, merge_enclosed
 

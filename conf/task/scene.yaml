@@ -47,6 +47,7 @@ runner:
       seed_erosion: 4
       convex: 0.4
       enclosed: 0.35
+      continuous: 0.0  # m: join parts whose shared boundary's median depth step is below this (0 = off)
       grow: 4  # px: each object takes back its lowest band (above grow_height)
       grow_height: 0.004
     learned:  # beyond the paper: a U-Net with Panoptic-DeepLab heads on randomized renders
