@@ -108,8 +108,8 @@ cornell-pretrained: setup
 	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
 	@test -f $(SIM_RGB)/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps data.use_depth=false \
 	  model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_RGB)
-	$(PY) train.py -m experiment=paper_grasp2d model=grasp_unet model.module.init_from=$(abspath $(SIM_RGB)) \
-	  export=false hydra.sweep.dir=logs/grasp2d_sim_pretrained
+	$(PY) train.py experiment=paper_grasp2d model=grasp_unet model.module.init_from=$(abspath $(SIM_RGB)) \
+	  export=false hydra.run.dir=logs/grasp2d_simpre_e30
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

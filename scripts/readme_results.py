@@ -75,11 +75,16 @@ def lock_caption(jobs: list[dict]) -> str:
     return describe(jobs[0].get("environment")) if len(envs) == 1 else "several environments (see summary.json)"
 
 
+# README tables of a task made by another experiment than paper_<task>: name -> (task, experiment)
+TABLES = {"grasp2d_pretraining": ("grasp2d", "grasp2d_pretraining")}
+
+
 def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
     if task in SINGLE_RUNS:
         return single_run(task, sweep)
-    record = RESULTS / f"{task}.json"
+    name, (task, experiment) = task, TABLES.get(task, (task, f"paper_{task}"))
+    record = RESULTS / f"{name}.json"
     if sweep.suffix == ".json":  # the table again from its committed record (docs/results/)
         saved = json.loads(sweep.read_text())
         jobs, sweep = saved["jobs"], Path(saved["sweep"])
@@ -91,20 +96,20 @@ def main(task: str, sweep_dir: str) -> None:
         sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
     extra = comparisons(task, jobs)
-    command = f"python train.py -m experiment=paper_{task} hydra.sweep.dir=logs/{sweep.name}"
+    command = f"python train.py -m experiment={experiment} hydra.sweep.dir=logs/{sweep.name}"
     block = (
-        f"<!-- results:{task}:start -->\n"
+        f"<!-- results:{name}:start -->\n"
         f"Produced by `{command}` "
-        f"(written here by `python scripts/readme_results.py {task} logs/{sweep.name}`; "
+        f"(written here by `python scripts/readme_results.py {name} logs/{sweep.name}`; "
         f"{registry.get(task).protocol}; protocol time {seconds / 60:.1f} min; {lock_caption(jobs)}). "
         f"Every job's figures: the sweep's summary.md.\n\n"
         + ("\n".join(extra) + "\n\n" if extra else "")
         + table(task, jobs)
-        + f"<!-- results:{task}:end -->"
+        + f"<!-- results:{name}:end -->"
     )
-    replace_block(task, block)
-    record_environment(task, command, jobs)
-    print(f"README.md: {task} results from {sweep}")
+    replace_block(name, block)
+    record_environment(name, command, jobs)
+    print(f"README.md: {name} results from {sweep}")
 
 
 def record_environment(task: str, command: str, jobs: list[dict], doc: Path | None = None) -> None:

@@ -167,17 +167,21 @@ TRAIN_CASES = [
 
 
 # train.py as a user runs it (its own process, Hydra's main, the exit code) for a mistake of each
-# kind: Hydra's (an unknown key), a datamodule's, a model constructor's. The whole table runs the
+# kind: Hydra's (an unknown key), a missing data folder, a constructor's own check. The whole table runs the
 # same train() through the same run_cli in this process (no 10 s of imports per case).
-CLI_CASES = [["no_such_key=1"], ["task=scene", "data.root=/nonexistent/images"], ["model=text_cnn", "model.module.members=0"]]
+CLI_CASES = [["no_such_key=1"], ["task=scene", "data.root=/nonexistent/images"],
+             ["model=text_cnn", "data.train_documents=paragraphs"]]  # a constructor's check, through Hydra
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("overrides", CLI_CASES, ids=[" ".join(o) for o in CLI_CASES])
 def test_train_cli_bad_input(tmp_path, overrides):
     run = tmp_path / "run"
-    assert_one_line_error(run_cli(ROOT / "train.py", *overrides, f"hydra.run.dir={run}"))
+    proc = run_cli(ROOT / "train.py", *overrides, f"hydra.run.dir={run}")
+    assert_one_line_error(proc)
     assert not (run / "metrics.json").exists() and not (run / "export").exists()
+    if "data.train_documents=paragraphs" in overrides:  # a datamodule's own error, not Hydra's wrapper of it
+        assert proc.stderr.startswith("error: data.train_documents must be one of"), proc.stderr
 
 
 @pytest.mark.slow
@@ -194,14 +198,6 @@ def test_train_bad_input_table(tmp_path, overrides, capsys, monkeypatch):
     lines = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), lines
     assert not (run / "metrics.json").exists() and not (run / "export").exists()
-
-
-@pytest.mark.slow
-def test_constructor_check_is_not_wrapped_by_hydra(tmp_path):
-    """A datamodule's own GraspkitError reads as itself, not as Hydra's InstantiationException."""
-    proc = run_cli(ROOT / "train.py", "model=text_cnn", "data.train_documents=paragraphs", f"hydra.run.dir={tmp_path}")
-    assert_one_line_error(proc)
-    assert proc.stderr.startswith("error: data.train_documents must be one of"), proc.stderr
 
 
 @pytest.mark.slow
