@@ -430,7 +430,7 @@ def merge_convex(labels: np.ndarray, points: np.ndarray, normals: np.ndarray, sh
         touch = (x != y) & (x > 0) & (y > 0)
         pairs.update((int(min(i, j)), int(max(i, j))) for i, j in set(zip(x[touch].tolist(), y[touch].tolist())))
     kernel = _disk(band)
-    near = {k: cv2.dilate((labels == k).astype(np.uint8), kernel).astype(bool) for k in {k for pr in pairs for k in pr}}
+    boxes = ndimage.find_objects(labels)  # each pair is measured in its parts' boxes (the same sums)
     parent = {k: k for k in ids}
 
     def root(k):
@@ -440,20 +440,32 @@ def merge_convex(labels: np.ndarray, points: np.ndarray, normals: np.ndarray, sh
         return k
 
     for a, b in sorted(pairs):
-        if True:
-            side_a, side_b = (labels == a) & near[b], (labels == b) & near[a]
-            if side_a.sum() < 10 or side_b.sum() < 10:
-                continue
-            xa, xb = points[side_a].mean(0), points[side_b].mean(0)
-            na, nb = normals[side_a].mean(0), normals[side_b].mean(0)
-            na, nb = na / (np.linalg.norm(na) + 1e-12), nb / (np.linalg.norm(nb) + 1e-12)
-            d = xa - xb
-            if np.linalg.norm(d) > 0 and (na - nb) @ d / np.linalg.norm(d) > sharpness:
-                parent[root(b)] = root(a)
-    out = labels.copy()
+        w = _window(boxes[a - 1], boxes[b - 1], band + 1, labels.shape)
+        sub = labels[w]
+        in_a, in_b = sub == a, sub == b
+        side_a = in_a & cv2.dilate(in_b.astype(np.uint8), kernel).astype(bool)
+        side_b = in_b & cv2.dilate(in_a.astype(np.uint8), kernel).astype(bool)
+        if side_a.sum() < 10 or side_b.sum() < 10:
+            continue
+        pw, nw = points[w], normals[w]
+        xa, xb = pw[side_a].mean(0), pw[side_b].mean(0)
+        na, nb = nw[side_a].mean(0), nw[side_b].mean(0)
+        na, nb = na / (np.linalg.norm(na) + 1e-12), nb / (np.linalg.norm(nb) + 1e-12)
+        d = xa - xb
+        if np.linalg.norm(d) > 0 and (na - nb) @ d / np.linalg.norm(d) > sharpness:
+            parent[root(b)] = root(a)
+    lut = np.arange(int(labels.max()) + 1)
     for k in ids:
-        out[labels == k] = root(k)
-    return out
+        lut[k] = root(k)
+    return lut[labels].astype(labels.dtype)
+
+
+def _window(box_a: tuple, box_b: tuple | None, pad: int, shape) -> tuple[slice, slice]:
+    """The rows and columns around one or two find_objects boxes, `pad` px wider, in the image."""
+    boxes = [b for b in (box_a, box_b) if b is not None]
+    y0, y1 = min(b[0].start for b in boxes), max(b[0].stop for b in boxes)
+    x0, x1 = min(b[1].start for b in boxes), max(b[1].stop for b in boxes)
+    return (slice(max(0, y0 - pad), min(shape[0], y1 + pad)), slice(max(0, x0 - pad), min(shape[1], x1 + pad)))
 
 
 def merge_enclosed(labels: np.ndarray, share: float) -> np.ndarray:
@@ -463,17 +475,20 @@ def merge_enclosed(labels: np.ndarray, share: float) -> np.ndarray:
     labels = labels.copy()
     while True:
         ids, sizes = np.unique(labels[labels > 0], return_counts=True)
+        boxes = ndimage.find_objects(labels)  # each part's outline is read in its box, 1 px wider
         joined = False
         for k in ids[np.argsort(sizes)]:
-            mask = labels == k
+            w = _window(boxes[k - 1], None, 1, labels.shape)
+            sub = labels[w]
+            mask = sub == k
             ring = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool) & ~mask
-            around = labels[ring]
+            around = sub[ring]
             if not around.size:
                 continue
             counts = np.bincount(around)
             other = int(np.argmax(counts[1:])) + 1 if len(counts) > 1 else 0
             if other and counts[other] >= share * around.size:
-                labels[mask] = other
+                sub[mask] = other
                 joined = True
                 break
         if not joined:
