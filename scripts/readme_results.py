@@ -34,7 +34,8 @@ SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene
 
 
 # single runs whose block lives in an experiment record rather than the README
-DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md"}
+DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md",
+        "grasp2d_pretraining": ROOT / "docs" / "experiments" / "grasp2d.md"}
 
 
 def single_run(name: str, run: Path, readme: Path | None = None) -> None:
@@ -107,7 +108,7 @@ def main(task: str, sweep_dir: str) -> None:
         + table(task, jobs)
         + f"<!-- results:{name}:end -->"
     )
-    replace_block(name, block)
+    replace_block(name, block, DOCS.get(name))
     record_environment(name, command, jobs)
     print(f"README.md: {name} results from {sweep}")
 

@@ -15,7 +15,7 @@ from graspkit import export as ex
 from graspkit.errors import GraspkitError
 from graspkit.model_factory import ModelSpec, model_settings
 from graspkit.protocol_runner import SplitOutputs, run_protocol
-from graspkit.report import Column, job_metric, results_table, show
+from graspkit.report import Column, results_table, show
 from perception.draw import draw_grasps
 from perception.grasp2d import decode_grasps, grasps_through, invert_affine, rect_to_grasp
 
@@ -157,9 +157,11 @@ def readme_comparisons(jobs: list[dict]) -> list[str]:
     """Per model: top-1 accuracy on each fold (the same folds for every model)."""
     lines = []
     for j in jobs:
-        folds = [job_metric(jobs, j["model"], f"eval/fold{f}_top1") for f in range(int(j["metrics"].get("eval/folds", 0)))]
+        folds = [j["metrics"].get(f"eval/fold{f}_top1") for f in range(int(j["metrics"].get("eval/folds", 0)))]
+        start = next((o.split("=", 1)[1] for o in j.get("overrides", []) if o.startswith("model.module.init_from=")), None)
+        name = j["model"] + (f" from {Path(start).name}" if start and start != "null" else "")
         if folds and None not in folds:
-            lines.append(f"- {j['model']}: top-1 per fold " + " / ".join(f"{v:.2f}" for v in folds) + ".")
+            lines.append(f"- {name}: top-1 per fold " + " / ".join(f"{v:.2f}" for v in folds) + ".")
     if lines:
         lines.append("- Paper: published, whole Cornell dataset (885 images); ours: folder 01, RGB only.")
     return lines
