@@ -206,8 +206,9 @@ def test_corrupt_image_in_a_dataset_folder(tmp_path):
     for cls in ("cup", "wrench"):
         shutil.copytree(ROOT / "data" / "caltech101_subset" / cls, root / cls)
     (root / "cup" / "zz_broken.jpg").write_bytes(b"\xff\xd8\xff\xe0 not really a jpeg")
-    run = tmp_path / "run"
-    proc = run_cli(ROOT / "train.py", "task=scene", f"data.root={root}", f"hydra.run.dir={run}")
-    assert_one_line_error(proc)
-    assert "zz_broken.jpg" in proc.stderr
+    run = tmp_path / "run"  # in this process (train.py's own process: the CLI cases above)
+    from graspkit.training import train
+
+    line = one_line_error_in_process(lambda argv: train(compose_train(run, "task=scene", f"data.root={root}")))
+    assert "zz_broken.jpg" in line
     assert not (run / "metrics.json").exists()

@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import assert_one_line_error, one_line_error_in_process, run_cli
+from tests.helpers import assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TEXT = "a round fruit with a thick peel"
 
@@ -50,10 +50,16 @@ def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
 
 @pytest.mark.slow
 def test_export_of_an_estimator_run(tmp_path):
-    run = tmp_path / "run"
-    assert run_cli("train.py", "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3",
-                   f"hydra.run.dir={run}").returncode == 0
+    from omegaconf import OmegaConf
+
     import export
+    from graspkit.training import train
+
+    run = tmp_path / "run"  # train.py's run, in this process: its outputs and the config Hydra saves
+    cfg = compose_train(run, "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3")
+    train(cfg)
+    (run / ".hydra").mkdir()
+    OmegaConf.save(cfg, run / ".hydra" / "config.yaml")
 
     export.main([str(run), "--out", str(tmp_path / "deploy")])  # as a process: the test above
     assert _predict(tmp_path / "deploy") == _predict(run / "export")
