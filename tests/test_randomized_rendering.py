@@ -101,3 +101,13 @@ def test_flat_and_long_objects_lie_against_others_and_leave_other_scenes_as_they
         for k, b in enumerate(boxes[1:], start=1):  # each later one within 5 mm of an earlier one
             gaps = [max(c[0] - b[2], b[0] - c[2], c[1] - b[3], b[1] - c[3]) for c in boxes[:k]]
             assert min(gaps) < 0.005
+
+
+def test_heldout_flat_long_share_is_checked():
+    from graspkit.tasks.scene.clutter import heldout_config
+    from perception.errors import GraspkitError
+
+    assert heldout_config({"heldout": {"flat_long": 0.3, "sensors": ["active_stereo"]}}).flat_long == 0.3
+    for bad in ("many", 2.0, -0.1):
+        with pytest.raises(GraspkitError, match="flat_long must be a share"):
+            heldout_config({"heldout": {"flat_long": bad}})

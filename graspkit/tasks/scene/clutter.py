@@ -43,7 +43,12 @@ def heldout_config(cfg: dict):
     from perception.clutter import ClutterConfig, RandomizeConfig
 
     section = dict(cfg.get("heldout") or {})
-    flat_long = float(section.pop("flat_long", 0.0))
+    try:
+        flat_long = float(section.pop("flat_long", 0.0))
+    except (TypeError, ValueError):
+        raise GraspkitError("task.runner.clutter.heldout.flat_long must be a share between 0 and 1") from None
+    if not 0.0 <= flat_long <= 1.0:
+        raise GraspkitError("task.runner.clutter.heldout.flat_long must be a share between 0 and 1")
     try:
         randomize = RandomizeConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in section.items()})
     except TypeError as exc:
