@@ -53,6 +53,8 @@ class LabelConfig:
     width_margin: float = 0.01  # m added to the antipodal span for the requested opening
     min_height: float = 0.01  # m: what stands this high above the table is an object pixel
     width_norm: float = 32.0  # the width map's scale (pixels), as the grasp2d data's
+    tilt_deg: float = 0.0  # > 0: tilted approaches, up to this far from vertical about the closing axis
+    tilt_share: float = 0.5  # share of the candidates tilted when tilt_deg > 0
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "LabelConfig":
@@ -88,11 +90,13 @@ def _px(T_camera_world: np.ndarray, K: np.ndarray, p) -> np.ndarray:
     return (K @ q)[:2] / q[2]
 
 
-def antipodal(sensor: SensorInput, top_down: TopDown, n: int, rng, lc: LabelConfig) -> list[Candidate]:
+def antipodal(sensor: SensorInput, top_down: TopDown, n: int, rng, lc: LabelConfig, tilt_rng=None) -> list[Candidate]:
     """Up to `n` top-down grasps sampled antipodally on the depth image: a pixel on an object's
     outline (a step in the height map), the closing direction along its outward normal, the
     opposite contact where the line leaves the object within the hand's opening; the grasp at
-    the midpoint, `width_margin` wider than the span, its depth from the cloud under the fingers."""
+    the midpoint, `width_margin` wider than the span, its depth from the cloud under the fingers.
+    With `lc.tilt_deg` > 0, a `tilt_share` of them approach tilted about the closing axis (drawn
+    from `tilt_rng`, so the sampled grasps themselves are those of tilt_deg = 0)."""
     cloud = world_cloud(sensor)
     height = np.nan_to_num(cloud[..., 2], nan=0.0).astype(np.float32)
     half = top_down.workspace / 2
@@ -150,12 +154,30 @@ def antipodal(sensor: SensorInput, top_down: TopDown, n: int, rng, lc: LabelConf
         g = top_down.grasp(centre, p1 - p0, span + lc.width_margin, 1.0, pts)
         if g is None or not top_down.in_workspace(g.T_world_grasp[:3, 3]):
             continue
+        if lc.tilt_deg > 0 and tilt_rng is not None and tilt_rng.random() < lc.tilt_share:
+            g = tilted(g, float(tilt_rng.uniform(-lc.tilt_deg, lc.tilt_deg)))
         c = _px(T_cw, K, g.T_world_grasp[:3, 3])
         e = _px(T_cw, K, g.T_world_grasp[:3, 3] + g.T_world_grasp[:3, 0] * 0.01) - c
         z = (T_cw[:3, :3] @ g.T_world_grasp[:3, 3] + T_cw[:3, 3])[2]
         out.append(Candidate(g, (float(c[0]), float(c[1])), float(np.arctan2(-e[1], e[0])),  # Cornell angles: y up
                              float(g.width * K[0, 0] / z), float(top_down.finger_width * K[0, 0] / z)))
     return out
+
+
+def tilted(grasp, degrees: float):
+    """The grasp with its approach turned `degrees` about its closing axis (x), same point and width."""
+    from sim.protocol import Grasp
+
+    a = np.radians(degrees)
+    R = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    T = np.array(grasp.T_world_grasp, float)
+    T[:3, :3] = T[:3, :3] @ R
+    return Grasp(T, grasp.width, grasp.score)
+
+
+def tilt_of(T_world_grasp) -> float:
+    """Degrees between a grasp's approach (its z axis) and straight down."""
+    return float(np.degrees(np.arccos(np.clip(-np.asarray(T_world_grasp)[2, 2], -1.0, 1.0))))
 
 
 def label_scene(assets: dict, cfg: SimConfig, lc: LabelConfig, seed: int, top_down: TopDown | None = None) -> SceneLabels:
@@ -183,11 +205,13 @@ def label_scene(assets: dict, cfg: SimConfig, lc: LabelConfig, seed: int, top_do
         sensor = SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera)
         out = SceneLabels(seed, kind, obs.rgb, obs.depth, obs.K, obs.T_world_camera)
         state = world.save_state()
-        for c in antipodal(sensor, top_down, lc.candidates, rng, lc):
+        tilt_rng = np.random.default_rng([seed, 13])  # its own stream: the candidates do not depend on tilting
+        for c in antipodal(sensor, top_down, lc.candidates, rng, lc, tilt_rng):
             outcome = gripper.execute(c.grasp.T_world_grasp, c.grasp.width, remove=False)
             out.grasps.append({"seed": int(seed), "kind": kind, "sensor": sensor_model, "u": round(c.centre_px[0], 2),
                                "v": round(c.centre_px[1], 2), "angle": round(c.angle, 5), "width_px": round(c.width_px, 2),
-                               "jaw_px": round(c.jaw_px, 2), **c.grasp.as_dict(), "success": bool(outcome.success),
+                               "jaw_px": round(c.jaw_px, 2), "tilt_deg": round(tilt_of(c.grasp.T_world_grasp), 2),
+                               **c.grasp.as_dict(), "success": bool(outcome.success),
                                "cause": outcome.cause, "object": outcome.object})
             world.restore_state(state)
         return out
@@ -196,10 +220,12 @@ def label_scene(assets: dict, cfg: SimConfig, lc: LabelConfig, seed: int, top_do
 
 
 def targets(grasps: list[dict], shape: tuple[int, int], width_norm: float) -> np.ndarray:
-    """GG-CNN's (4, H, W) maps from a scene's successful grasps (perception.grasp2d.render_maps)."""
+    """GG-CNN's (4, H, W) maps from a scene's successful top-down grasps
+    (perception.grasp2d.render_maps); tilted ones stay in the records, for 6-DoF planners."""
     from perception.grasp2d import grasp_to_rect, render_maps
 
-    rects = np.array([grasp_to_rect(g["u"], g["v"], g["angle"], g["width_px"], g["jaw_px"]) for g in grasps if g["success"]])
+    rects = np.array([grasp_to_rect(g["u"], g["v"], g["angle"], g["width_px"], g["jaw_px"]) for g in grasps
+                      if g["success"] and g.get("tilt_deg", 0.0) < 1.0])
     return render_maps(rects.reshape(-1, 4, 2), shape, width_norm)
 
 
@@ -216,6 +242,7 @@ def _write_shard(path: Path, scenes: list[SceneLabels], lc: LabelConfig) -> None
                 grasp_scene=np.array([k for k, s in enumerate(scenes) for _ in s.grasps], np.int32),
                 grasp_px=np.array([[g[c] for c in columns] for g in grasps], np.float32).reshape(-1, len(columns)),
                 grasp_success=np.array([g["success"] for g in grasps], bool),
+                grasp_tilt_deg=np.array([g.get("tilt_deg", 0.0) for g in grasps], np.float32),
                 grasp_cause=np.array([CAUSES.index(g["cause"]) for g in grasps], np.int8))
 
 
@@ -288,6 +315,8 @@ def generate(folder: Path, shards: range, mesh_dir: Path, names: list[str], cfg:
     if manifest is not None:
         mine = json.loads(json.dumps(header))
         theirs = {k: manifest.get(k) for k in header}
+        if isinstance(theirs["labels"], dict):  # settings added since a folder was made have their defaults there
+            theirs["labels"] = {**json.loads(json.dumps(asdict(LabelConfig()))), **theirs["labels"]}
         if theirs != mine:
             diff = sorted(k for k in header if theirs.get(k) != mine[k])
             raise GraspkitError(f"{folder} holds grasp labels made with other settings ({', '.join(diff)}); "

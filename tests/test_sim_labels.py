@@ -10,13 +10,13 @@ from perception.errors import GraspkitError
 from tests.helpers import ROOT, compose_train
 
 # three train meshes (their convex decompositions are built once, a few seconds each on a fresh clone)
-TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=8",
+TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=8", "--set", "labels.tilt_deg=30",
         "--only", "010_potted_meat_can", "026_sponge", "058_golf_ball"]
 
 
 @pytest.fixture(scope="module")
 def labels(tmp_path_factory):
-    """Two shards of one scene each, 4 executed grasps per scene."""
+    """Two shards of one scene each, 8 executed grasps per scene, about half of them tilted."""
     from graspkit.tasks.sim.label_cli import main
 
     folder = tmp_path_factory.mktemp("labels")
@@ -28,6 +28,7 @@ def labels(tmp_path_factory):
 def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_path):
     from graspkit.tasks.sim.label_cli import main
     from perception.clutter import mesh_split
+    from sim.labels import targets
 
     manifest = json.loads((labels / "manifest.json").read_text())
     assert sorted(manifest["shards"]) == ["shard_00000.npz", "shard_00001.npz"] and manifest["version"] == 1
@@ -37,9 +38,15 @@ def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_pat
     records = [json.loads(line) for line in (labels / "grasps.jsonl").read_text().splitlines()]
     assert len(records) == sum(s["grasps"] for s in manifest["shards"].values()) == 16
     assert all(r["cause"] and isinstance(r["success"], bool) and len(r["quaternion_xyzw"]) == 4 for r in records)
+    tilts = np.array([r["tilt_deg"] for r in records])
+    assert ((tilts > 1) & (tilts <= 30.01)).any() and (tilts == 0).any() and (tilts <= 30.01).all()
     with np.load(labels / "shard_00000.npz") as z:
         assert z["rgb"].shape == (1, 480, 640, 3) and z["maps"].shape == (1, 4, 480, 640)
         assert z["grasp_px"].shape == (8, 5) and len(z["grasp_success"]) == 8
+        np.testing.assert_allclose(z["grasp_tilt_deg"], tilts[:8], atol=0.01)
+        # the map targets come from the successful top-down grasps only
+        top_down = [dict(r, success=r["success"] and r["tilt_deg"] == 0) for r in records[:8]]
+        np.testing.assert_allclose(z["maps"][0], targets(top_down, (480, 640), 32.0).astype(np.float16))
     # an interrupted run (shard 0 only) finished by a second call: shard 1 is made, shard 0 not again
     partial = tmp_path / "partial"
     main([str(partial), "--shards", "1", "--jobs", "1", *TINY])
@@ -61,12 +68,13 @@ def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_pat
 def test_targets_of_a_hand_built_grasp():
     """A successful grasp at (40, 30), closing along the image x axis, 24 px open, 8 px jaws:
     quality 1 on the middle third of its rectangle, cos 2θ = 1, sin 2θ = 0, width 24 / 32; a
-    failed grasp adds nothing."""
+    failed grasp and a tilted one (a 6-DoF record, not a top-down target) add nothing."""
     from sim.labels import targets
 
     ok = {"u": 40.0, "v": 30.0, "angle": 0.0, "width_px": 24.0, "jaw_px": 8.0, "success": True}
     bad = {**ok, "u": 10.0, "success": False}
-    maps = targets([ok, bad], (60, 80), 32.0)
+    tilted = {**ok, "u": 65.0, "tilt_deg": 20.0}
+    maps = targets([ok, bad, tilted], (60, 80), 32.0)
     on = maps[0] > 0
     ys, xs = np.nonzero(on)
     assert 36 <= xs.min() <= 37 and 43 <= xs.max() <= 44 and 26 <= ys.min() <= 27 and 33 <= ys.max() <= 34
