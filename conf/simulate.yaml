@@ -15,6 +15,9 @@ planners:
   grconvnet: ${paths.log_dir}/sim_exports/grconvnet/export
   grasp_unet: ${paths.log_dir}/sim_exports/grasp_unet/export
   grasp_unet_sim: ${paths.log_dir}/sim_exports/grasp_unet_sim/export  # trained on grasps labelled by physics (data=sim_grasps)
+  ggcnn2_sim: ${paths.log_dir}/sim_exports/ggcnn2_sim/export  # the same labels
+  grconvnet_sim: ${paths.log_dir}/sim_exports/grconvnet_sim/export  # the same labels
+  grasp_unet_simpre: ${paths.log_dir}/sim_exports/grasp_unet_simpre/export  # RGB sim pre-training, then Cornell
   random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
 scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
 rounds: 10  # rounds of clutter removal (pile, packed)

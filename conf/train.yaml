@@ -15,8 +15,12 @@ defaults:
 seed: 42
 # The metric train.py returns (what a sweeper optimises); each task names its headline metric.
 optimized_metric: ${task.optimized_metric}
-# Fit a final model on all data after the protocol and write export/ (set false in sweeps to save time).
-export: true
+# Fit a final model on all data after the protocol and write export/ (export=false in sweeps to save time).
+export:
+  quantize: null  # int8: the nets' ONNX model is also written statically quantized (model.int8.onnx) and served
+# true: each CV split's net also predicts through its ONNX Runtime static INT8 model (calibrated on
+# that split's training inputs); metrics.json gains int8/<metric> beside every figure.
+evaluate_int8: false
 # Continue a stopped run in its own folder: python train.py ... resume=true hydra.run.dir=DIR
 # (finished splits are read back, the split in training restarts from its last.ckpt).
 resume: false

@@ -17,7 +17,7 @@ from pathlib import Path
 from graspkit.errors import GraspkitError
 
 FORMAT_VERSION = 1
-SKOPS_FILE, ONNX_FILE, META_FILE = "model.skops", "model.onnx", "model.json"
+SKOPS_FILE, ONNX_FILE, INT8_FILE, META_FILE = "model.skops", "model.onnx", "model.int8.onnx", "model.json"
 
 
 def versions() -> dict:
@@ -171,19 +171,51 @@ def onnx_session(folder: Path, artifact: str):
 
 
 # ----------------------------------------------------------------------------- both kinds
+def quantize_mode(cfg) -> str | None:
+    """export.quantize of a train.py config: None (fp32) or 'int8' (export=false: None)."""
+    from graspkit.quantize import check_mode
+
+    export = cfg.get("export", True)
+    return check_mode(export.get("quantize")) if hasattr(export, "get") else None
+
+
 def export_fitted(est, kind: str, folder: Path, example=None, input_name: str = "input",
-                  output_names: str | list[str] = "output") -> dict:
+                  output_names: str | list[str] = "output", quantize: str | None = None) -> dict:
     """Write a fitted model's artifact into `folder`; returns its model.json entries
-    (artifact, format and, for Lightning runs, the last checkpoint). Every axis 0 is batch."""
+    (artifact, format and, for Lightning runs, the last checkpoint). Every axis 0 is batch.
+    quantize='int8': the served artifact is the static INT8 model (model.int8.onnx, calibrated on
+    the fit's training inputs); the fp32 model.onnx stays beside it."""
     if kind == "estimator":
+        if quantize:
+            raise GraspkitError("export.quantize applies to the nets' ONNX exports, not a scikit-learn model")
         return {"artifact": save_estimator(est, folder), "format": "skops"}
     outputs = [output_names] if isinstance(output_names, str) else list(output_names)
     axes = {name: {0: "batch"} for name in [input_name, *outputs]}
     meta = {"artifact": save_onnx(est.module_.inference_module(), example, folder, input_name, output_names, axes),
             "format": "onnx"}
+    if quantize:
+        from graspkit.quantize import quantize_onnx
+
+        meta.update(artifact=INT8_FILE, fp32_artifact=ONNX_FILE,
+                    quantization=quantize_onnx(folder / ONNX_FILE, folder / INT8_FILE, est.calibration()))
     ckpt = est.trainer_.checkpoint_callback
     if ckpt is not None and ckpt.last_model_path:
         meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
+    return meta
+
+
+def add_int8(folder: Path, calibration) -> dict:
+    """Quantize an ONNX export in place (static INT8, calibrated on the encoded `calibration`
+    inputs): model.int8.onnx becomes the served artifact, model.onnx stays. Returns model.json."""
+    from graspkit.quantize import quantize_onnx
+
+    folder = Path(folder)
+    meta = read_meta(folder)
+    if meta.get("format") != "onnx":
+        raise GraspkitError(f"{folder} is a {meta.get('format')} export; INT8 quantization applies to ONNX exports")
+    fp32 = meta.get("fp32_artifact", meta["artifact"])
+    meta.update(artifact=INT8_FILE, fp32_artifact=fp32, quantization=quantize_onnx(folder / fp32, folder / INT8_FILE, calibration))
+    (folder / META_FILE).write_text(json.dumps(meta, indent=2, ensure_ascii=False) + "\n")
     return meta
 
 

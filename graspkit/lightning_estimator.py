@@ -8,6 +8,7 @@ trains it with a fresh Trainer. `predict_proba` runs the trained module on encod
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Callable
 
@@ -35,6 +36,7 @@ class LightningEstimator:
     def fit(self, X, y, extra_X=(), quiet: bool = True):
         L.seed_everything(self.seed, workers=True, verbose=False)
         self.datamodule.set_fold(X, y, extra_inputs=extra_X)
+        self.fit_inputs_ = X  # INT8 calibration samples these (int8, export.quantize)
         self.classes_ = np.arange(len(self.datamodule.label_names))
         self.module_ = self.module_factory(**self.datamodule.model_kwargs())
         folder = self.checkpoint_dir if quiet else self.final_checkpoint_dir
@@ -51,3 +53,28 @@ class LightningEstimator:
 
     def predict(self, X) -> np.ndarray:
         return self.classes_[np.argmax(self.predict_proba(X), axis=1)]
+
+    def calibration(self, train_inputs=None) -> np.ndarray:
+        """Encoded INT8 calibration inputs: a seeded sample of the training inputs."""
+        from graspkit.quantize import calibration_sample
+
+        inputs = self.fit_inputs_ if train_inputs is None else train_inputs
+        x = self.datamodule.encode(calibration_sample(inputs, self.seed))
+        return x.numpy() if hasattr(x, "numpy") else np.asarray(x)
+
+    @contextmanager
+    def int8(self, train_inputs=None):
+        """Within: the fitted net's predictions run through its ONNX Runtime static INT8 model,
+        calibrated on a seeded sample of `train_inputs` (default: the fit's; graspkit.quantize)."""
+        import tempfile
+
+        from graspkit.quantize import int8_module
+
+        calibration = self.calibration(train_inputs)
+        with tempfile.TemporaryDirectory(prefix="graspkit-split-int8-") as tmp:
+            quantized = int8_module(self.module_.inference_module(), calibration, Path(tmp))
+            self.module_.inference_module = lambda: quantized
+            try:
+                yield self
+            finally:
+                del self.module_.inference_module  # the class's own method again

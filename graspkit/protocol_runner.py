@@ -70,12 +70,20 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
         est.fit(X[split.train], y[split.train], extra_X=X[split.test])
     else:
         est.fit(X[split.train], y[split.train])
-    outputs = predict_split(est, X[split.test])
-    if predict_train is not None:
-        outputs.update({f"train_{name}": v for name, v in predict_train(est, X[split.train]).items()})
+    outputs = _predict(est, X, split, predict_split, predict_train)
+    if state is not None and state.int8 is not None:  # saved first: a saved split always has its INT8 twin
+        with est.int8(X[split.train]):
+            state.int8.save(k, test=split.test, **_predict(est, X, split, predict_split, predict_train))
     if state is not None:
         state.save(k, test=split.test, **outputs)
     return SplitOutputs(split, outputs)
+
+
+def _predict(est, X, split, predict_split, predict_train) -> dict:
+    outputs = predict_split(est, X[split.test])
+    if predict_train is not None:
+        outputs.update({f"train_{name}": v for name, v in predict_train(est, X[split.train]).items()})
+    return outputs
 
 
 def class_predictions(results: list[SplitOutputs], n_repeats: int, n: int, n_classes: int) -> ProtocolPredictions:

@@ -15,6 +15,7 @@ from omegaconf import DictConfig, OmegaConf
 import graspkit.config  # noqa: F401  (config resolvers, for composed configs)
 from graspkit.environment import environment
 from graspkit.errors import GraspkitError
+from graspkit.export import quantize_mode
 from graspkit.model_factory import build_model
 from graspkit.resume import global_rank
 
@@ -96,11 +97,16 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     datamodule.setup()
     # Finished splits live in the run dir (rank 0 writes, every rank reads) for resume=true.
     model = build_model(cfg, datamodule, state_dir=Path(cfg.paths.output_dir) / "protocol_state")
+    if quantize_mode(cfg) and model.kind == "estimator" and cfg.get("export", True):  # before hours of protocol
+        raise GraspkitError(f"export.quantize applies to the nets' ONNX exports; '{model.name}' is a scikit-learn model")
     protocol = instantiate(cfg.task.protocol)
 
     started = time.perf_counter()
     predictions = task.cross_validate(model, datamodule, protocol)
     metrics = task.evaluate(predictions, datamodule, output_dir, model.name)
+    if model.int8:  # the same splits' nets, through their INT8 models: int8/<metric> beside each figure
+        int8 = task.cross_validate(model.int8_predictions(), datamodule, protocol)
+        metrics.update({f"int8/{k}": v for k, v in task.evaluate(int8, datamodule, output_dir / "int8", model.name).items()})
     # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
     seconds = time.perf_counter() - started
     previous = output_dir / "timing.json"

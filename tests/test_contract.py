@@ -140,6 +140,26 @@ def test_model_config_contract(model, task, tmp_path):
     ours, theirs = parity(task, runner, predictor, dm)
     np.testing.assert_allclose(np.asarray(theirs, float), np.asarray(ours, float), atol=1e-4, rtol=1e-4)
 
+    if spec_model.kind == "lightning":  # export.quantize=int8: the same net, static INT8, served alone
+        import shutil
+
+        import onnx
+
+        from graspkit import export as ex
+
+        shutil.copytree(folder, tmp_path / "int8")
+        meta = ex.add_int8(tmp_path / "int8", runner.fitted_.calibration())
+        graph = onnx.load(str(tmp_path / "int8" / meta["artifact"])).graph
+        assert meta["artifact"] == "model.int8.onnx" and meta["quantization"]["calibration_inputs"] > 0
+        assert {"QuantizeLinear", "DequantizeLinear"} <= {n.op_type for n in graph.node}
+        assert any(t.data_type == onnx.TensorProto.INT8 for t in graph.initializer)  # the weights are int8
+        quantized = graspkit.load_export(tmp_path / "int8")
+        assert public(quantized.predict_input(kind, value, {})) is not None
+        ours, theirs = (np.ravel(np.asarray(v, float)) for v in parity(task, runner, quantized, dm))
+        # close to the fp32 net, not equal: within half the outputs' spread (unrelated outputs of the same
+        # spread differ by 1.1 of it); the protocols' fp32/int8 figures: docs/experiments/quantization.md
+        assert np.abs(ours - theirs).mean() <= 0.5 * ours.std() + 0.01, (np.abs(ours - theirs).mean(), ours.std())
+
 
 def test_help_lists_every_task_model_data_and_experiment():
     text = registry.help_text()

@@ -7,7 +7,7 @@ defaults:
 hydra:
   sweeper:
     params:
-      planner: scene,ggcnn2,grconvnet,grasp_unet,grasp_unet_sim,random_x8,highest,random
+      planner: scene,ggcnn2,grconvnet,grasp_unet,grasp_unet_sim,ggcnn2_sim,grconvnet_sim,grasp_unet_simpre,random_x8,highest,random
       scene: packed,pile,single
       seed: 0,1
   sweep:

@@ -3,7 +3,7 @@ task: scene
 description: "beyond the paper: EfficientNet-Lite0 (ImageNet weights) fine-tuned on the crops (default)"  # one line for train.py --help
 paper: {}
 input_size: 224  # the CNN's input side (the weights' training size): the data config's image_size follows it
-smoke: [model.input_size=32]  # the contract test's tiny run (tests/test_contract.py)
+smoke: [model.input_size=64]  # the contract test's tiny run (tests/test_contract.py)
 module:
   _target_: models.crop_cnn.CropCNNModule
   _convert_: all

@@ -138,7 +138,8 @@ class Grasp2DTask:
                          **(dm.card() if hasattr(dm, "card") else {})}}  # sim labels: their version and meshes
         with ex.staged_dir(folder) as tmp:
             est.fit(dm.inputs, dm.targets, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images", "maps"))
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images", "maps",
+                                         quantize=ex.quantize_mode(cfg)))
             ex.write_meta(tmp, meta)
         return folder
 

@@ -182,7 +182,7 @@ class PurposeTask:
         with ex.staged_dir(folder) as tmp:
             est.fit(dm.inputs, dm.targets) if model.kind == "estimator" else est.fit(dm.inputs, dm.targets, quiet=False)
             meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images",
-                                         ["purposes", "grasp_maps", "regions"]))
+                                         ["purposes", "grasp_maps", "regions"], quantize=ex.quantize_mode(cfg)))
             if "grasp_maps" in model_outputs(est, model.kind):
                 # predict's grasp cells: the balanced threshold on the export's own training images
                 maps = self._maps(dm, range(len(dm.inputs)), to_grid(predict_outputs(est, model.kind, dm.inputs)["grasp_maps"],

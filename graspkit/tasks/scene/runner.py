@@ -187,7 +187,8 @@ class SceneTask:
         with ex.staged_dir(folder) as tmp:
             X, y = dm.inputs[index], dm.labels[index]
             est.fit(X, y) if model.kind == "estimator" else est.fit(X, y, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities"))
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities",
+                                         quantize=ex.quantize_mode(cfg)))
             if model.kind != "estimator":
                 meta["image_size"], meta["keep_aspect"] = dm.image_size, dm.keep_aspect
             if self.uses_learned():  # the export carries its segmenter, so predict needs nothing else

@@ -73,7 +73,8 @@ class Shape3DTask:
                 "segmentation": dict(vars(dm.segmentation)), "data": {"name": dm.name, "captures": int(len(dm.labels))}}
         with ex.staged_dir(folder) as tmp:
             est.fit(dm.inputs, dm.labels) if model.kind == "estimator" else est.fit(dm.inputs, dm.labels, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "points", "probabilities"))
+            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "points", "probabilities",
+                                         quantize=ex.quantize_mode(cfg)))
             ex.write_meta(tmp, meta)
         return folder
 

@@ -88,10 +88,11 @@ class TextTask:
         with ex.staged_dir(folder) as tmp:
             if model.kind == "estimator":
                 est.fit(texts, dm.labels)
-                meta.update(ex.export_fitted(est, model.kind, tmp))
+                meta.update(ex.export_fitted(est, model.kind, tmp, quantize=ex.quantize_mode(cfg)))
             else:
                 est.fit(texts, dm.labels, quiet=False)
-                meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(texts[:2]), "token_ids", "scores"))
+                meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(texts[:2]), "token_ids", "scores",
+                                             quantize=ex.quantize_mode(cfg)))
                 meta["max_len"] = dm.max_len
                 (tmp / "vocab.json").write_text(json.dumps(dm.vocabulary, ensure_ascii=False))
                 meta["vocabulary"] = "vocab.json"
