@@ -1,23 +1,28 @@
 """Inference latency per task, for a robot that asks many times: a cold CLI call (a new
-`predict.py` process), a warm API call (`graspkit.load_export` once, then `predict_input`) and
-a warm server request (`graspkit serve`, HTTP on 127.0.0.1), p50 and p95.
+`predict.py` process), a warm API call (`graspkit.load_export` once, then `predict_input`), a
+warm server request (`graspkit serve`, HTTP on 127.0.0.1), p50 and p95; then 8 clients at once
+against one server (requests/s and p95) and the server's peak memory (the sum of its processes'
+peak RSS, VmHWM). For the nets, the same figures of the export with `export.quantize=int8`, and
+the ONNX model alone: inputs/s at batch 1 and 8, fp32 and int8 (what batching could gain).
 
-    python benchmarks/serving_benchmark.py [--requests 30] [--cold 5] [--readme]
+    python benchmarks/serving_benchmark.py [--requests 30] [--cold 5] [--clients 8] [--readme]
 
 Each task's default deep model (text: its default, tf-idf SVM) is exported from a tiny run
-into logs/benchmarks/exports/<task> (kept for the next run): latency depends on the network
-and the input size, not on how long it trained. Threads: OMP_NUM_THREADS (2 in the README).
---readme writes the table into README.md between <!-- results:serving:start/end -->.
+into logs/benchmarks/exports/<task> (and <task>_int8; kept for the next run): latency depends
+on the network and the input size, not on how long it trained. Threads: OMP_NUM_THREADS (2 in
+the README). --readme writes the table into README.md between <!-- results:serving:start/end -->.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from common import ROOT, reference_line
@@ -34,16 +39,16 @@ TASKS = {
 }
 
 
-def export_for(task: str) -> Path:
+def export_for(task: str, int8: bool = False) -> Path:
     from graspkit import registry
 
-    folder = EXPORTS / task
+    folder = EXPORTS / (f"{task}_int8" if int8 else task)
     if (folder / "export" / "model.json").is_file():
         return folder / "export"
     model, extra, *_ = TASKS[task]
     smoke = [o for o in registry.get(task).smoke if not o.startswith("data.n_points")]  # PointNet at its own size
     cmd = [sys.executable, "train.py", f"task={task}", f"model={model}", *smoke, *extra, "logger=none",
-           f"hydra.run.dir={folder}"]
+           f"hydra.run.dir={folder}", *(["export.quantize=int8"] if int8 else [])]
     print("exporting:", " ".join(cmd[1:]), flush=True)
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
@@ -81,51 +86,132 @@ def warm_api(export: Path, kind: str, value: str, n: int) -> list[float]:
     return out
 
 
-def warm_server(export: Path, kind: str, value: str, n: int) -> list[float]:
-    from graspkit.serve_client import LocalServer
+def _send(s, kind: str, value: str):
+    if kind in ("text", "object"):
+        return s.post_json({kind: value})
+    return s.post_file(kind, Path(value).name, Path(value).read_bytes())
 
-    def send(s):
-        if kind in ("text", "object"):
-            return s.post_json({kind: value})
-        return s.post_file(kind, Path(value).name, Path(value).read_bytes())
 
-    out = []
+def peak_rss_mb(pid: int) -> float:
+    """The sum of the peak resident sets (VmHWM) of process `pid` and its descendants."""
+    import psutil
+
+    total = 0
+    root = psutil.Process(pid)
+    for proc in [root, *root.children(recursive=True)]:
+        try:
+            status = Path(f"/proc/{proc.pid}/status").read_text()
+        except OSError:
+            continue
+        total += next((int(line.split()[1]) for line in status.splitlines() if line.startswith("VmHWM:")), 0)
+    return total / 1024
+
+
+def warm_server(export: Path, kind: str, value: str, n: int, clients: int) -> dict:
+    """Sequential warm requests (p50/p95 ms), then `clients` clients at once, n requests each
+    (requests/s, p95 ms), then the server tree's peak RSS (MB)."""
+    from graspkit.serve_client import Client, LocalServer
+
+    out = {"sequential": []}
     with LocalServer(export) as s:
-        status, body = send(s)
+        status, body = _send(s, kind, value)
         if status != 200:
             sys.exit(f"error: the server answered {status}: {body}")
         for _ in range(n):
             t = time.perf_counter()
-            send(s)
-            out.append(1000 * (time.perf_counter() - t))
+            _send(s, kind, value)
+            out["sequential"].append(1000 * (time.perf_counter() - t))
+
+        def client(_):
+            c, ms = Client(s.url), []
+            for _ in range(n):
+                t = time.perf_counter()
+                status, body = _send(c, kind, value)
+                if status != 200:
+                    raise RuntimeError(f"the server answered {status}: {body}")
+                ms.append(1000 * (time.perf_counter() - t))
+            return ms
+
+        t = time.perf_counter()
+        with ThreadPoolExecutor(clients) as pool:
+            parallel = [m for ms in pool.map(client, range(clients)) for m in ms]
+        out["throughput"] = len(parallel) / (time.perf_counter() - t)
+        out["parallel_p95"] = percentiles(parallel)[1]
+        out["rss_mb"] = peak_rss_mb(s.proc.pid)
     return out
+
+
+def onnx_rates(export: Path, seconds: float = 3.0) -> dict:
+    """Inputs/s of an export's ONNX model alone at batch 1 and 8 (random inputs of its shape)."""
+    import numpy as np
+    import onnxruntime as ort
+
+    meta = json.loads((export / "model.json").read_text())
+    if meta.get("format") != "onnx":
+        return {}
+    options = ort.SessionOptions()
+    options.log_severity_level = 3
+    session = ort.InferenceSession(str(export / meta["artifact"]), options, providers=["CPUExecutionProvider"])
+    spec = session.get_inputs()[0]
+    if "float" not in spec.type:
+        return {}
+    rates = {}
+    for batch in (1, 8):
+        x = np.random.default_rng(0).random([batch, *spec.shape[1:]]).astype(np.float32)
+        session.run(None, {spec.name: x})
+        t, n = time.perf_counter(), 0
+        while time.perf_counter() - t < seconds:
+            session.run(None, {spec.name: x})
+            n += batch
+        rates[batch] = n / (time.perf_counter() - t)
+    return rates
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--requests", type=int, default=30, help="warm calls per measure")
+    ap.add_argument("--requests", type=int, default=30, help="warm calls per measure (and per client)")
     ap.add_argument("--cold", type=int, default=5, help="cold CLI calls per task")
+    ap.add_argument("--clients", type=int, default=8, help="concurrent clients of one server")
     ap.add_argument("--tasks", nargs="+", default=list(TASKS))
     ap.add_argument("--readme", action="store_true")
     args = ap.parse_args()
-    rows = []
+    rows, rates = [], []
     for task in args.tasks:
         model, _, kind, value, goal = TASKS[task]
         value = value or str(sorted(TOOL.glob("*.jpg"))[0])
-        export = export_for(task)
-        cold = percentiles(cold_cli(export, kind, value, args.cold))
-        api = percentiles(warm_api(export, kind, value, args.requests))
-        served = percentiles(warm_server(export, kind, value, args.requests))
-        rows.append((task, model, f"--{kind}" + (f" {Path(value).name}" if kind != "text" else ""), cold, api, served, goal))
-        print(f"{task}: cold CLI {cold[0]:.0f}/{cold[1]:.0f} ms, warm API {api[0]:.1f}/{api[1]:.1f} ms, "
-              f"warm server {served[0]:.1f}/{served[1]:.1f} ms (p50/p95; goal {goal} ms)", flush=True)
+        fp32 = export_for(task)
+        variants = [("fp32", fp32)]
+        if json.loads((fp32 / "model.json").read_text()).get("format") == "onnx":
+            variants.append(("int8", export_for(task, int8=True)))
+        for precision, export in variants:
+            cold = percentiles(cold_cli(export, kind, value, args.cold))
+            api = percentiles(warm_api(export, kind, value, args.requests))
+            served = warm_server(export, kind, value, args.requests, args.clients)
+            seq = percentiles(served["sequential"])
+            what = f"--{kind}" + (f" {Path(value).name}" if kind != "text" else "")
+            rows.append((task, model, precision, what, cold, api, seq, served, goal))
+            print(f"{task} ({precision}): cold CLI {cold[0]:.0f}/{cold[1]:.0f} ms, warm API {api[0]:.1f}/{api[1]:.1f} ms, "
+                  f"warm server {seq[0]:.1f}/{seq[1]:.1f} ms (p50/p95; goal {goal} ms); {args.clients} clients "
+                  f"{served['throughput']:.1f} req/s, p95 {served['parallel_p95']:.0f} ms; peak RSS {served['rss_mb']:.0f} MB",
+                  flush=True)
+            r = onnx_rates(export)
+            if r:
+                rates.append((task, model, precision, r))
+                print(f"  ONNX model alone: {r[1]:.1f} inputs/s at batch 1, {r[8]:.1f} at batch 8", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")
     lines = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
-             f"{args.cold} cold, {args.requests} warm calls; {reference_line()}):", "",
-             "| task | model | input | cold CLI | warm API | warm server | goal (warm p50) |", "|---|---|---|---|---|---|---|"]
-    for task, model, what, cold, api, served, goal in rows:
-        lines.append(f"| {task} | {model} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "
-                     f"{served[0]:.1f} / {served[1]:.1f} | ≤ {goal} |")
+             f"{args.cold} cold, {args.requests} warm calls; {args.clients} clients × {args.requests} requests; "
+             f"peak RSS of the server's processes; {reference_line()}):", "",
+             f"| task | model | weights | input | cold CLI | warm API | warm server | {args.clients} clients: req/s, p95 | "
+             "server RSS MB | goal (warm p50) |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for task, model, precision, what, cold, api, seq, served, goal in rows:
+        lines.append(f"| {task} | {model} | {precision} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "
+                     f"{seq[0]:.1f} / {seq[1]:.1f} | {served['throughput']:.1f}, {served['parallel_p95']:.0f} | "
+                     f"{served['rss_mb']:.0f} | ≤ {goal} |")
+    if rates:
+        lines += ["", "The ONNX model alone (random inputs of its shape), inputs/s at batch 1 / batch 8:", ""]
+        lines += [f"{task} {model} {precision}: {r[1]:.1f} / {r[8]:.1f}" + ("  " if i < len(rates) - 1 else "")
+                  for i, (task, model, precision, r) in enumerate(rates)]
     text = "\n".join(lines) + "\n"
     print("\n" + text)
     if args.readme:
