@@ -18,9 +18,10 @@ optimized_metric: ${task.optimized_metric}
 # Fit a final model on all data after the protocol and write export/ (export=false in sweeps to save time).
 export:
   quantize: null  # int8: the nets' ONNX model is also written statically quantized (model.int8.onnx) and served
-# true: each CV split's net also predicts through its ONNX Runtime static INT8 model (calibrated on
-# that split's training inputs); metrics.json gains int8/<metric> beside every figure.
-evaluate_int8: false
+# Each CV split's net also predicts as each of these, on the same test inputs: int8 (its ONNX Runtime
+# static INT8 model, calibrated on the split's training inputs), no_tta (without test-time
+# augmentation); metrics.json gains <variant>/<metric> beside every figure. E.g. [int8,no_tta]
+evaluate_variants: []
 # Continue a stopped run in its own folder: python train.py ... resume=true hydra.run.dir=DIR
 # (finished splits are read back, the split in training restarts from its last.ckpt).
 resume: false

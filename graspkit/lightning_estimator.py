@@ -18,6 +18,9 @@ import numpy as np
 from graspkit.resume import last_checkpoint
 
 
+VARIANTS = ("int8", "no_tta")  # evaluate_variants: how a fitted net can also predict
+
+
 class LightningEstimator:
     def __init__(self, module_factory: Callable[..., L.LightningModule], datamodule,
                  trainer_factory: Callable[..., L.Trainer], seed: int = 0, resume: bool = False,
@@ -61,6 +64,26 @@ class LightningEstimator:
         inputs = self.fit_inputs_ if train_inputs is None else train_inputs
         x = self.datamodule.encode(calibration_sample(inputs, self.seed))
         return x.numpy() if hasattr(x, "numpy") else np.asarray(x)
+
+    @contextmanager
+    def variant(self, name: str, train_inputs=None):
+        """Within: the fitted net predicts as `name`: int8 (its static INT8 model) or no_tta
+        (without test-time augmentation: a net without any predicts as it always does)."""
+        if name == "int8":
+            with self.int8(train_inputs):
+                yield self
+        elif name == "no_tta":
+            hp = self.module_.hparams
+            keys = [k for k in hp if k.startswith("tta")]
+            before = {k: hp[k] for k in keys}
+            try:
+                for k in keys:
+                    hp[k] = False
+                yield self
+            finally:
+                hp.update(before)
+        else:
+            raise ValueError(f"unknown variant {name!r}")
 
     @contextmanager
     def int8(self, train_inputs=None):

@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from graspkit.errors import GraspkitError
 from graspkit.resume import ProtocolState, RngState, global_rank
-from graspkit.lightning_estimator import LightningEstimator
+from graspkit.lightning_estimator import VARIANTS, LightningEstimator
 
 
 def quiet_lightning() -> None:
@@ -40,19 +40,19 @@ class ModelSpec:
     state_dir: Path | None = None  # where finished splits are kept (resume); None = not kept
     resume: bool = False
     writer: bool = True  # False on DDP ranks > 0: they read the state, rank 0 writes it
-    int8: bool = False  # evaluate_int8: each split's net also predicts through its INT8 model
-    suffix: str = ""  # ".int8": the INT8 predictions' states (ModelSpec.int8_predictions)
+    variants: tuple = ()  # evaluate_variants: each split's net also predicts as each of these
+    suffix: str = ""  # ".int8": that variant's predictions' states (ModelSpec.variant_predictions)
 
     def protocol_state(self, key: str = "cv") -> ProtocolState | None:
         if self.state_dir is None:
             return None
-        return ProtocolState(self.state_dir / f"{key}{self.suffix}", self.resume, self.writer, int8=self.int8)
+        return ProtocolState(self.state_dir / f"{key}{self.suffix}", self.resume, self.writer, variants=self.variants)
 
-    def int8_predictions(self) -> "ModelSpec":
-        """The same model whose protocol reads back its splits' INT8 predictions (nothing is trained)."""
+    def variant_predictions(self, variant: str) -> "ModelSpec":
+        """The same model whose protocol reads back its splits' predictions as `variant` (nothing is trained)."""
         def refuse(k):
-            raise GraspkitError(f"split {k} has no INT8 predictions in {self.state_dir}; rerun without resume=true")
-        return dataclasses.replace(self, make=refuse, resume=True, int8=False, suffix=".int8")
+            raise GraspkitError(f"split {k} has no {variant} predictions in {self.state_dir}; rerun without resume=true")
+        return dataclasses.replace(self, make=refuse, resume=True, variants=(), suffix=f".{variant}")
 
 
 def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
@@ -93,15 +93,18 @@ def build_model(cfg: DictConfig, datamodule, state_dir: Path | None = None) -> M
     """`state_dir`: keep finished splits (and the split in training) there for resume=true."""
     model_cfg = cfg.model
     resume = bool(cfg.get("resume", False))
-    int8 = bool(cfg.get("evaluate_int8", False))
-    state = dict(state_dir=state_dir, resume=resume, writer=global_rank() == 0, int8=int8)
+    variants = tuple(cfg.get("evaluate_variants") or ())
+    unknown = sorted(set(variants) - set(VARIANTS))
+    if unknown:
+        raise GraspkitError(f"evaluate_variants: unknown {unknown} (known: {', '.join(VARIANTS)})")
+    state = dict(state_dir=state_dir, resume=resume, writer=global_rank() == 0, variants=variants)
     has_est, has_mod = "estimator" in model_cfg, "module" in model_cfg
     if has_est == has_mod:
         raise GraspkitError(f"model config '{model_cfg.get('name')}' needs exactly one of 'estimator' or 'module'")
-    if int8 and has_est:
-        raise GraspkitError(f"evaluate_int8 quantizes the nets' ONNX models; '{model_cfg.get('name')}' is a scikit-learn model")
-    if int8 and state_dir is None:
-        raise GraspkitError("evaluate_int8 needs the run's protocol_state folder")
+    if variants and has_est:
+        raise GraspkitError(f"evaluate_variants applies to the nets; '{model_cfg.get('name')}' is a scikit-learn model")
+    if variants and state_dir is None:
+        raise GraspkitError("evaluate_variants needs the run's protocol_state folder")
     seed = int(cfg.seed)
     if has_est:
         probe = instantiate(model_cfg.estimator)

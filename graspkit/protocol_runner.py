@@ -71,9 +71,9 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
     else:
         est.fit(X[split.train], y[split.train])
     outputs = _predict(est, X, split, predict_split, predict_train)
-    if state is not None and state.int8 is not None:  # saved first: a saved split always has its INT8 twin
-        with est.int8(X[split.train]):
-            state.int8.save(k, test=split.test, **_predict(est, X, split, predict_split, predict_train))
+    for name, twin in (state.variants if state is not None else {}).items():  # saved first: a saved split has its twins
+        with est.variant(name, X[split.train]):
+            twin.save(k, test=split.test, **_predict(est, X, split, predict_split, predict_train))
     if state is not None:
         state.save(k, test=split.test, **outputs)
     return SplitOutputs(split, outputs)

@@ -1,4 +1,4 @@
-"""ONNX Runtime static INT8 quantization of the nets (`export.quantize=int8`, `evaluate_int8=true`).
+"""ONNX Runtime static INT8 quantization of the nets (`export.quantize=int8`, `evaluate_variants=[int8]`).
 
 Static: activation ranges are calibrated once on training inputs (a seeded sample of
 `CALIBRATION_SIZE`, encoded by the datamodule as for prediction), so inference runs integer
@@ -96,14 +96,28 @@ def _output_nodes(graph) -> list[str]:
 
 def quantize_onnx(fp32_path: Path, int8_path: Path, calibration: np.ndarray) -> dict:
     """Write the static INT8 model of `fp32_path` to `int8_path`; returns the settings for model.json."""
+    import logging
+
     import onnx
-    from onnxruntime.quantization import CalibrationMethod, QuantFormat, QuantType, quantize_static
-    from onnxruntime.quantization.shape_inference import quant_pre_process
 
     calibration = np.ascontiguousarray(np.asarray(calibration))
     if not len(calibration):
         raise GraspkitError("INT8 quantization needs calibration inputs; the training set is empty")
     name = onnx.load(str(fp32_path), load_external_data=False).graph.input[0].name
+    root = logging.getLogger()
+    level = root.level
+    root.setLevel(max(level, logging.ERROR))  # the quantizer reports each bias copy at INFO
+    try:
+        return _quantize(fp32_path, int8_path, calibration, name)
+    finally:
+        root.setLevel(level)
+
+
+def _quantize(fp32_path: Path, int8_path: Path, calibration: np.ndarray, name: str) -> dict:
+    import onnx
+    from onnxruntime.quantization import CalibrationMethod, QuantFormat, QuantType, quantize_static
+    from onnxruntime.quantization.shape_inference import quant_pre_process
+
     with tempfile.TemporaryDirectory(prefix="graspkit-int8-") as tmp:
         prepared = Path(tmp) / "prepared.onnx"
         try:

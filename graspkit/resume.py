@@ -27,11 +27,11 @@ def global_rank() -> int:
 
 
 class ProtocolState:
-    def __init__(self, folder: Path, resume: bool, writer: bool = True, int8: bool = False):
+    def __init__(self, folder: Path, resume: bool, writer: bool = True, variants: tuple = ()):
         self.folder = Path(folder)
         self.writer = writer  # DDP ranks > 0 read the state but never write it
-        # evaluate_int8: each split's predictions by its INT8 model go to a twin folder, <key>.int8
-        self.int8 = ProtocolState(self.folder.with_name(self.folder.name + ".int8"), resume, writer) if int8 else None
+        # evaluate_variants: each split's predictions as each variant (int8, no_tta) go to a twin folder, <key>.<variant>
+        self.variants = {v: ProtocolState(self.folder.with_name(f"{self.folder.name}.{v}"), resume, writer) for v in variants}
         if writer and not resume and self.folder.exists():
             shutil.rmtree(self.folder)  # a fresh run never mixes in another run's splits
         self.completed = self._scan() if resume else {}

@@ -104,9 +104,11 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     started = time.perf_counter()
     predictions = task.cross_validate(model, datamodule, protocol)
     metrics = task.evaluate(predictions, datamodule, output_dir, model.name)
-    if model.int8:  # the same splits' nets, through their INT8 models: int8/<metric> beside each figure
-        int8 = task.cross_validate(model.int8_predictions(), datamodule, protocol)
-        metrics.update({f"int8/{k}": v for k, v in task.evaluate(int8, datamodule, output_dir / "int8", model.name).items()})
+    for variant in model.variants:  # the same splits' nets, predicting as `variant`: <variant>/<metric> beside each figure
+        again = task.cross_validate(model.variant_predictions(variant), datamodule, protocol)
+        (output_dir / variant).mkdir(exist_ok=True)
+        figures = task.evaluate(again, datamodule, output_dir / variant, model.name)
+        metrics.update({f"{variant}/{k}": v for k, v in figures.items()})
     # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
     seconds = time.perf_counter() - started
     previous = output_dir / "timing.json"

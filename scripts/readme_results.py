@@ -3,6 +3,7 @@
     python scripts/readme_results.py text logs/paper_text
     python scripts/readme_results.py scene_clutter logs/scene_clutter_v1   (a single run's table)
     python scripts/readme_results.py shape3d docs/results/shape3d.json     (again, from the saved record)
+    python scripts/readme_results.py int8 RUN [RUN ...]   (runs with evaluate_variants=[int8]: fp32 beside int8)
 replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
 sweep's summary table (ours beside the paper's, from its summary.json), a line naming the
 command, and the task's comparison lines (its runner's `readme_comparisons`). Per-category
@@ -143,7 +144,42 @@ def replace_block(name: str, block: str, readme: Path | None = None) -> None:
     readme.write_text(head + block + tail)
 
 
+INT8_DOC = ROOT / "docs" / "experiments" / "quantization.md"
+INT8_MAX_LOSS = 0.5  # points of the headline metric an INT8 default may cost
+
+
+def int8_table(runs: list[str], doc: Path | None = None) -> str:
+    """The fp32/int8 table of runs made with evaluate_variants=[int8]: each run's headline metric
+    (its optimized_metric) and the same splits' nets through their INT8 models."""
+    from omegaconf import OmegaConf
+
+    rows = ["| task | model | metric | fp32 | int8 | cost (points) | default |", "|---|---|---|---|---|---|---|"]
+    for run in map(Path, runs):
+        metrics_file, cfg_file = run / "metrics.json", run / ".hydra" / "config.yaml"
+        if not (metrics_file.is_file() and cfg_file.is_file()):
+            sys.exit(f"error: {run} is not a finished train.py run (metrics.json, .hydra/config.yaml)")
+        metrics, cfg = json.loads(metrics_file.read_text()), OmegaConf.load(cfg_file)
+        name = str(cfg.task.optimized_metric)
+        if f"int8/{name}" not in metrics:
+            sys.exit(f"error: {run} has no int8/{name} (run it with evaluate_variants=[int8])")
+        fp32, int8 = float(metrics[name]), float(metrics[f"int8/{name}"])
+        lower_better = any(w in name for w in ("err", "fpfn", "loss"))
+        scale = 1.0 if lower_better else 100.0  # accuracies in points, error rates already in %
+        cost = (int8 - fp32) * scale if lower_better else (fp32 - int8) * scale
+        rows.append(f"| {cfg.task.name} | {cfg.model.name} | {name} | {fp32:.4g} | {int8:.4g} | {cost:+.2f} | "
+                    f"{'int8' if cost <= INT8_MAX_LOSS else 'fp32'} |")
+    listed = " ".join(f"logs/{Path(r).name}" for r in runs)
+    block = (f"<!-- results:int8:start -->\nWritten by `python scripts/readme_results.py int8 {listed}`; a cost of at "
+             f"most {INT8_MAX_LOSS} points makes int8 the default.\n\n" + "\n".join(rows) + "\n<!-- results:int8:end -->")
+    replace_block("int8", block, doc or INT8_DOC)
+    print(f"{(doc or INT8_DOC).name}: int8 table from {len(runs)} run(s)")
+    return block
+
+
 if __name__ == "__main__":
+    if len(sys.argv) >= 3 and sys.argv[1] == "int8":
+        int8_table(sys.argv[2:])
+        sys.exit(0)
     if len(sys.argv) != 3:
         sys.exit("usage: readme_results.py TASK SWEEP_DIR")
     main(*sys.argv[1:])

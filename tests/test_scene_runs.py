@@ -43,7 +43,8 @@ def bovw_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def cnn_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("crop_cnn")
-    value = train(compose_scene(out, "model=crop_cnn_scratch", "data=trashnet", "data.max_side=128", "trainer.max_epochs=2"))
+    value = train(compose_scene(out, "model=crop_cnn_scratch", "data=trashnet", "data.max_side=128", "trainer.max_epochs=2",
+                                "evaluate_variants=[int8,no_tta]"))
     return out, value
 
 
@@ -142,6 +143,41 @@ def test_cnn_run_exports_onnx(cnn_run):
 
     ckpt = torch.load(out / "checkpoints" / "last.ckpt", weights_only=True, map_location="cpu")
     assert "state_dict" in ckpt
+
+
+def test_cnn_run_scores_its_splits_as_int8_and_without_tta(cnn_run):
+    """evaluate_variants: the same fitted splits predict again through their INT8 models and
+    without the flip TTA; each variant's figures sit beside the fp32 ones."""
+    out, value = cnn_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["eval/acc_mean"] == pytest.approx(value)
+    for variant in ("int8", "no_tta"):
+        assert 0 <= metrics[f"{variant}/eval/acc_mean"] <= 1 and (out / variant).is_dir()
+    state = out / "protocol_state"
+    with np.load(state / "cv" / "split_000.npz") as a, np.load(state / "cv.int8" / "split_000.npz") as b, \
+            np.load(state / "cv.no_tta" / "split_000.npz") as c:
+        assert np.array_equal(a["test"], b["test"]) and np.array_equal(a["test"], c["test"])
+        assert np.abs(a["proba"] - b["proba"]).mean() < 0.05  # INT8: close to fp32, not equal
+        assert not np.allclose(a["proba"], b["proba"], atol=1e-6)
+        assert not np.allclose(a["proba"], c["proba"], atol=1e-6)  # the flip changes the scores
+
+
+def test_variants_are_checked_before_any_training():
+    from graspkit.errors import GraspkitError
+    from graspkit.model_factory import build_model
+
+    for overrides, message in ((["model=bovw_svm", "evaluate_variants=[int8]"], "scikit-learn model"),
+                               (["model=crop_cnn_scratch", "evaluate_variants=[int4]"], "unknown \\['int4'\\]")):
+        cfg = compose_train(ROOT / "logs" / "unused", *TINY, *overrides)
+        with pytest.raises(GraspkitError, match=message):
+            build_model(cfg, None, state_dir=ROOT / "logs" / "unused")
+    from graspkit.export import quantize_mode
+
+    assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export.quantize=int8")) == "int8"
+    assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export=false")) is None
+    assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY)) is None
+    with pytest.raises(GraspkitError, match="export.quantize must be null or int8, not 'int4'"):
+        quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export.quantize=int4"))
 
 
 def test_exported_cnn_sees_crops_as_training_did(cnn_run):
