@@ -28,6 +28,7 @@ from pathlib import Path
 from common import ROOT, reference_line
 
 EXPORTS = ROOT / "logs" / "benchmarks" / "exports"
+DOC = ROOT / "docs" / "experiments" / "serving.md"
 CAPTURE = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
 TOOL = ROOT / "data" / "caltech101_subset" / "wrench"
 # task -> (model, train overrides beyond the task's smoke ones, input kind, input, goal ms for a warm request)
@@ -199,27 +200,33 @@ def main() -> None:
                 rates.append((task, model, precision, r))
                 print(f"  ONNX model alone: {r[1]:.1f} inputs/s at batch 1, {r[8]:.1f} at batch 8", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")
-    lines = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
-             f"{args.cold} cold, {args.requests} warm calls; {args.clients} clients × {args.requests} requests; "
-             f"peak RSS of the server's processes; {reference_line()}):", "",
-             f"| task | model | weights | input | cold CLI | warm API | warm server | {args.clients} clients: req/s, p95 | "
-             "server RSS MB | goal (warm p50) |", "|---|---|---|---|---|---|---|---|---|---|"]
-    for task, model, precision, what, cold, api, seq, served, goal in rows:
-        lines.append(f"| {task} | {model} | {precision} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "
-                     f"{seq[0]:.1f} / {seq[1]:.1f} | {served['throughput']:.1f}, {served['parallel_p95']:.0f} | "
-                     f"{served['rss_mb']:.0f} | ≤ {goal} |")
+    head = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
+            f"{args.cold} cold, {args.requests} warm calls; {args.clients} clients × {args.requests} requests at once; "
+            f"the server's peak RSS, all its processes; {reference_line()}):", "",
+            f"| task | model | weights | input | cold CLI | warm API | warm server | {args.clients} clients: req/s, p95 | "
+            "server RSS MB | goal (warm p50) |", "|---|---|---|---|---|---|---|---|---|---|"]
+
+    def row(task, model, precision, what, cold, api, seq, served, goal):
+        return (f"| {task} | {model} | {precision} | {what} | {cold[0]:.0f} / {cold[1]:.0f} | {api[0]:.1f} / {api[1]:.1f} | "
+                f"{seq[0]:.1f} / {seq[1]:.1f} | {served['throughput']:.1f}, {served['parallel_p95']:.0f} | "
+                f"{served['rss_mb']:.0f} | ≤ {goal} |")
+
+    full = head + [row(*r) for r in rows]
     if rates:
-        lines += ["", "The ONNX model alone (random inputs of its shape), inputs/s at batch 1 / batch 8:", ""]
-        lines += [f"{task} {model} {precision}: {r[1]:.1f} / {r[8]:.1f}" + ("  " if i < len(rates) - 1 else "")
-                  for i, (task, model, precision, r) in enumerate(rates)]
-    text = "\n".join(lines) + "\n"
+        full += ["", "The ONNX model alone (random inputs of its shape), inputs/s at batch 1 / batch 8:", "",
+                 "| task | model | weights | batch 1 | batch 8 | batch 8 / batch 1 |", "|---|---|---|---|---|---|"]
+        full += [f"| {task} | {model} | {precision} | {r[1]:.1f} | {r[8]:.1f} | {r[8] / r[1]:.2f} |"
+                 for task, model, precision, r in rates]
+    text = "\n".join(full) + "\n"
     print("\n" + text)
-    if args.readme:
+    if args.readme:  # README: the default (fp32) exports; docs/experiments/serving.md: every figure
         sys.path.insert(0, str(ROOT))
         from scripts.readme_results import replace_block
 
-        replace_block("serving", f"<!-- results:serving:start -->\n{text}<!-- results:serving:end -->")
-        print("README.md: serving latency")
+        short = "\n".join(head + [row(*r) for r in rows if r[2] == "fp32"]) + "\n"
+        replace_block("serving", f"<!-- results:serving:start -->\n{short}<!-- results:serving:end -->")
+        replace_block("serving", f"<!-- results:serving:start -->\n{text}<!-- results:serving:end -->", DOC)
+        print(f"README.md and {DOC.relative_to(ROOT)}: serving latency")
 
 
 if __name__ == "__main__":

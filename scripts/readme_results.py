@@ -77,6 +77,9 @@ def lock_caption(jobs: list[dict]) -> str:
     return describe(jobs[0].get("environment")) if len(envs) == 1 else "several environments (see summary.json)"
 
 
+# blocks of DOCS whose table also goes into the README (without the per-fold lines)
+ALSO_IN_README = {"grasp2d_pretraining"}
+
 # README tables of a task made by another experiment than paper_<task>: name -> (task, experiment)
 TABLES = {"grasp2d_pretraining": ("grasp2d", "grasp2d_pretraining")}
 
@@ -110,6 +113,10 @@ def main(task: str, sweep_dir: str) -> None:
         + f"<!-- results:{name}:end -->"
     )
     replace_block(name, block, DOCS.get(name))
+    if name in ALSO_IN_README:  # the table alone in the README, the full block in its record
+        replace_block(name, f"<!-- results:{name}:start -->\nProduced by `{command}` (details: "
+                            f"[{DOCS[name].name}]({DOCS[name].relative_to(ROOT).as_posix()})).\n\n"
+                            f"{table(task, jobs)}<!-- results:{name}:end -->")
     record_environment(name, command, jobs)
     print(f"README.md: {name} results from {sweep}")
 

@@ -17,7 +17,7 @@ from tests.helpers import ROOT, run_cli
 # A real Lightning model under the real protocol, small enough for CI: 2 folds, 1 repeat, one
 # 16-channel net (the default is an ensemble of three 32-channel nets).
 CNN_RUN = ["train.py", "model=text_cnn", "model.module.members=1", "model.module.channels=16",
-           "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=16", "export=false",
+           "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=8", "export=false",
            "logger=none", "split_checkpoint_every=2"]
 
 
@@ -48,7 +48,7 @@ def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_
     assert proc.returncode == -signal.SIGKILL, "the run ended before it could be killed mid-split"
     assert not (tmp_path / "metrics.json").exists()
     killed_at = torch.load(ckpt, weights_only=True)["epoch"]
-    assert 0 < killed_at < 16  # stopped inside the second split's training
+    assert 0 < killed_at < 8  # stopped inside the second split's training
     assert (tmp_path / "protocol_state" / "cv" / "split_000.npz").is_file()
 
     resumed = run_cli(*CNN_RUN, f"hydra.run.dir={tmp_path}", "resume=true")

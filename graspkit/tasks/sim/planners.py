@@ -114,6 +114,9 @@ class Grasp2DPlanner:
         data = (meta.get("data") or {}).get("name", "cornell")
         # a net trained on other data than Cornell is another planner: its data names it
         self.name = str(meta.get("model", "grasp2d")) + ("" if data == "cornell" else f" ({data})")
+        start = (meta.get("settings") or {}).get("init_from")
+        if start:  # fine-tuned from another run (sim pre-training): that run names it too
+            self.name += f" (from {Path(str(start).rstrip('/')).name})"
         self.top_down = top_down or TopDown()
         self.top_k = top_k
 
