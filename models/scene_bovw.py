@@ -51,6 +51,39 @@ def describe(gray: np.ndarray, descriptor: str = "sift", detector: str = "dense"
     return desc.astype(np.float32)
 
 
+class _DescriptorMemo:
+    """Descriptors of the images a fit has seen, by content, within this process: the protocol's
+    repeated splits and the final fit describe each training image once (describing is most of a
+    BoVW fit). Only `fit` adds entries, so a served model's memory does not grow; oldest out
+    first beyond `max_bytes`."""
+
+    def __init__(self, max_bytes: int = 256 * 2**20):
+        from collections import OrderedDict
+
+        self.max_bytes, self.bytes, self.items = max_bytes, 0, OrderedDict()
+
+    @staticmethod
+    def key(image: np.ndarray, settings: tuple) -> tuple:
+        import hashlib
+
+        digest = hashlib.blake2b(np.ascontiguousarray(image).data, digest_size=16).hexdigest()
+        return digest, image.shape, str(image.dtype), settings
+
+    def get(self, key):
+        return self.items.get(key)
+
+    def put(self, key, desc: np.ndarray) -> None:
+        if key in self.items:
+            return
+        self.items[key] = desc
+        self.bytes += desc.nbytes
+        while self.bytes > self.max_bytes and self.items:
+            self.bytes -= self.items.popitem(last=False)[1].nbytes
+
+
+_MEMO = _DescriptorMemo()
+
+
 class BoVWClassifier(ClassifierMixin, BaseEstimator):
     def __init__(self, vocabulary_size: int = 500, descriptor: str = "sift", detector: str = "dense",
                  step: int = 8, patch_size: float = 16.0, max_side: int = 256, C: float = 1.0,
@@ -65,9 +98,18 @@ class BoVWClassifier(ClassifierMixin, BaseEstimator):
         self.max_vocab_descriptors = max_vocab_descriptors
         self.seed = seed
 
-    def _descriptors(self, images) -> list[np.ndarray]:
-        return [describe(to_gray(im, self.max_side), self.descriptor, self.detector, self.step, self.patch_size)
-                for im in images]
+    def _descriptors(self, images, remember: bool = False) -> list[np.ndarray]:
+        settings = (self.max_side, self.descriptor, self.detector, self.step, self.patch_size)
+        out = []
+        for im in images:
+            key = _MEMO.key(np.asarray(im), settings)
+            desc = _MEMO.get(key)
+            if desc is None:
+                desc = describe(to_gray(im, self.max_side), self.descriptor, self.detector, self.step, self.patch_size)
+                if remember:
+                    _MEMO.put(key, desc)
+            out.append(desc)
+        return out
 
     def _histograms(self, descs: list[np.ndarray]) -> np.ndarray:
         k = self.kmeans_.n_clusters
@@ -80,7 +122,7 @@ class BoVWClassifier(ClassifierMixin, BaseEstimator):
         return out / np.where(norms > 0, norms, 1.0)
 
     def fit(self, images, y):
-        descs = self._descriptors(images)
+        descs = self._descriptors(images, remember=True)
         pool = np.concatenate([d for d in descs if len(d)]) if any(len(d) for d in descs) else None
         if pool is None or len(pool) < self.vocabulary_size:
             raise GraspkitError(f"only {0 if pool is None else len(pool)} descriptors for a vocabulary of {self.vocabulary_size} words")

@@ -104,3 +104,29 @@ def test_keep_aspect_letterboxes_instead_of_stretching():
     assert (x[:, 16:48] == 0).all() and (x[:, :16] == 1).all() and (x[:, 48:] == 1).all()
     tall = images_to_tensor([np.zeros((80, 40, 3), np.uint8)], 64, keep_aspect=True)[0]
     assert (tall[:, :, 16:48] == 0).all() and (tall[:, :, :16] == 1).all()
+
+
+def test_bovw_describes_each_training_image_once(monkeypatch):
+    """The descriptor memo: a second fit on the same images describes none of them again and
+    gives the same model; predicting does not add to the memo."""
+    import models.scene_bovw as bovw
+
+    rng = np.random.default_rng(0)
+    images = [(rng.random((48, 48, 3)) * 255).astype(np.uint8) for _ in range(6)]
+    y = np.array([0, 1] * 3)
+    monkeypatch.setattr(bovw, "_MEMO", bovw._DescriptorMemo())
+    calls = []
+    real = bovw.describe
+    monkeypatch.setattr(bovw, "describe", lambda *a, **k: calls.append(1) or real(*a, **k))
+    first = bovw.BoVWClassifier(vocabulary_size=8, max_side=48).fit(images, y)
+    assert len(calls) == 6
+    second = bovw.BoVWClassifier(vocabulary_size=8, max_side=48).fit(images, y)
+    assert len(calls) == 6 and np.allclose(first.decision_function(images), second.decision_function(images))
+    new = [(rng.random((48, 48, 3)) * 255).astype(np.uint8)]
+    second.predict(new)
+    second.predict(new)
+    assert len(calls) == 8 and len(bovw._MEMO.items) == 6
+    small = bovw._DescriptorMemo(max_bytes=1)  # over its budget: the oldest entries go
+    small.put("a", np.zeros(4, np.float32))
+    small.put("b", np.zeros(4, np.float32))
+    assert list(small.items) == [] and small.bytes == 0
