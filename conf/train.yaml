@@ -17,7 +17,7 @@ seed: 42
 optimized_metric: ${task.optimized_metric}
 # Fit a final model on all data after the protocol and write export/ (export=false in sweeps to save time).
 export:
-  quantize: null  # int8: the nets' ONNX model is also written statically quantized (model.int8.onnx) and served
+  quantize: null  # int8: the nets' export serves a static INT8 model (model.int8.onnx); fp32; null: the model config's `quantize`
 # Each CV split's net also predicts as each of these, on the same test inputs: int8 (its ONNX Runtime
 # static INT8 model, calibrated on the split's training inputs), no_tta (without test-time
 # augmentation); metrics.json gains <variant>/<metric> beside every figure. E.g. [int8,no_tta]

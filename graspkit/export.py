@@ -172,11 +172,16 @@ def onnx_session(folder: Path, artifact: str):
 
 # ----------------------------------------------------------------------------- both kinds
 def quantize_mode(cfg) -> str | None:
-    """export.quantize of a train.py config: None (fp32) or 'int8' (export=false: None)."""
+    """The export's precision: export.quantize of a train.py config, else the model config's
+    `quantize` (its default, set from docs/experiments/quantization.md); None (fp32) or 'int8'.
+    export.quantize=fp32 exports fp32 whatever the model's default; export=false: None."""
     from graspkit.quantize import check_mode
 
     export = cfg.get("export", True)
-    return check_mode(export.get("quantize")) if hasattr(export, "get") else None
+    if not hasattr(export, "get"):
+        return None
+    mode = export.get("quantize")
+    return check_mode(mode if mode is not None else (cfg.get("model") or {}).get("quantize"))
 
 
 def export_fitted(est, kind: str, folder: Path, example=None, input_name: str = "input",

@@ -32,7 +32,7 @@ def check_mode(mode) -> str | None:
     if mode is None or mode is False or str(mode).lower() in ("none", "null", "fp32", "false"):
         return None
     if str(mode) not in MODES:
-        raise GraspkitError(f"export.quantize must be null or {' or '.join(MODES)}, not {mode!r}")
+        raise GraspkitError(f"export.quantize must be null, fp32 or {' or '.join(MODES)}, not {mode!r}")
     return str(mode)
 
 

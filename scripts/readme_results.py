@@ -160,7 +160,7 @@ def int8_table(runs: list[str], doc: Path | None = None) -> str:
     (its optimized_metric) and the same splits' nets through their INT8 models."""
     from omegaconf import OmegaConf
 
-    rows = ["| task | model | metric | fp32 | int8 | cost (points) | default |", "|---|---|---|---|---|---|---|"]
+    rows = ["| task | model | metric | fp32 | int8 | cost (points) | default | command |", "|---|---|---|---|---|---|---|---|"]
     for run in map(Path, runs):
         metrics_file, cfg_file = run / "metrics.json", run / ".hydra" / "config.yaml"
         if not (metrics_file.is_file() and cfg_file.is_file()):
@@ -173,8 +173,10 @@ def int8_table(runs: list[str], doc: Path | None = None) -> str:
         lower_better = any(w in name for w in ("err", "fpfn", "loss"))
         scale = 1.0 if lower_better else 100.0  # accuracies in points, error rates already in %
         cost = (int8 - fp32) * scale if lower_better else (fp32 - int8) * scale
+        overrides = OmegaConf.load(run / ".hydra" / "overrides.yaml") if (run / ".hydra" / "overrides.yaml").is_file() else []
+        command = "python train.py " + " ".join(str(o) for o in overrides if not str(o).startswith("hydra.run.dir"))
         rows.append(f"| {cfg.task.name} | {cfg.model.name} | {name} | {fp32:.4g} | {int8:.4g} | {cost:+.2f} | "
-                    f"{'int8' if cost <= INT8_MAX_LOSS else 'fp32'} |")
+                    f"{'int8' if cost <= INT8_MAX_LOSS else 'fp32'} | `{command}` |")
     listed = " ".join(f"logs/{Path(r).name}" for r in runs)
     block = (f"<!-- results:int8:start -->\nWritten by `python scripts/readme_results.py int8 {listed}`; a cost of at "
              f"most {INT8_MAX_LOSS} points makes int8 the default.\n\n" + "\n".join(rows) + "\n<!-- results:int8:end -->")

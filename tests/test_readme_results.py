@@ -143,3 +143,24 @@ def test_sim_table_mean_and_std_over_seeds_beside_gigas_figures(tmp_path):
     readme.write_text("<!-- results:sim_grasp:start -->\n<!-- results:sim_grasp:end -->\n")
     single_run("sim_grasp", tmp_path / "sim_grasp_v1", readme)
     assert "`python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/sim_grasp_v1`" in readme.read_text()
+
+
+def test_int8_table_costs_in_points_and_picks_the_default(tmp_path):
+    """Accuracies lose points when int8 is lower; error rates (purpose FP+FN, in %) when higher."""
+    from scripts.readme_results import int8_table
+
+    def run(name, task, model, metric, fp32, int8):
+        folder = tmp_path / name
+        (folder / ".hydra").mkdir(parents=True)
+        (folder / ".hydra" / "config.yaml").write_text(f"task: {{name: {task}, optimized_metric: {metric}}}\nmodel: {{name: {model}}}\n")
+        (folder / ".hydra" / "overrides.yaml").write_text(f"- task={task}\n- evaluate_variants=[int8]\n- hydra.run.dir=x\n")
+        (folder / "metrics.json").write_text(json.dumps({metric: fp32, f"int8/{metric}": int8}))
+        return str(folder)
+
+    doc = tmp_path / "q.md"
+    doc.write_text("# q\n<!-- results:int8:start -->\n<!-- results:int8:end -->\n")
+    int8_table([run("a", "shape3d", "pointnet", "eval/acc_unseen_mean", 0.80, 0.797),
+                run("b", "purpose", "heatmap_cnn", "eval/grasp_fpfn_mean", 10.0, 11.0)], doc)
+    rows = [r for r in doc.read_text().splitlines() if r.startswith("| shape3d") or r.startswith("| purpose")]
+    assert "| +0.30 | int8 | `python train.py task=shape3d evaluate_variants=[int8]` |" in rows[0]
+    assert "| +1.00 | fp32 |" in rows[1]

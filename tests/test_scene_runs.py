@@ -176,7 +176,7 @@ def test_variants_are_checked_before_any_training():
     assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export.quantize=int8")) == "int8"
     assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export=false")) is None
     assert quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY)) is None
-    with pytest.raises(GraspkitError, match="export.quantize must be null or int8, not 'int4'"):
+    with pytest.raises(GraspkitError, match="export.quantize must be null, fp32 or int8, not 'int4'"):
         quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export.quantize=int4"))
 
 
