@@ -49,12 +49,19 @@ def export_for(task: str, int8: bool = False) -> Path:
     model, extra, *_ = TASKS[task]
     smoke = [o for o in registry.get(task).smoke if not o.startswith("data.n_points")]  # PointNet at its own size
     cmd = [sys.executable, "train.py", f"task={task}", f"model={model}", *smoke, *extra, "logger=none",
-           f"hydra.run.dir={folder}", *(["export.quantize=int8"] if int8 else [])]
+           f"hydra.run.dir={folder}", f"export.quantize={'int8' if int8 else 'fp32'}"]
     print("exporting:", " ".join(cmd[1:]), flush=True)
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         sys.exit(f"error: the {task} export failed: {proc.stderr.strip().splitlines()[-1:]}")
     return folder / "export"
+
+
+def default_precision(model: str) -> str:
+    """What `train.py model=MODEL` exports: its config's `quantize` (int8) or fp32."""
+    import yaml
+
+    return (yaml.safe_load((ROOT / "conf" / "model" / f"{model}.yaml").read_text()) or {}).get("quantize") or "fp32"
 
 
 def percentiles(ms: list[float]) -> tuple[float, float]:
@@ -219,11 +226,11 @@ def main() -> None:
                  for task, model, precision, r in rates]
     text = "\n".join(full) + "\n"
     print("\n" + text)
-    if args.readme:  # README: the default (fp32) exports; docs/experiments/serving.md: every figure
+    if args.readme:  # README: each model's default export (fp32 or int8); docs/experiments/serving.md: every figure
         sys.path.insert(0, str(ROOT))
         from scripts.readme_results import replace_block
 
-        short = "\n".join(head + [row(*r) for r in rows if r[2] == "fp32"]) + "\n"
+        short = "\n".join(head + [row(*r) for r in rows if r[2] == default_precision(r[1])]) + "\n"
         replace_block("serving", f"<!-- results:serving:start -->\n{short}<!-- results:serving:end -->")
         replace_block("serving", f"<!-- results:serving:start -->\n{text}<!-- results:serving:end -->", DOC)
         print(f"README.md and {DOC.relative_to(ROOT)}: serving latency")

@@ -100,7 +100,7 @@ def test_model_config_contract(model, task, tmp_path):
     spec = registry.get(task)
     own = (yaml.safe_load((ROOT / "conf" / "model" / f"{model}.yaml").read_text()) or {}).get("smoke", [])
     cfg = compose_train(tmp_path / "run", f"task={task}", f"model={model}", *spec.smoke, *own, "trainer.max_epochs=1",
-                        "logger=none")
+                        "logger=none", "export.quantize=fp32")  # parity to 1e-4 first; the INT8 export below
     check_pairing(cfg)
     dm = instantiate_datamodule(cfg)
     dm.setup()

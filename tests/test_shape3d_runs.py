@@ -54,6 +54,9 @@ def test_pointnet_run_exports_onnx(pointnet_run):
     out, _ = pointnet_run
     meta = json.loads((out / "export" / "model.json").read_text())
     assert meta["format"] == "onnx" and meta["n_points"] == 128
+    # PointNet's default export is its static INT8 net (model.int8.onnx served, model.onnx beside it)
+    assert meta["artifact"] == "model.int8.onnx" and meta["fp32_artifact"] == "model.onnx"
+    assert meta["quantization"]["mode"] == "int8" and (out / "export" / "model.onnx").is_file()
 
 
 @pytest.mark.slow
