@@ -24,8 +24,9 @@ def cnn_run(tmp_path_factory):
 def crop_run(tmp_path_factory):
     """A checkpoint of another task (scene crop CNN)."""
     run = tmp_path_factory.mktemp("crop_cnn_run")
-    proc = run_cli("train.py", "task=scene", "model=crop_cnn", "data.image_size=32", "task.protocol.n_repeats=1",
-                   "trainer.max_epochs=1", "logger=none", f"hydra.run.dir={run}")
+    proc = run_cli("train.py", "task=scene", "model=crop_cnn_scratch", "data=trashnet", "data.classes=[glass,metal]",
+                   "data.max_side=96", "data.image_size=32", "task.protocol.n_repeats=1", "trainer.max_epochs=1",
+                   "logger=none", f"hydra.run.dir={run}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     return run
 
