@@ -230,7 +230,13 @@ def main() -> None:
         sys.path.insert(0, str(ROOT))
         from scripts.readme_results import replace_block
 
-        short = "\n".join(head + [row(*r) for r in rows if r[2] == default_precision(r[1])]) + "\n"
+        short = "\n".join([f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
+                           f"{reference_line()}; every figure: [serving.md](docs/experiments/serving.md)):", "",
+                           f"| task | model | weights | cold CLI | warm server | {args.clients} clients: req/s, p95 | server RSS MB |",
+                           "|---|---|---|---|---|---|---|"]
+                          + [f"| {t} | {m} | {p} | {c[0]:.0f} / {c[1]:.0f} | {q[0]:.1f} / {q[1]:.1f} | "
+                             f"{v['throughput']:.1f}, {v['parallel_p95']:.0f} | {v['rss_mb']:.0f} |"
+                             for t, m, p, _, c, _, q, v, _ in rows if p == default_precision(m)]) + "\n"
         replace_block("serving", f"<!-- results:serving:start -->\n{short}<!-- results:serving:end -->")
         replace_block("serving", f"<!-- results:serving:start -->\n{text}<!-- results:serving:end -->", DOC)
         print(f"README.md and {DOC.relative_to(ROOT)}: serving latency")
