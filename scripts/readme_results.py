@@ -160,7 +160,8 @@ def int8_table(runs: list[str], doc: Path | None = None) -> str:
     (its optimized_metric) and the same splits' nets through their INT8 models."""
     from omegaconf import OmegaConf
 
-    rows = ["| task | model | metric | fp32 | int8 | cost (points) | default | command |", "|---|---|---|---|---|---|---|---|"]
+    rows = ["| task | model | metric | fp32 | int8 | cost (points) | default | fp32 without TTA | command |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for run in map(Path, runs):
         metrics_file, cfg_file = run / "metrics.json", run / ".hydra" / "config.yaml"
         if not (metrics_file.is_file() and cfg_file.is_file()):
@@ -176,7 +177,8 @@ def int8_table(runs: list[str], doc: Path | None = None) -> str:
         overrides = OmegaConf.load(run / ".hydra" / "overrides.yaml") if (run / ".hydra" / "overrides.yaml").is_file() else []
         command = "python train.py " + " ".join(str(o) for o in overrides if not str(o).startswith("hydra.run.dir"))
         rows.append(f"| {cfg.task.name} | {cfg.model.name} | {name} | {fp32:.4g} | {int8:.4g} | {cost:+.2f} | "
-                    f"{'int8' if cost <= INT8_MAX_LOSS else 'fp32'} | `{command}` |")
+                    f"{'int8' if cost <= INT8_MAX_LOSS else 'fp32'} | "
+                    f"{format(metrics[f'no_tta/{name}'], '.4g') if f'no_tta/{name}' in metrics else '—'} | `{command}` |")
     listed = " ".join(f"logs/{Path(r).name}" for r in runs)
     block = (f"<!-- results:int8:start -->\nWritten by `python scripts/readme_results.py int8 {listed}`; a cost of at "
              f"most {INT8_MAX_LOSS} points makes int8 the default.\n\n" + "\n".join(rows) + "\n<!-- results:int8:end -->")

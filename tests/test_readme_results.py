@@ -162,5 +162,5 @@ def test_int8_table_costs_in_points_and_picks_the_default(tmp_path):
     int8_table([run("a", "shape3d", "pointnet", "eval/acc_unseen_mean", 0.80, 0.797),
                 run("b", "purpose", "heatmap_cnn", "eval/grasp_fpfn_mean", 10.0, 11.0)], doc)
     rows = [r for r in doc.read_text().splitlines() if r.startswith("| shape3d") or r.startswith("| purpose")]
-    assert "| +0.30 | int8 | `python train.py task=shape3d evaluate_variants=[int8]` |" in rows[0]
+    assert "| +0.30 | int8 | — | `python train.py task=shape3d evaluate_variants=[int8]` |" in rows[0]
     assert "| +1.00 | fp32 |" in rows[1]
