@@ -6,6 +6,7 @@ paper: {}
 input_size: 160  # the CNN's input side: the data config's image_size follows it
 smoke: [model.input_size=64]  # the contract test's tiny run (tests/test_contract.py)
 max_epochs: 40
+quantize: int8  # the export serves the static INT8 net: FP+FN 10.2 % against 11.1 % fp32 on the paper protocol (docs/experiments/quantization.md)
 # U-Net decoder on the pretrained encoder: purposes (multi-label head on the pooled deepest
 # features), grasp map per purpose, region map per affordance.
 module:
