@@ -3,7 +3,7 @@ task: shape3d
 description: "beyond the paper: PointNet on the segmented merged cloud"  # one line for train.py --help
 paper: {}
 max_epochs: 200
-quantize: int8  # the export serves the static INT8 net: no accuracy cost on the paper protocol (docs/experiments/quantization.md)
+quantize: int8  # the export serves the static INT8 net: unseen accuracy 0.7738 against 0.7739 fp32 (docs/experiments/quantization.md)
 # PointNet (Linear layout) on the segmented partial merged cloud, from scratch.
 module:
   _target_: models.pointnet.PointNetModule
