@@ -61,7 +61,7 @@ OUTPUT_OPS = ("Softmax", "LogSoftmax", "Sigmoid", "Tanh")
 WEIGHTED_OPS = ("Conv", "ConvTranspose", "Gemm", "MatMul")
 # Quantized: the weighted layers and the activations ORT fuses into them (their clipped ranges
 # calibrate better than the raw pre-activations). Elementwise, pooling and shape ops stay fp32:
-# quantized, they wrecked the oriented-gradient front end (mean |Δp| 0.19 against 0.0008).
+# quantized, they wreck the scratch crop CNN's oriented-gradient front end (docs/experiments/quantization.md).
 QUANTIZED_OPS = WEIGHTED_OPS + ("Clip", "Relu")
 
 

@@ -29,8 +29,11 @@ def main(flat: str, tilted: str) -> None:
         causes[r["cause"]] = causes.get(r["cause"], 0) + 1
     print(f"{len(pairs)} tilted candidates in {len(shards)} shards (tilt {min(r['tilt_deg'] for _, r in pairs):.1f}-"
           f"{max(r['tilt_deg'] for _, r in pairs):.1f} deg): lifted top-down {top:.3f}, tilted {tilt:.3f}")
-    print(f"tilted failures by cause: {dict(sorted(causes.items()))}")
+    print(f"tilted outcomes by cause: {dict(sorted(causes.items()))}")
     print(f"either lifts: {sum(p[0]['success'] or p[1]['success'] for p in pairs) / len(pairs):.3f}")
+    flat = [(index[key(r)], r) for r in b if r["tilt_deg"] == 0 and key(r) in index]
+    print(f"untilted candidates with the same outcome in both folders: {sum(p[0]['success'] == p[1]['success'] for p in flat)} "
+          f"of {len(flat)}")
 
 
 if __name__ == "__main__":
