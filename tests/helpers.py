@@ -39,30 +39,36 @@ def compose_train(tmp_path, *overrides):
 
 
 
-def one_line_error_in_process(main, *args) -> str:
-    """A CLI's `main(argv)` run in this process through graspkit's run_cli, as the command runs
-    it: it must end in one `error: ...` line on stderr and exit code 2, printing nothing else;
-    returns the line. Each CLI is also run as a real process by at least one test; the rest of
-    its bad-input cases come here (a process costs ~10 s of imports on a 2-core machine)."""
+def run_in_process(main, *args) -> subprocess.CompletedProcess:
+    """A CLI's `main(argv)` run in this process through graspkit's run_cli, as the command runs it:
+    its exit code and what it printed, as run_cli's CompletedProcess. Each CLI also runs as a real
+    process in at least one test; its other cases come here (a process costs 3-10 s of imports on a
+    2-core machine)."""
     import contextlib
     import io
 
     from graspkit.errors import run_cli as cli
 
+    argv = [str(a) for a in args]
     err, out, code = io.StringIO(), io.StringIO(), 0
     debug = os.environ.pop("GRASPKIT_DEBUG", None)
     try:
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
-            cli(lambda: main([str(a) for a in args]))
+            cli(lambda: main(argv))
     except SystemExit as exc:
-        code = exc.code
+        code = exc.code if isinstance(exc.code, int) else 1
     finally:
         if debug is not None:
             os.environ["GRASPKIT_DEBUG"] = debug
-    lines = [line for line in err.getvalue().splitlines() if line.strip()]
-    assert code == 2, (code, out.getvalue()[-1000:], err.getvalue()[-2000:])
-    assert len(lines) == 1 and lines[0].startswith("error: ") and "Traceback" not in lines[0], err.getvalue()
-    return lines[0]
+    return subprocess.CompletedProcess(argv, code, out.getvalue(), err.getvalue())
+
+
+def one_line_error_in_process(main, *args) -> str:
+    """run_in_process, which must end in one `error: ...` line on stderr and exit code 2, printing
+    nothing else; returns the line."""
+    proc = run_in_process(main, *args)
+    assert_one_line_error(proc)
+    return proc.stderr.strip()
 
 
 def write_box_meshes(folder) -> Path:

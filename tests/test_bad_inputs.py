@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from graspkit.predict import main as predict_main
-from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli, run_in_process
 
 REAL_IMAGE = sorted((ROOT / "data" / "caltech101_subset" / "cup").iterdir())[0]
 MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
@@ -86,7 +86,7 @@ def test_predict_bad_input_table(cnn_export, tmp_path, how, args):
 
 @pytest.mark.slow
 def test_predict_huge_text_is_fine(cnn_export):
-    proc = run_cli(ROOT / "predict.py", cnn_export, "--text", "a cup with a handle " * 3000, "--json")
+    proc = run_in_process(predict_main, cnn_export, "--text", "a cup with a handle " * 3000, "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["grasp"]
 
@@ -145,6 +145,8 @@ def test_point_files_nan_inf_and_wrong_columns(shape3d_export, tmp_path):
 
 TRAIN_CASES = [
     ["no_such_key=1"],
+    ["model=no_such_model"],
+    ["data.descriptions_path=/nonexistent/missing.csv"],
     ["+model.module.no_such_argument=3", "model=text_cnn"],
     ["task=shape3d", "model=text_svm"],
     ["task=purpose", "data=caltech_objects", "model=grasp_glm"],
@@ -167,10 +169,9 @@ TRAIN_CASES = [
 
 
 # train.py as a user runs it (its own process, Hydra's main, the exit code) for a mistake of each
-# kind: Hydra's (an unknown key), a missing data folder, a constructor's own check. The whole table runs the
+# kind: Hydra's (an unknown key) and a constructor's own check. The whole table runs the
 # same train() through the same run_cli in this process (no 10 s of imports per case).
-CLI_CASES = [["no_such_key=1"], ["task=scene", "data.root=/nonexistent/images"],
-             ["model=text_cnn", "data.train_documents=paragraphs"]]  # a constructor's check, through Hydra
+CLI_CASES = [["no_such_key=1"], ["model=text_cnn", "data.train_documents=paragraphs"]]  # a constructor's check, through Hydra
 
 
 @pytest.mark.slow

@@ -11,24 +11,33 @@ from tests.helpers import assert_one_line_error, compose_train, one_line_error_i
 TEXT = "a round fruit with a thick peel"
 
 
+def train_run(run, *overrides):
+    """train.py's run folder, trained in this process: its outputs and the config Hydra saves
+    (train.py as a process: tests/test_train_runs.py)."""
+    from omegaconf import OmegaConf
+
+    from graspkit.training import train
+
+    cfg = compose_train(run, *overrides)
+    train(cfg)
+    (run / ".hydra").mkdir()
+    OmegaConf.save(cfg, run / ".hydra" / "config.yaml")
+    return run
+
+
 @pytest.fixture(scope="module")
 def cnn_run(tmp_path_factory):
-    run = tmp_path_factory.mktemp("text_cnn_run")
-    proc = run_cli("train.py", "model=text_cnn", "model.module.members=1", "model.module.channels=16",
-                   "task.protocol.n_splits=2", "task.protocol.n_repeats=1", "trainer.max_epochs=3", f"hydra.run.dir={run}")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return run
+    return train_run(tmp_path_factory.mktemp("text_cnn_run"), "model=text_cnn", "model.module.members=1",
+                     "model.module.channels=16", "task.protocol.n_splits=2", "task.protocol.n_repeats=1",
+                     "trainer.max_epochs=3")
 
 
 @pytest.fixture(scope="module")
 def crop_run(tmp_path_factory):
     """A checkpoint of another task (scene crop CNN)."""
-    run = tmp_path_factory.mktemp("crop_cnn_run")
-    proc = run_cli("train.py", "task=scene", "model=crop_cnn_scratch", "data=trashnet", "data.classes=[glass,metal]",
-                   "data.max_side=96", "data.image_size=32", "task.protocol.n_repeats=1", "trainer.max_epochs=1",
-                   "logger=none", f"hydra.run.dir={run}")
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return run
+    return train_run(tmp_path_factory.mktemp("crop_cnn_run"), "task=scene", "model=crop_cnn_scratch", "data=trashnet",
+                     "data.classes=[glass,metal]", "data.max_side=96", "data.image_size=32", "task.protocol.n_repeats=1",
+                     "trainer.max_epochs=1", "logger=none")
 
 
 def _predict(export):
@@ -51,16 +60,9 @@ def test_export_from_checkpoint_predicts_like_the_run_export(cnn_run, tmp_path):
 
 @pytest.mark.slow
 def test_export_of_an_estimator_run(tmp_path):
-    from omegaconf import OmegaConf
-
     import export
-    from graspkit.training import train
 
-    run = tmp_path / "run"  # train.py's run, in this process: its outputs and the config Hydra saves
-    cfg = compose_train(run, "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3")
-    train(cfg)
-    (run / ".hydra").mkdir()
-    OmegaConf.save(cfg, run / ".hydra" / "config.yaml")
+    run = train_run(tmp_path / "run", "model=text_nb", "task.protocol.n_repeats=1", "task.protocol.n_splits=3")
 
     export.main([str(run), "--out", str(tmp_path / "deploy")])  # as a process: the test above
     assert _predict(tmp_path / "deploy") == _predict(run / "export")

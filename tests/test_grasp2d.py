@@ -15,7 +15,8 @@ from evaluation.protocols import ImageKFold
 from perception.errors import GraspkitError
 from perception.grasp2d import (decode_grasps, grasp_to_rect, grasps_through, invert_affine, rect_to_grasp,
                                 render_maps, transform_rects)
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli, run_in_process
 
 CORNELL = ROOT / "data" / "cornell"
 
@@ -204,8 +205,8 @@ def test_predict_cli_grasps_pose_and_overlay(tiny_run, tmp_path):
     camera = tmp_path / "camera.json"
     camera.write_text(json.dumps({"K": [[290, 0, 160], [0, 290, 120], [0, 0, 1]],
                                   "T_base_camera": [[1, 0, 0, 0.5], [0, -1, 0, 0], [0, 0, -1, 0.8], [0, 0, 0, 1]]}))
-    proc = run_cli("predict.py", tiny_run / "export", "--image", image, "--depth", tmp_path / "depth.npy",
-                   "--camera", camera, "--json")
+    proc = run_in_process(predict_main, tiny_run / "export", "--image", image, "--depth", tmp_path / "depth.npy",
+                          "--camera", camera, "--json")
     assert proc.returncode == 0, proc.stderr
     pose = json.loads(proc.stdout)["grasps"][0]["robot_grasp"]
     assert pose["depth_m"] == pytest.approx(0.6) and pose["position_m"][2] == pytest.approx(0.2, abs=1e-6)
@@ -231,8 +232,8 @@ def test_predict_bad_inputs_are_one_line_errors(tiny_run, tmp_path):
         (["--image", image, "--top-k", "0"], "--top-k must be at least 1"),
         (["--text", "a mug"], "--text needs a 'text' export"),
     ]
-    for args, message in cases:
-        proc = run_cli("predict.py", export, *args)
+    for i, (args, message) in enumerate(cases):  # one as a real process, the rest in this one
+        proc = run_cli("predict.py", export, *args) if i == 0 else run_in_process(predict_main, export, *args)
         assert_one_line_error(proc)
         assert message in proc.stderr, (args, proc.stderr)
 

@@ -11,7 +11,8 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, run_cli, run_in_process
 
 TINY = ["task=purpose", "task.protocol.n_rounds=1"]
 SMALL_GRID = ["task.runner.grid_cols=32", "task.runner.grid_rows=24"]
@@ -106,7 +107,7 @@ def test_predict_any_image_size(cnn_run, tmp_path, hammer_jpg):
     out, _ = cnn_run
     big = tmp_path / "wide.png"
     cv2.imwrite(str(big), cv2.resize(cv2.imread(str(hammer_jpg)), (700, 300)))
-    proc = run_cli("predict.py", out / "export", "--image", big, "--json")
+    proc = run_in_process(predict_main, out / "export", "--image", big, "--json")
     assert proc.returncode == 0, proc.stderr
     g = next(iter(json.loads(proc.stdout)["grasp"].values()))
     assert 0 <= g["x"] < 700 and 0 <= g["y"] < 300
@@ -135,7 +136,8 @@ def test_bad_images_give_one_line_errors(cnn_run, tmp_path):
     bad["16-bit"] = tmp_path / "deep.png"
     bad["huge"] = _huge_png(tmp_path / "huge.png")
     bad["missing"] = tmp_path / "none.png"
-    for name, path in bad.items():
-        proc = run_cli("predict.py", out / "export", "--image", path, "--out", tmp_path / "maps")
+    for i, (name, path) in enumerate(bad.items()):  # one as a real process, the rest in this one
+        args = (out / "export", "--image", path, "--out", tmp_path / "maps")
+        proc = run_cli("predict.py", *args) if i == 0 else run_in_process(predict_main, *args)
         assert_one_line_error(proc)
         assert not (tmp_path / "maps").exists(), name

@@ -10,13 +10,14 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli, run_in_process
 
 TINY = ["task=scene", "task.protocol.n_repeats=1"]
 # the learned segmenter at its smallest: 3 renders, one epoch of a 4-wide U-Net
 L = "task.runner.segmentation.learned"
 TINY_LEARNED = [f"{L}.data.scenes=3", f"{L}.data.val_scenes=1", f"{L}.data.crop=[64,64]", f"{L}.module.base=4",
-                f"{L}.max_epochs=1", f"{L}.progress=false"]
+                f"{L}.max_epochs=1", f"{L}.progress=false", f"{L}.data.n_jobs=1"]  # n_jobs=1: no worker processes to start
 TRASH = ROOT / "data" / "trashnet_subset"
 MUG = ROOT / "data" / "rgbd_tabletop" / "red_mug.npz"
 
@@ -206,7 +207,9 @@ def test_exported_cnn_sees_crops_as_training_did(cnn_run):
 @pytest.mark.parametrize("run", ["bovw_run", "cnn_run"])
 def test_predict_on_a_real_trashnet_image(request, tmp_path, run):
     out, _ = request.getfixturevalue(run)
-    proc = run_cli("predict.py", out / "export", "--image", TRASH / "glass" / "glass1.jpg", "--out", tmp_path, "--json")
+    args = (out / "export", "--image", TRASH / "glass" / "glass1.jpg", "--out", tmp_path, "--json")
+    # the BoVW export as a real process, the CNN's through the same code in this one
+    proc = run_cli("predict.py", *args) if run == "bovw_run" else run_in_process(predict_main, *args)
     assert proc.returncode == 0, proc.stderr
     objects = json.loads(proc.stdout)
     assert len(objects) >= 1
@@ -223,7 +226,7 @@ def test_predict_on_an_rgbd_capture_gives_a_robot_pose(bovw_run, tmp_path):
     T = np.eye(4)
     T[:3, 3] = [0.5, 0.0, 0.8]
     camera.write_text(json.dumps({"T_base_camera": T.tolist()}))
-    proc = run_cli("predict.py", out / "export", "--image", MUG, "--camera", camera, "--json")
+    proc = run_in_process(predict_main, out / "export", "--image", MUG, "--camera", camera, "--json")
     assert proc.returncode == 0, proc.stderr
     objects = json.loads(proc.stdout)
     assert len(objects) == 1
@@ -237,7 +240,7 @@ def test_an_image_without_objects_gives_an_empty_list(bovw_run, tmp_path):
     out, _ = bovw_run
     blank = tmp_path / "blank.png"
     cv2.imwrite(str(blank), np.full((240, 320, 3), 200, np.uint8))
-    proc = run_cli("predict.py", out / "export", "--image", blank, "--json")
+    proc = run_in_process(predict_main, out / "export", "--image", blank, "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == []
 
@@ -280,16 +283,13 @@ def test_bad_images_give_one_line_errors(bovw_run, tmp_path):
 @pytest.mark.slow
 def test_wrong_task_inputs_are_refused(bovw_run):
     out, _ = bovw_run
-    proc = run_cli("predict.py", out / "export", "--text", "a cup")
-    assert_one_line_error(proc)
-    assert "scene" in proc.stderr
+    assert "scene" in one_line_error_in_process(predict_main, out / "export", "--text", "a cup")
 
 
 @pytest.mark.slow
 def test_wrong_task_model_pair_is_a_config_error(tmp_path):
-    proc = run_cli("train.py", "task=scene", "model=text_svm", f"hydra.run.dir={tmp_path}")
-    assert_one_line_error(proc)
-    assert "belongs to task 'text'" in proc.stderr
+    line = one_line_error_in_process(lambda argv: train(compose_train(tmp_path, "task=scene", "model=text_svm")))
+    assert "belongs to task 'text'" in line
 
 
 def test_workspace_box_from_the_camera_keeps_objects_inside_it(bovw_run):
@@ -319,7 +319,7 @@ def test_predict_lists_every_object_of_a_cluttered_table(bovw_run, tmp_path):
     scene = render_clutter(meshes, seed=3)
     capture = tmp_path / "table.npz"
     np.savez(capture, rgb=scene.rgb, depth=scene.depth, K=scene.K)
-    proc = run_cli("predict.py", out / "export", "--image", capture, "--out", tmp_path, "--json")
+    proc = run_in_process(predict_main, out / "export", "--image", capture, "--out", tmp_path, "--json")
     assert proc.returncode == 0, proc.stderr
     objects = json.loads(proc.stdout)
     ids = {o["id"] for o in objects}
@@ -360,8 +360,8 @@ def test_batch_images_folder_glob_and_a_corrupt_file(bovw_run, tmp_path):
     for name in ("glass1.jpg", "glass2.jpg"):
         (shots / name).write_bytes((TRASH / "glass" / name).read_bytes())
     (shots / "broken.jpg").write_bytes(b"\xff\xd8\xff\xe0 not a jpeg")
-    proc = run_cli("predict.py", out / "export", "--images", shots, str(TRASH / "metal" / "metal1*.jpg"), MUG,
-                   "--out", tmp_path / "pics")
+    proc = run_in_process(predict_main, out / "export", "--images", shots, str(TRASH / "metal" / "metal1*.jpg"), MUG,
+                          "--out", tmp_path / "pics")
     assert proc.returncode == 1, proc.stderr
     records = [json.loads(line) for line in proc.stdout.splitlines()]
     inputs = [Path(r["input"]).name for r in records]

@@ -9,7 +9,8 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli, run_in_process
 
 OBJECTS = "[003_cracker_box,025_mug,056_tennis_ball,030_fork,006_mustard_bottle,013_apple]"
 TINY = ["task=shape3d", f"data.objects={OBJECTS}", "data.capture.n_views=2", "data.capture.sweep_deg=30",
@@ -63,7 +64,9 @@ def test_pointnet_run_exports_onnx(pointnet_run):
 @pytest.mark.parametrize("run", ["euclid_run", "pointnet_run"])
 def test_predict_real_rgbd_capture(request, tmp_path, run):
     out, _ = request.getfixturevalue(run)
-    proc = run_cli("predict.py", out / "export", "--rgbd", MUG, "--out", tmp_path, "--json")
+    args = (out / "export", "--rgbd", MUG, "--out", tmp_path, "--json")
+    # the eigenshape export as a real process, PointNet's through the same code in this one
+    proc = run_cli("predict.py", *args) if run == "euclid_run" else run_in_process(predict_main, *args)
     assert proc.returncode == 0, proc.stderr
     r = json.loads(proc.stdout)
     assert r["grasp_type"] in r["probabilities"] and r["points"] > 5000
@@ -75,9 +78,9 @@ def test_predict_real_rgbd_capture(request, tmp_path, run):
 @pytest.mark.slow
 def test_predict_mesh_and_points(euclid_run, tmp_path):
     out, _ = euclid_run
-    proc = run_cli("predict.py", out / "export", "--mesh", ROOT / "data" / "ycb_meshes" / "025_mug.ply", "--out", tmp_path, "--json")
+    proc = run_in_process(predict_main, out / "export", "--mesh", ROOT / "data" / "ycb_meshes" / "025_mug.ply", "--out", tmp_path, "--json")
     assert proc.returncode == 0, proc.stderr
-    proc = run_cli("predict.py", out / "export", "--points", tmp_path / "025_mug_object.ply", "--json")
+    proc = run_in_process(predict_main, out / "export", "--points", tmp_path / "025_mug_object.ply", "--json")
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)["points"] > 100
 

@@ -9,7 +9,9 @@ from hydra import compose, initialize_config_dir
 
 import graspkit.config  # noqa: F401  (registers the config resolvers)
 from graspkit.training import train
-from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
+from graspkit.cli import main as graspkit_main
+from graspkit.predict import main as predict_main
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli, run_in_process
 
 TINY = ["task.protocol.n_repeats=1", "task.protocol.n_splits=3"]
 
@@ -80,7 +82,7 @@ def test_predict_end_to_end(which, request):
     result = json.loads(proc.stdout)
     assert result["grasp"] in ("lateral", "medium_wrap", "tripod", "writing_tripod")
     assert abs(sum(result["probabilities"].values()) - 1.0) < 1e-4
-    proc = run_cli(ROOT / "predict.py", out / "export", "--object", "sponge", "--json")
+    proc = run_in_process(predict_main, out / "export", "--object", "sponge", "--json")
     assert proc.returncode == 0, proc.stderr
     result = json.loads(proc.stdout)
     # The household sponge (a substance you clean with), not the marine animal (sponge.n.04).
@@ -105,17 +107,6 @@ def test_predict_bad_inputs(svm_run, tmp_path):
     (broken / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.skops", "format": "skops", "label_names": ["a"]}))
     (broken / "model.skops").write_bytes(b"PK\x03\x04 truncated")
     one_line_error_in_process(main, broken, "--text", "a pen")
-
-
-@pytest.mark.slow
-def test_train_cli_bad_config(tmp_path):
-    proc = run_cli(ROOT / "train.py", "no_such_key=1", f"hydra.run.dir={tmp_path}/a")
-    assert_one_line_error(proc)
-    proc = run_cli(ROOT / "train.py", "model=no_such_model", f"hydra.run.dir={tmp_path}/b")
-    assert_one_line_error(proc)
-    proc = run_cli(ROOT / "train.py", f"data.descriptions_path={tmp_path}/missing.csv", f"hydra.run.dir={tmp_path}/c")
-    assert_one_line_error(proc)
-    assert "dataset file not found" in proc.stderr
 
 
 @pytest.mark.slow
@@ -190,7 +181,7 @@ def test_batch_predict_jsonl_with_a_bad_item(svm_run, tmp_path):
     out, _ = svm_run
     names = tmp_path / "names.txt"
     names.write_text("sponge\nxyzzyq\n\niron (for clothes)\nmouse\n")
-    proc = run_cli(ROOT / "predict.py", out / "export", "--objects-file", names)
+    proc = run_in_process(predict_main, out / "export", "--objects-file", names)
     assert proc.returncode == 1 and proc.stderr.strip().splitlines() == ["error: 1 of 4 inputs failed (their records hold the reasons)"]
     records = [json.loads(line) for line in proc.stdout.splitlines()]
     assert [r["input"] for r in records] == ["sponge", "xyzzyq", "iron (for clothes)", "mouse"]
@@ -201,11 +192,11 @@ def test_batch_predict_jsonl_with_a_bad_item(svm_run, tmp_path):
     assert records[2]["result"]["synset"] == "iron.n.04"
     texts = tmp_path / "texts.txt"
     texts.write_text("a writing instrument with a nib\na heavy tool for driving nails\n")
-    proc = run_cli(ROOT / "predict.py", out / "export", "--text-file", texts)
+    proc = run_in_process(predict_main, out / "export", "--text-file", texts)
     assert proc.returncode == 0 and [json.loads(l)["result"]["grasp"] for l in proc.stdout.splitlines()] == \
         [api.predict_input("text", t)["grasp"] for t in texts.read_text().splitlines()]
-    assert_one_line_error(run_cli(ROOT / "predict.py", out / "export", "--text-file", tmp_path / "missing.txt"))
-    assert_one_line_error(run_cli(ROOT / "predict.py", out / "export", "--text", "a pen", "--sense", "pen.n.01"))
+    one_line_error_in_process(predict_main, out / "export", "--text-file", tmp_path / "missing.txt")
+    one_line_error_in_process(predict_main, out / "export", "--text", "a pen", "--sense", "pen.n.01")
 
 
 def test_predictor_api_imports_no_training_stack(svm_run):
@@ -250,15 +241,15 @@ def test_graspkit_predict_from_another_folder(svm_run, tmp_path):
     proc = run_cli("-m", "graspkit", "predict", out / "export", "--text", text, "--json", cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == graspkit.load_export(out / "export").predict_input("text", text)
-    assert_one_line_error(run_cli("-m", "graspkit", "predict", tmp_path / "missing", "--text", "a pen", cwd=tmp_path))
+    one_line_error_in_process(graspkit_main, "predict", tmp_path / "missing", "--text", "a pen")
 
 
 @pytest.mark.slow
 def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path):
     out, _ = svm_run
-    assert_one_line_error(run_cli("-m", "graspkit", "serve", tmp_path / "missing"))
-    assert_one_line_error(run_cli("-m", "graspkit", "serve", out / "export", "--port", "70000"))
-    assert_one_line_error(run_cli("-m", "graspkit", "serve"))
+    assert_one_line_error(run_cli("-m", "graspkit", "serve", tmp_path / "missing"))  # as a real process
+    one_line_error_in_process(graspkit_main, "serve", out / "export", "--port", "70000")
+    one_line_error_in_process(graspkit_main, "serve")
 
 
 @pytest.mark.slow
