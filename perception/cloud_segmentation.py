@@ -67,7 +67,9 @@ def table_plane(points: np.ndarray, cfg: SegmentationConfig) -> np.ndarray:
     seeded sample of SCORE_POINTS points; the best one's inliers among all points are refit by
     least squares (as open3d does)."""
     pts = np.asarray(points, np.float64).reshape(-1, 3)
-    pts = pts[np.isfinite(pts).all(axis=1)]
+    finite = np.isfinite(pts).all(axis=1)
+    if not finite.all():  # (the copy only where needed: 3 ms of a capture's plane fit)
+        pts = pts[finite]
     if len(pts) < 3:
         raise GraspkitError("point cloud is empty: nothing to segment")
     rng = np.random.default_rng(cfg.seed)
