@@ -352,7 +352,8 @@ class DepthSegmenter:
         # normal creases: normals of the smoothed surface, the angle between normals 4 px apart
         h, w = zs.shape
         u, v = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-        p = np.stack([(u - K[0, 2]) * zs / K[0, 0], (v - K[1, 2]) * zs / K[1, 1], zs], axis=-1)
+        fx, fy, cx, cy = (np.float32(K[0, 0]), np.float32(K[1, 1]), np.float32(K[0, 2]), np.float32(K[1, 2]))
+        p = np.stack([(u - cx) * zs / fx, (v - cy) * zs / fy, zs], axis=-1)  # float32: half the time of float64
         p = cv2.GaussianBlur(p, (0, 0), 1.5)
         # np.gradient, np.cross, the norm and the dot products written out on one channel at a
         # time: the same arithmetic in the same order (the same bits), a third of the time
