@@ -7,7 +7,7 @@ and the from-scratch net at 64 px; eager and ONNX Runtime, one crop and batches 
 profile of a whole scene parse (`predict`'s stages, p50 / p95 ms) on the 10 real table captures and on
 8 rendered 8-object clutter captures, with the crop CNN export of the serving benchmark.
 
-    python benchmarks/scene_benchmark.py [--profile-only]
+    python benchmarks/scene_benchmark.py [--profile-only | --crops-only]
 """
 
 from __future__ import annotations
@@ -33,9 +33,44 @@ from perception.segmentation import DepthSegmenter, EdgeSegmenter  # noqa: E402
 
 
 def main() -> None:
+    if "--crops-only" in sys.argv:
+        return crop_speeds()
     if "--profile-only" not in sys.argv:
         speeds()
     profile()
+
+
+def crop_speeds() -> None:
+    """The pretrained crop CNN's ONNX model at each input size, with and without the flip TTA,
+    fp32 and static INT8 (graspkit.quantize, calibrated on 64 TrashNet crops): crops/s one at a
+    time and in one batch of 8 (a scene's crops go through one run). Speed does not depend on
+    the weights, so the net is the untrained head on the ImageNet backbone."""
+    from graspkit.quantize import quantize_onnx
+
+    data = load_image_folders(ROOT / "data" / "trashnet_subset")
+    crops = list(data.images[::max(1, len(data.images) // 64)][:64])
+    rows = []
+    for size, tta in ((224, True), (224, False), (160, False), (128, False)):
+        inf = CropCNNModule(3, backbone="efficientnet_lite0", tta_flip=tta).eval().inference_module()
+        one, eight = images_to_tensor(crops[:1], size), images_to_tensor(crops[:8], size)
+        with tempfile.TemporaryDirectory() as tmp:
+            sess = onnx_session_for(inf, one, "images", "probabilities", Path(tmp))
+            quantize_onnx(Path(tmp) / "model.onnx", Path(tmp) / "model.int8.onnx", images_to_tensor(crops, size).numpy())
+            int8 = ort_session(Path(tmp) / "model.int8.onnx")
+            for precision, session in (("fp32", sess), ("int8", int8)):
+                ms1 = per_call_ms(lambda: session.run(None, {"images": one.numpy()}), n=30)
+                ms8 = per_call_ms(lambda: session.run(None, {"images": eight.numpy()}), n=10) / 8
+                rows.append((f"crop CNN, EfficientNet-Lite0 {size}px, {'flip TTA' if tta else 'no TTA'}, {precision}",
+                             f"{1000 / ms1:.0f} crops/s one at a time, {1000 / ms8:.0f} in a batch of 8"))
+    report(f"crop classification (ONNX Runtime), torch threads {torch.get_num_threads()}", rows)
+
+
+def ort_session(path: Path):
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.log_severity_level = 3
+    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
 
 
 def profile() -> None:
