@@ -101,7 +101,9 @@ def remove_table(points: np.ndarray, cfg: SegmentationConfig, plane: np.ndarray 
     import open3d as o3d
 
     points = np.asarray(points, dtype=np.float64)
-    points = points[np.isfinite(points).all(axis=1)]
+    finite = np.isfinite(points).all(axis=1)
+    if not finite.all():
+        points = points[finite]
     plane = table_plane(points, cfg) if plane is None else plane
     above = points[points @ plane[:3] + plane[3] > cfg.min_height]
     if len(above) < cfg.min_object_points:
