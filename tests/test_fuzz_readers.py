@@ -2,6 +2,7 @@
 bytes, a reader returns valid data or raises GraspkitError (the one-line error the CLIs print),
 never another exception."""
 
+import functools
 import io
 import shutil
 import tempfile
@@ -145,14 +146,20 @@ def text_export(tmp_path_factory):
     return out / "export"
 
 
+@functools.lru_cache(maxsize=1)
+def _text_predictor(export):
+    """One loaded export for every example (loading it is most of an example's time)."""
+    from graspkit.tasks.text.predictor import TextPredictor
+
+    return TextPredictor(export)
+
+
 @settings(max_examples=80, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.text(max_size=400))
 @example("UK")  # once summed to 1 + 1.0000000001e-6 after rounding
 def test_text_predictor_any_unicode(text_export, text):
-    from graspkit.tasks.text.predictor import TextPredictor
-
-    predictor = TextPredictor(text_export)
+    predictor = _text_predictor(text_export)
     try:
         result = predictor.predict(text)
         # probabilities are rounded to 6 decimals, so 4 of them may sum to 1 +- 2e-6

@@ -33,7 +33,7 @@ def bovw_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bovw")
     value = train(compose_scene(out, "experiment=scene_clutter", "model=bovw_svm", "data=trashnet",
                                 "data.classes=[glass,metal]", "data.max_side=128",
-                                "model.estimator.vocabulary_size=64", "model.estimator.max_side=128",
+                                "model.estimator.vocabulary_size=64", "model.estimator.max_side=96",
                                 f"task.runner.open_set.unknown={TRASH}", "task.runner.open_set.unknown_classes=[plastic]",
                                 "task.runner.clutter.scenes=2", "task.runner.clutter.heldout_scenes=2",
                                 "task.runner.clutter.overlays=1", *TINY_LEARNED,
