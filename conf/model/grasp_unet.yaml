@@ -3,6 +3,7 @@ task: grasp2d
 description: "ours: U-Net on EfficientNet-Lite0 (ImageNet weights) -> quality, angle, width maps (default)"  # one line for train.py --help
 paper: {}
 max_epochs: 60  # epochs of fresh augmented samples; experiment=paper_grasp2d pins 30 for every model
+quantize: int8  # the export serves the static INT8 net: Cornell top-1 0.76 against 0.75 fp32 on the 5 folds (docs/experiments/quantization.md)
 module:
   _target_: models.grasp_maps.GraspMapModule
   _convert_: all
