@@ -3,6 +3,7 @@ task: grasp2d
 description: "GR-ConvNet-style residual encoder-decoder (Kumra et al. 2020), written from the paper"  # one line for train.py --help
 paper: {eval/acc_top1_mean: 0.977}  # GR-ConvNet, image-wise, RGB-D, whole Cornell dataset (published)
 max_epochs: 30
+quantize: int8  # the export serves the static INT8 net: Cornell top-1 0.13 against 0.11 fp32 on the 5 folds (docs/experiments/quantization.md)
 module:
   _target_: models.grasp_maps.GraspMapModule
   _convert_: all
