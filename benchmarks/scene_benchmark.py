@@ -45,6 +45,7 @@ def crop_speeds() -> None:
     fp32 and static INT8 (graspkit.quantize, calibrated on 64 TrashNet crops): crops/s one at a
     time and in one batch of 8 (a scene's crops go through one run). Speed does not depend on
     the weights, so the net is the untrained head on the ImageNet backbone."""
+    from graspkit.export import onnx_session
     from graspkit.quantize import quantize_onnx
 
     data = load_image_folders(ROOT / "data" / "trashnet_subset")
@@ -56,21 +57,13 @@ def crop_speeds() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             sess = onnx_session_for(inf, one, "images", "probabilities", Path(tmp))
             quantize_onnx(Path(tmp) / "model.onnx", Path(tmp) / "model.int8.onnx", images_to_tensor(crops, size).numpy())
-            int8 = ort_session(Path(tmp) / "model.int8.onnx")
+            int8 = onnx_session(Path(tmp), "model.int8.onnx")
             for precision, session in (("fp32", sess), ("int8", int8)):
                 ms1 = per_call_ms(lambda: session.run(None, {"images": one.numpy()}), n=30)
                 ms8 = per_call_ms(lambda: session.run(None, {"images": eight.numpy()}), n=10) / 8
                 rows.append((f"crop CNN, EfficientNet-Lite0 {size}px, {'flip TTA' if tta else 'no TTA'}, {precision}",
                              f"{1000 / ms1:.0f} crops/s one at a time, {1000 / ms8:.0f} in a batch of 8"))
     report(f"crop classification (ONNX Runtime), torch threads {torch.get_num_threads()}", rows)
-
-
-def ort_session(path: Path):
-    import onnxruntime as ort
-
-    options = ort.SessionOptions()
-    options.log_severity_level = 3
-    return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
 
 
 def profile() -> None:
