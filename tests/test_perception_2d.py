@@ -205,6 +205,47 @@ def test_fill_depth_fills_near_holes_only():
     assert np.isfinite(fill_depth(d, None)).all()
 
 
+def test_nearest_pixel_fill_and_growth_match_the_exact_edt_on_a_real_capture():
+    """fill_depth and expand_labels (OpenCV's labelled distance transform) against scipy's exact
+    EDT and skimage's expand_labels: the same pixels filled or grown (the exact distance decides),
+    the same nearest value almost everywhere (near-ties may take the other)."""
+    import cv2
+    from scipy import ndimage
+    from skimage.segmentation import expand_labels as skimage_expand
+
+    from perception.image_io import read_rgbd
+    from perception.segmentation import expand_labels, fill_depth
+
+    depth = read_rgbd(TABLETOP[0])["depth"]
+    holes = ~np.isfinite(depth)
+    assert 0.05 < holes.mean() < 0.95
+    dist, nearest = ndimage.distance_transform_edt(holes, return_distances=True, return_indices=True)
+    ours = fill_depth(depth, 3)
+    np.testing.assert_array_equal(np.isnan(ours), dist > 3)  # exactly the holes farther than 3 px stay
+    exact = cv2.medianBlur(depth[tuple(nearest)].astype(np.float32), 5)  # the former scipy fill
+    unfilled = cv2.medianBlur(np.nan_to_num(depth).astype(np.float32), 5)
+    near = holes & (dist <= 3)
+    same = np.isclose(ours[near], exact[near])
+    assert same.mean() > 0.9, same.mean()  # 0.944 on this capture: the rest are near-ties
+    assert not np.array_equal(ours[near], unfilled[near])  # the holes really took readings
+
+    rng = np.random.default_rng(0)
+    labels = ndimage.label(ndimage.binary_opening(rng.random((120, 160)) < 0.3, iterations=1))[0]
+    for distance in (1, 4, 9):
+        mine, theirs = expand_labels(labels, distance), skimage_expand(labels, distance)
+        np.testing.assert_array_equal(mine > 0, theirs > 0)
+        assert (mine == labels)[labels > 0].all()
+        assert (mine == theirs).mean() > 0.98, (distance, (mine == theirs).mean())
+
+
+def test_gradient_is_numpys():
+    from perception.segmentation import _gradient
+
+    p = np.random.default_rng(0).normal(size=(30, 40)).astype(np.float32)
+    for axis in (0, 1):
+        np.testing.assert_array_equal(_gradient(p, axis), np.gradient(p, axis=axis))
+
+
 def test_fill_holes_is_scipys_binary_fill_holes():
     from scipy import ndimage
 
