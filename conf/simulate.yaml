@@ -1,13 +1,18 @@
 # The physics benchmark, one job: python simulate.py planner=highest scene=pile rounds=10 seed=0
-# The README's table: python simulate.py -m experiment=sim_grasp
+# VGN's benchmark, one job: python simulate.py planner=antipodal protocol=vgn scene=packed view=side rounds=20 seed=0
+# The tables: python simulate.py -m experiment=sim_vgn (VGN's protocols), -m experiment=sim_grasp (strict)
 defaults:
   - _self_
   - sim: default
+  - protocol: strict  # strict | vgn | vgn_checked (conf/protocol/)
   - paths: default
   - hydra: sim
+  - cell: null  # one cell of the VGN table (protocol, scene, view): experiment=sim_vgn sweeps them
   - experiment: null
 
-planner: highest  # highest | random | a key of `planners` | an export folder (scene or grasp2d)
+# highest | random | antipodal | a key of `planners` | an export folder (scene or grasp2d) | an import path
+# (my_pkg.my_module:MyPlanner, any sim.protocol.Planner) | a planner config with _target_
+planner: highest
 # the exports the table runs (make sim-exports trains them)
 planners:
   scene: ${paths.log_dir}/sim_exports/scene_bovw/export
@@ -24,10 +29,10 @@ rounds: 10  # rounds of clutter removal (pile, packed)
 objects: 5  # objects per round
 poses: 20  # single: random poses per mesh
 seed: 0  # round r of seed s is scene s * 100000 + r
-meshes: test  # test: the held-out YCB families (the reported tables); train: anything tuned
+meshes: test  # test: the held-out meshes or VGN's test sets (the reported tables); train: anything tuned
 meshes_dir: ${paths.data_dir}/ycb_meshes
 test_every: 4  # every 4th YCB family is a test family (perception.clutter.mesh_split)
-view: null  # camera placement: null = the planner's (overhead) | overhead | side
+view: null  # camera placement: null = the planner's | overhead | side (GIGA's under protocol=vgn) | edge
 puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach
 pictures: true  # a JPEG of each observation with the chosen grasp (attempts/)
 # mode labels: instead of a benchmark job, shards first .. first + shards - 1 of a grasp-label

@@ -159,7 +159,7 @@ def add_mesh(scene, vertices, triangles) -> int:
 def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, height: int, palette: dict, rng,
               texture_scale: float, light=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray-cast one pinhole view: (RGB uint8 with Lambertian shading x the world-fixed texture x
-    each geometry's palette colour, plus 2 grey levels of noise; z-depth, NaN where no hit;
+    each geometry's palette colour (one RGB, or k of them painted in patches), plus 2 grey levels of noise; z-depth, NaN where no hit;
     geometry id per pixel). Shading is a headlight, or with `light` = (unit direction towards
     the light, ambient share) a directional light."""
     import open3d as o3d
@@ -183,7 +183,14 @@ def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, heig
     tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], texture_scale, 1 + geom.ravel()[flat] % 7)
     colour = np.zeros(t.shape + (3,))
     for g, c in palette.items():
-        colour[geom == g] = c
+        c = np.asarray(c, float)
+        if c.ndim == 1:
+            colour[geom == g] = c
+            continue
+        # k colours: painted in patches (about 4 cm) by a coarse value-noise field of the surface
+        on = valid & (geom == g)
+        patch = _value_noise(points[on], 25.0, 11 + g % 5)
+        colour[on] = c[np.minimum((patch / 1.0001 * len(c)).astype(int), len(c) - 1)]
     light = (0.35 + 0.65 * shade) * (0.55 + 0.45 * tex)
     rgb = np.clip(255 * colour * light[..., None] + rng.normal(0, 2.0, colour.shape), 0, 255)
     rgb[~valid] = 0

@@ -11,6 +11,10 @@ from dataclasses import asdict, dataclass, field, fields
 from perception.errors import GraspkitError
 
 
+PROTOCOLS = ("strict", "vgn", "vgn_checked")
+NOISES = ("auto", "calibrated", "dex", "gaussian", "none")
+
+
 @dataclass
 class WorldConfig:
     time_step: float = 1.0 / 240.0  # s, as VGN
@@ -54,7 +58,14 @@ class CameraConfig:
     overhead_height: float = 0.6  # m above the table, looking straight down at the workspace centre
     side_theta_deg: float = 60.0  # GIGA's side view: polar angle from the vertical (pi/3)
     side_radius: float = 0.6  # m from the workspace centre (2 x the workspace, as GIGA)
-    noise: str = "calibrated"  # calibrated (perception/render.py's measured model) | dex (GIGA's) | none
+    side_azimuth_deg: float | None = None  # the side view's azimuth; None: random per view (GIGA: -90, fixed)
+    side_target_z: float = 0.0  # m: the side view looks at this height over the workspace centre (GIGA: 0.05)
+    edge_radius: tuple = (0.6, 0.75)  # the Edge protocol's view: r ~ U(2, 2.5) x the 0.30 m workspace ...
+    edge_theta_deg: tuple = (45.0, 60.0)  # ... polar angle ~ U(pi/4, pi/3), azimuth ~ U(0, pi) ...
+    edge_target_z: float = 0.20  # ... looking at this height (m) over the workspace centre
+    edge_sigma: float = 0.0008  # m: the Edge protocol's Gaussian point noise
+    # auto: the view's own (overhead: calibrated, side: dex, edge: gaussian) | calibrated | dex | gaussian | none
+    noise: str = "auto"
 
 
 @dataclass
@@ -62,8 +73,24 @@ class ExecutionConfig:
     pregrasp: float = 0.05  # m back along the approach
     lift: float = 0.10  # m
     success_opening: float = 0.1  # the fingers must stay open more than this share of max_opening
-    max_failures: int = 2  # a round ends after this many failures in a row
-    max_attempts: int = 20  # and after this many attempts in all
+    max_failures: int = 2  # a round ends after this many failures in a row (protocol.max_attempts: in all)
+
+
+@dataclass
+class ProtocolConfig:
+    """Which benchmark the physics reproduces (conf/protocol/*.yaml documents each value)."""
+
+    name: str = "strict"  # strict | vgn | vgn_checked
+    objects: str = "ycb"  # ycb: true-scale YCB meshes (sim/objects.py) | vgn: VGN's URDF object sets (sim/vgn.py)
+    hand: str = "parallel_jaw"  # parallel_jaw (sim/assets) | panda (VGN's Panda hand URDF)
+    allow_contact: bool = False  # contact on the approach: a failure (False) or the hand stops there and closes (True)
+    pregrasp_check: str = "real"  # real: collision detection runs first | vacuous: VGN's, contacts read before it runs
+    lift: str = "up"  # up: straight up | vgn: back along the approach within 60 deg of straight down, else up
+    success: str = "lift_check"  # lift_check: held and the object's lowest point lift_check above the table | vgn
+    lift_check: float = 0.02  # m: the lowest point of the held object above the table after the lift
+    max_attempts: int | None = 20  # a round's attempts at most (None: VGN's, no cap)
+    packed_scale: tuple = (0.7, 0.9)  # vgn objects: each object's scale at load, packed scenes ...
+    pile_scale: tuple = (0.8, 1.0)  # ... and pile scenes
 
 
 @dataclass
@@ -102,6 +129,7 @@ class SimConfig:
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
     arm: ArmConfig = field(default_factory=ArmConfig)
     top_down: TopDownConfig = field(default_factory=TopDownConfig)
+    protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "SimConfig":
@@ -113,14 +141,24 @@ class SimConfig:
             unknown = sorted(set(section) - known)
             if unknown:
                 raise GraspkitError(f"unknown sim.{f.name} setting(s): {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-            if "base_xyz" in section:
-                section["base_xyz"] = tuple(float(v) for v in section["base_xyz"])
+            for key in ("base_xyz", "edge_radius", "edge_theta_deg", "packed_scale", "pile_scale"):
+                if key in section:
+                    section[key] = tuple(float(v) for v in section[key])
             parts[f.name] = f.default_factory().__class__(**section)
         if d:
-            raise GraspkitError(f"unknown sim section(s): {', '.join(sorted(d))} (known: world, objects, gripper, camera, execution, arm, top_down)")
+            raise GraspkitError(f"unknown sim section(s): {', '.join(sorted(d))} (known: {', '.join(f.name for f in fields(cls))})")
         cfg = cls(**parts)
-        if cfg.camera.noise not in ("calibrated", "dex", "none"):
-            raise GraspkitError(f"sim.camera.noise must be calibrated, dex or none, not '{cfg.camera.noise}'")
+        if cfg.camera.noise not in NOISES:
+            raise GraspkitError(f"sim.camera.noise must be {', '.join(NOISES)}, not '{cfg.camera.noise}'")
+        p = cfg.protocol
+        for key, allowed in (("name", PROTOCOLS), ("objects", ("ycb", "vgn")), ("hand", ("parallel_jaw", "panda")),
+                             ("pregrasp_check", ("real", "vacuous")), ("lift", ("up", "vgn")),
+                             ("success", ("lift_check", "vgn"))):
+            if getattr(p, key) not in allowed:
+                raise GraspkitError(f"sim.protocol.{key} must be {' or '.join(allowed)}, not '{getattr(p, key)}'")
+        if (p.objects == "vgn") != (p.hand == "panda"):
+            raise GraspkitError("sim.protocol: VGN's objects go with VGN's Panda hand (objects vgn, hand panda), "
+                                "the YCB meshes with the parallel-jaw hand")
         return cfg
 
     def as_dict(self) -> dict:

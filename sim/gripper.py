@@ -9,7 +9,9 @@ Execution: the open hand appears at the pre-grasp pose, `pregrasp` back along th
 the way: *approach collision*); the fingers close with `finger_force`; if they close to less
 than `success_opening` of the opening nothing is held (*nothing between the fingers*); the
 hand lifts `lift` straight up; still holding means the object is in contact with a finger and
-the opening stays above that share (else *slipped during the lift*).
+the opening stays above that share (else *slipped during the lift*), and the lift check: the
+object's lowest point at least `protocol.lift_check` above the table (else *not lifted*: it
+pivoted on the table between the fingers or slid through them).
 """
 
 from __future__ import annotations
@@ -34,7 +36,9 @@ APPROACH_COLLISION = "approach collision"
 EMPTY = "nothing between the fingers"
 SLIPPED = "slipped during the lift"
 UNREACHABLE = "out of the arm's reach"
-CAUSES = (SUCCESS, NO_GRASP, PREGRASP_COLLISION, APPROACH_COLLISION, EMPTY, SLIPPED, UNREACHABLE)
+NOT_LIFTED = "not lifted 2 cm (pivoted or slid)"
+EMPTY_VIEW = "nothing in view"
+CAUSES = (SUCCESS, NO_GRASP, PREGRASP_COLLISION, APPROACH_COLLISION, EMPTY, SLIPPED, NOT_LIFTED, UNREACHABLE, EMPTY_VIEW)
 
 
 @dataclass
@@ -43,6 +47,9 @@ class Outcome:
     object: str | None = None  # the object lifted (success) or last touched
     opening: float | None = None  # m, after closing
     steps: int = 0
+    lowest_m: float | None = None  # the held object's lowest point above the table after the lift
+    lift_check: bool | None = None  # whether that is at least protocol.lift_check (None: nothing held)
+    contact_on_approach: bool | None = None  # where contact is allowed: whether the hand stopped at one
 
     @property
     def success(self) -> bool:
@@ -166,12 +173,16 @@ class Gripper:
         width = self.opening()
         held_after = self.finger_contacts() & held if held else self.finger_contacts()
         if width > ex.success_opening * self.cfg.max_opening and held_after:
-            uid = max(held_after, key=lambda u: self.world.p.getBasePositionAndOrientation(u)[0][2])
+            uid = max(held_after, key=self.world.lowest_point)
             name = self.world.bodies[uid].name
+            lowest = self.world.lowest_point(uid)
+            lifted = lowest >= self.world.cfg.protocol.lift_check
+            self.park()
+            if not lifted and self.world.cfg.protocol.success == "lift_check":
+                return Outcome(NOT_LIFTED, name, width, steps, lowest_m=lowest, lift_check=False)
             if remove:
                 self.world.remove(uid)
-            self.park()
-            return Outcome(SUCCESS, name, width, steps)
+            return Outcome(SUCCESS, name, width, steps, lowest_m=lowest, lift_check=lifted)
         self.park()
         return Outcome(SLIPPED if held else EMPTY, self._name(sorted(held)), width, steps)
 

@@ -30,6 +30,9 @@ from sim.world import World
 
 @dataclass
 class Grasp:
+    """A 6-DoF grasp: a pose and an opening. The grasp point is the middle of the finger pads, 2.5 cm
+    in from the fingertips (sim/vgn.py converts it to VGN's TCP for the Panda hand)."""
+
     T_world_grasp: np.ndarray  # 4x4: origin the grasp point, z approach, x closing
     width: float  # m, the opening the planner asks for (the hand opens fully before the approach)
     score: float
@@ -54,8 +57,10 @@ class SensorInput:
 
 
 class Planner(Protocol):
+    """Anything with a name, a view and `plan` benchmarks: `python simulate.py planner=my_pkg.mod:MyPlanner`."""
+
     name: str
-    view: str  # the camera placement the planner works from (overhead | side)
+    view: str  # the camera placement the planner works from (overhead | side | edge); simulate.py view= sets it
 
     def plan(self, sensor: SensorInput, rng: np.random.Generator) -> list[Grasp]:
         """Grasps in the world frame, best first (empty: nothing to grasp)."""
@@ -122,20 +127,46 @@ def round_seed(seed: int, r: int) -> int:
     return int(seed) * 100_000 + int(r)
 
 
+def make_world(cfg: SimConfig):
+    """The protocol's world and hand: VGN's (sim/vgn.py) or graspkit's strict one."""
+    if cfg.protocol.objects == "vgn":
+        from sim.vgn import DATA, PandaHand, VGNWorld
+
+        world = VGNWorld(cfg, DATA / "setup")
+        return world, PandaHand(world, DATA / "panda" / "hand.urdf")
+    world = World(cfg)
+    return world, Gripper(world)
+
+
+def in_view(sensor: SensorInput, cfg: SimConfig) -> bool:
+    """VGN ends a round when its cropped cloud is empty: no reading in the workspace above the table
+    (x, y within 2 cm of the workspace's sides, z from 5 mm over the table to 0.25 m)."""
+    from perception.geometry import backproject
+
+    pts = backproject(sensor.depth, sensor.K).reshape(-1, 3)
+    pts = pts[np.isfinite(pts[:, 2])] @ sensor.T_world_camera[:3, :3].T + sensor.T_world_camera[:3, 3]
+    half = cfg.world.workspace / 2 - 0.02
+    ok = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.005) & (pts[:, 2] <= 0.25)
+    return bool(ok.any())
+
+
 def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, kind: str, seed: int,
               n_objects: int, recorder: Recorder, reach: Callable[[np.ndarray], bool] | None = None,
               on_attempt: Callable[[Observation, Grasp | None, dict], None] | None = None) -> dict:
     """One round of clutter removal (pile or packed) or one single-object trial (kind single:
-    one attempt). Returns the round's summary; every attempt goes to `recorder`."""
-    world = World(cfg)
+    one attempt), under cfg.protocol. Returns the round's summary; every attempt goes to `recorder`."""
+    from sim.camera import view_noise
+    from sim.gripper import EMPTY_VIEW
+
+    world, gripper = make_world(cfg)
     try:
-        gripper = Gripper(world)
         info = world.generate(kind, assets, n_objects, seed)
         rng = np.random.default_rng([seed, 7])
-        ex = cfg.execution
+        ex, pr = cfg.execution, cfg.protocol
         successes = failures = attempts = 0
         end = "cleared"
-        max_attempts = 1 if kind == "single" else ex.max_attempts
+        max_attempts = 1 if kind == "single" else (pr.max_attempts or np.inf)
+        noise = view_noise(cfg.camera, planner.view)
         while True:
             if not world.bodies:
                 end = "cleared"
@@ -144,14 +175,19 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                 end = "attempts"
                 break
             obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, planner.view, rng), rng,
-                         table_half=0.5)
+                         table_half=0.5, noise=noise)
             sensor = SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera)
+            row = {"planner": planner.name, "scene": kind, "protocol": pr.name, "view": planner.view,
+                   "round_seed": int(seed), "attempt": attempts, "objects_placed": info.objects,
+                   "objects_left": sorted(b.name for b in world.bodies.values()), "placement_tries": info.tries}
+            if pr.objects == "vgn" and not in_view(sensor, cfg):
+                row.update(outcome=EMPTY_VIEW, success=False, executed=False)
+                recorder.add(row, obs, None)
+                end = "empty view"
+                break
             started = time.perf_counter()
             grasps = list(planner.plan(sensor, rng))
-            plan_ms = 1000 * (time.perf_counter() - started)
-            row = {"planner": planner.name, "scene": kind, "round_seed": int(seed), "attempt": attempts,
-                   "objects_placed": info.objects, "objects_left": sorted(b.name for b in world.bodies.values()),
-                   "placement_tries": info.tries, "plan_ms": round(plan_ms, 1)}
+            row["plan_ms"] = round(1000 * (time.perf_counter() - started), 1)
             if reach is not None and grasps:
                 reachable = [g for g in grasps if reach(g.T_world_grasp)]
                 row["unreachable_grasps"] = len(grasps) - len(reachable)
@@ -175,6 +211,9 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
             attempts += 1
             row.update(grasp=grasp.as_dict(), outcome=outcome.cause, success=outcome.success, executed=True,
                        object=outcome.object, opening_m=None if outcome.opening is None else round(outcome.opening, 5),
+                       lift_check=outcome.lift_check,
+                       lowest_m=None if outcome.lowest_m is None else round(outcome.lowest_m, 4),
+                       contact_on_approach=outcome.contact_on_approach,
                        sim_steps=outcome.steps, exec_ms=round(exec_ms, 1), fell_out=fell)
             recorder.add(row, obs, grasp)
             if on_attempt is not None:
@@ -206,9 +245,14 @@ def summarize(rows: list[dict]) -> dict:
     for r in rows:
         if not r["success"]:
             causes[r["outcome"]] = causes.get(r["outcome"], 0) + 1
+    # the lift check on the counted successes (under VGN's rule a success need not pass it)
+    won = [r for r in executed if r["success"]]
+    lifted = sum(r.get("lift_check") is True for r in won)
     return {"rounds": len(rounds), "attempts": len(executed), "successes": successes, "objects": placed,
             # no executed grasp: GSR is undefined (None), DR is 0
             "gsr": successes / len(executed) if executed else None, "dr": successes / placed if placed else 0.0,
+            "lifted_share": lifted / len(won) if won else None, "successes_failing_lift_check": len(won) - lifted,
+            "contact_on_approach": sum(bool(r.get("contact_on_approach")) for r in executed),
             "causes": dict(sorted(causes.items()))}
 
 

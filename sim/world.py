@@ -23,7 +23,8 @@ from sim.objects import MeshAsset
 class Body:
     uid: int
     name: str
-    asset: MeshAsset
+    asset: MeshAsset  # or sim.vgn.UrdfAsset
+    scale: float = 1.0  # VGN's objects are scaled at load
 
 
 @dataclass
@@ -76,7 +77,10 @@ class World:
         self.bodies: dict[int, Body] = {}
         self._shapes: dict[str, int] = {}
         self.time = 0.0
-        self.table = self._static_box((1.0, 1.0, 0.05), (0, 0, -0.025), friction=cfg.world.table_friction)
+        self.table = self._make_table()
+
+    def _make_table(self) -> int:
+        return self._static_box((1.0, 1.0, 0.05), (0, 0, -0.025), friction=self.cfg.world.table_friction)
 
     def close(self) -> None:
         try:
@@ -121,12 +125,18 @@ class World:
         T[:3, 3] = np.asarray(pos) - T[:3, :3] @ np.asarray(self.bodies[uid].asset.centre_of_mass, float)
         return T
 
+    def lowest_point(self, uid: int) -> float:
+        """The lowest point (m above the table) of an object's mesh at its pose (the lift check)."""
+        body = self.bodies[uid]
+        T = self.pose(uid)
+        return float(((body.asset.vertices * body.scale) @ T[:3, :3].T + T[:3, 3])[:, 2].min())
+
     def posed_meshes(self) -> list[tuple[int, str, np.ndarray, np.ndarray]]:
         """(uid, name, world vertices, triangles) of every object, for the renderer."""
         out = []
         for uid, body in self.bodies.items():
             T = self.pose(uid)
-            out.append((uid, body.name, body.asset.vertices @ T[:3, :3].T + T[:3, 3], body.asset.triangles))
+            out.append((uid, body.name, (body.asset.vertices * body.scale) @ T[:3, :3].T + T[:3, 3], body.asset.triangles))
         return out
 
     # ------------------------------------------------------------------ stepping

@@ -31,14 +31,20 @@ camera:
   fy: 540.0
   overhead_height: 0.6  # m above the table, straight down at the workspace centre (top-down planners)
   side_theta_deg: 60.0  # GIGA's side view: pi/3 from the vertical ...
-  side_radius: 0.6  # ... on a sphere of this radius (m) around the workspace centre, random azimuth
-  noise: calibrated  # calibrated (perception/render.py, measured on rgbd_tabletop) | dex (GIGA's) | none
+  side_radius: 0.6  # ... on a sphere of this radius (m) around the workspace centre ...
+  side_azimuth_deg: null  # ... at this azimuth (null: random per view; GIGA: -90) ...
+  side_target_z: 0.0  # ... looking at this height (m) over the workspace centre (GIGA: 0.05)
+  edge_radius: [0.6, 0.75]  # the Edge protocol's view: r ~ U(2, 2.5) x the 0.30 m workspace ...
+  edge_theta_deg: [45.0, 60.0]  # ... polar angle ~ U(pi/4, pi/3), azimuth ~ U(0, pi) ...
+  edge_target_z: 0.2  # ... looking at this height (m) over the workspace centre
+  edge_sigma: 0.0008  # m: the Edge protocol's Gaussian depth noise
+  # auto: each view's own (overhead: calibrated, perception/render.py; side: dex, GIGA's; edge: gaussian, Edge's)
+  noise: auto  # | calibrated | dex | gaussian | none
 execution:  # VGN's open-loop grasp
   pregrasp: 0.05  # m back along the approach; contact there is a failure
   lift: 0.10  # m
   success_opening: 0.1  # held: the fingers stay open more than this share of max_opening
-  max_failures: 2  # a round ends after this many failures in a row
-  max_attempts: 20  # ... or this many attempts
+  max_failures: 2  # a round ends after this many failures in a row (protocol.max_attempts: in all)
 arm:  # the scene paper's PUMA560 (the reach filter, simulate.py puma560=true)
   base_xyz: [-0.55, 0.0, -0.35]  # m: the arm's base in the world (table top z = 0, workspace centre at 0)
   base_yaw_deg: 0.0
@@ -47,3 +53,15 @@ top_down:  # how the top-down planners' image grasps become executed grasps (eve
   grasp_depth: 0.005  # m below the highest point under the open fingers (tuned on train meshes)
   table_clearance: 0.005  # m kept between the fingertips and the table
   collision_check: true  # rank last the grasps whose open fingers or palm would land on the depth cloud
+protocol:  # which benchmark the physics reproduces: conf/protocol/ (python simulate.py protocol=vgn)
+  name: strict
+  objects: ycb  # true-scale YCB meshes with V-HACD collision shapes (sim/objects.py)
+  hand: parallel_jaw  # sim/assets/parallel_jaw.urdf
+  allow_contact: false  # contact on the approach is a failure
+  pregrasp_check: real  # collision detection runs before the pre-grasp contacts are read
+  lift: up  # the hand lifts straight up
+  success: lift_check  # held after the lift, and the object's lowest point lift_check above the table
+  lift_check: 0.02  # m
+  max_attempts: 20  # a round's attempts at most
+  packed_scale: [0.7, 0.9]  # VGN's objects only: the scale each object is loaded at, packed ...
+  pile_scale: [0.8, 1.0]  # ... and pile

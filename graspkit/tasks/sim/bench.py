@@ -70,6 +70,21 @@ def mesh_set(cfg: SimConfig, meshes_dir: Path, which: str = "test", test_every: 
     return graspable(assets, cfg.gripper.max_opening)
 
 
+def object_set(cfg: SimConfig, scene: str, which: str, meshes_dir: Path, test_every: int = 4) -> tuple[dict, list[str]]:
+    """The objects a job uses: under VGN's protocols VGN's URDF set for the scene type
+    (data/vgn_objects/<packed|pile>/<train|test>), else graspkit's graspable YCB meshes."""
+    if cfg.protocol.objects == "vgn":
+        from sim.vgn import DATA, load_urdf_set
+
+        if which not in ("train", "test"):
+            raise GraspkitError(f"meshes must be train or test, not '{which}'")
+        if scene not in ("packed", "pile"):
+            raise GraspkitError(f"protocol {cfg.protocol.name} runs packed or pile scenes, not '{scene}' "
+                                "(single objects: protocol=strict scene=single)")
+        return load_urdf_set(DATA / scene / which), []
+    return mesh_set(cfg, meshes_dir, which, test_every)
+
+
 def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: Path | None, rounds: int = 10,
             n_objects: int = 5, poses: int = 20, pictures: bool = True, reach=None, progress: bool = True) -> dict:
     """One planner on one scene type with one seed; returns its metrics (and writes them)."""
@@ -97,12 +112,13 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     seconds = time.perf_counter() - started
     from benchmarks.common import matmul_gflops
 
-    metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), **summarize(recorder.rows),
+    metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), "protocol": cfg.protocol.name,
+               "view": planner.view, "rounds_run": len(plan), **summarize(recorder.rows),
                "seconds": round(seconds, 1), "reference_gflops": round(matmul_gflops(), 1)}  # the machine, beside its timings
     executed = [r for r in recorder.rows if r.get("executed")]
     if executed:
         metrics["exec_ms_median"] = float(np.median([r["exec_ms"] for r in executed]))
-        metrics["plan_ms_median"] = float(np.median([r["plan_ms"] for r in recorder.rows]))
+        metrics["plan_ms_median"] = float(np.median([r["plan_ms"] for r in recorder.rows if "plan_ms" in r]))
     if out is not None:
         with open(out / "rounds.csv", "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=["planner", "scene", "round_seed", "objects", "attempts", "successes",
@@ -198,6 +214,14 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
     reference = (f"reference: 2048² fp32 matmul on 2 threads, {np.median(recorded):.0f} GFLOP/s (median of the "
                  f"{len(recorded)} jobs that recorded it)" if recorded else reference_line())
     footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference}\n"
+    if any(j.get("protocol", "strict") != "strict" for j in jobs):
+        from graspkit.tasks.sim.vgn_table import vgn_table
+
+        text = vgn_table(jobs) + "\nFailures by cause (all jobs):\n\n" + causes_table(jobs) + footer
+        (sweep / "sim_table.md").write_text(text)
+        (sweep / "sim_readme.md").write_text(vgn_table(jobs) + footer)
+        (sweep / "summary.json").write_text(json.dumps(jobs, indent=2, sort_keys=True) + "\n")
+        return sweep / "sim_table.md"
     text = table(jobs) + "\nFailures by cause (all scene types and seeds):\n\n" + causes_table(jobs) + footer
     (sweep / "sim_table.md").write_text(text)
     # the README's part: the table without the failures by cause (those stay in sim_table.md)
@@ -267,8 +291,14 @@ def main(argv=None) -> None:
 
 def one_line(m: dict) -> str:
     gsr = "no attempt" if m["gsr"] is None else f"{100 * m['gsr']:.1f} %"
-    return (f"{m['planner']} {m['scene']} seed {m['seed']}: GSR {gsr}, DR {100 * m['dr']:.1f} % "
-            f"({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
+    line = (f"{m['planner']} {m.get('protocol', 'strict')} {m['scene']} ({m.get('view', '?')} view) seed {m['seed']}: "
+            f"GSR {gsr}, DR {100 * m['dr']:.1f} % ({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
+    if m.get("lifted_share") is not None:
+        line += f", {100 * m['lifted_share']:.0f} % of successes lifted 2 cm"
+    if "plan_ms_median" in m:
+        line += (f"; {m['plan_ms_median']:.0f} ms per plan, {m['exec_ms_median']:.0f} ms per execution "
+                 f"(matmul reference {m.get('reference_gflops', 0):.0f} GFLOP/s)")
+    return line
 
 
 def _slug(name: str) -> str:
@@ -298,11 +328,36 @@ def label_job(cfg, sim_cfg: SimConfig) -> float:
     return float(len(manifest["shards"]))
 
 
+def make_planner(cfg, sim_cfg: SimConfig):
+    """The job's planner: a name, a key of `planners`, an import path, an export folder, or a
+    planner config with `_target_` (instantiated by Hydra); `view` overrides the one it works from."""
+    from omegaconf import DictConfig
+
+    from graspkit.tasks.sim.planners import check_planner, load_planner
+
+    spec = cfg.planner
+    if isinstance(spec, str) and cfg.get("planners") and spec in cfg.planners:
+        spec = cfg.planners[spec]
+    if isinstance(spec, DictConfig):
+        if "_target_" not in spec:
+            raise GraspkitError("a planner config needs a _target_ (an import path to the planner's class)")
+        from hydra.utils import instantiate
+
+        planner = check_planner(instantiate(spec), str(spec._target_))
+    else:
+        planner = load_planner(str(spec), top_down(sim_cfg))
+    if cfg.get("view"):
+        from sim.camera import VIEWS
+
+        if cfg.view not in VIEWS:
+            raise GraspkitError(f"unknown view '{cfg.view}' ({', '.join(VIEWS)})")
+        planner.view = str(cfg.view)
+    return planner
+
+
 def hydra_job(cfg) -> float:
     """simulate.py: one planner, one scene type, one seed, into the Hydra run folder."""
     from omegaconf import OmegaConf
-
-    from graspkit.tasks.sim.planners import load_planner
 
     section = OmegaConf.to_container(cfg.sim, resolve=True)
     sim_cfg = SimConfig.from_dict(section)
@@ -310,11 +365,8 @@ def hydra_job(cfg) -> float:
         return label_job(cfg, sim_cfg)
     if cfg.get("mode", "benchmark") != "benchmark":
         raise GraspkitError(f"mode must be benchmark or labels, not {cfg.mode!r}")
-    spec = str(cfg.planners.get(cfg.planner, cfg.planner)) if cfg.get("planners") else str(cfg.planner)
-    planner = load_planner(spec, top_down(sim_cfg))
-    if cfg.get("view"):
-        planner.view = str(cfg.view)
-    assets, left_out = mesh_set(sim_cfg, Path(cfg.meshes_dir), str(cfg.meshes), int(cfg.test_every))
+    planner = make_planner(cfg, sim_cfg)
+    assets, left_out = object_set(sim_cfg, str(cfg.scene), str(cfg.meshes), Path(cfg.meshes_dir), int(cfg.test_every))
     out = Path(cfg.paths.output_dir)
     metrics = run_job(planner, str(cfg.scene), int(cfg.seed), sim_cfg, assets, out, int(cfg.rounds), int(cfg.objects),
                       int(cfg.poses), bool(cfg.pictures), load_reach(sim_cfg) if cfg.get("puma560") else None)
@@ -322,6 +374,8 @@ def hydra_job(cfg) -> float:
 
     metrics["left_out"] = left_out
     metrics["meshes"] = sorted(assets)
+    metrics["object_set"] = (f"vgn {cfg.scene}/{cfg.meshes}" if sim_cfg.protocol.objects == "vgn"
+                             else f"ycb {cfg.meshes}")
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
     (out / "environment.json").write_text(json.dumps(environment(), indent=2, sort_keys=True) + "\n")
     print(one_line(metrics))

@@ -127,19 +127,54 @@ class Grasp2DPlanner:
         return self.top_down.keep_clear([g for g in grasps if g is not None], cloud)
 
 
+def import_planner(spec: str):
+    """`package.module:Class` (or `package.module.Class`): any object meeting sim.protocol.Planner,
+    made with no arguments. It gets a `name` (the spec) and a `view` (side) where it has none."""
+    import importlib
+
+    module, sep, attr = spec.partition(":")
+    if not sep:
+        module, _, attr = spec.rpartition(".")
+    try:
+        made = getattr(importlib.import_module(module), attr)()
+    except (ImportError, AttributeError) as exc:
+        raise GraspkitError(f"planner '{spec}': cannot import it ({exc})") from None
+    except TypeError as exc:
+        raise GraspkitError(f"planner '{spec}': cannot make it with no arguments ({exc})") from None
+    return check_planner(made, spec)
+
+
+def check_planner(planner, spec: str):
+    if not callable(getattr(planner, "plan", None)):
+        raise GraspkitError(f"planner '{spec}' has no plan(sensor, rng) method (sim.protocol.Planner)")
+    if not getattr(planner, "name", None):
+        planner.name = spec
+    if not getattr(planner, "view", None):
+        planner.view = "side"
+    return planner
+
+
 def load_planner(spec: str, top_down: TopDown | None = None):
-    """A planner from its name: `highest`, `random` (`random:8`: 8 collision-checked samples), or
-    an export folder of a task that plans grasps (scene, grasp2d). Anything else is a one-line error."""
+    """A planner from its name: `highest`, `random` (`random:8`: 8 collision-checked samples),
+    `antipodal` (sim/antipodal.py), an import path (`my_pkg.my_module:MyPlanner`), or an export
+    folder of a task that plans grasps (scene, grasp2d). Anything else is a one-line error."""
     kind, sep, count = spec.partition(":")
+    if spec == "antipodal":
+        from sim.antipodal import AntipodalPlanner
+
+        return AntipodalPlanner()
     if kind in TRIVIAL:
         if sep and not count.isdigit():
             raise GraspkitError(f"planner '{spec}': the candidates after ':' must be a whole number")
         return TrivialPlanner(kind, top_down, candidates=int(count) if sep else 1)
+    if sep and "/" not in spec:
+        return import_planner(spec)
     folder = Path(spec)
     from graspkit import export as ex
 
     if not folder.exists():
-        raise GraspkitError(f"planner '{spec}' is neither {' nor '.join(TRIVIAL)} nor an export folder")
+        raise GraspkitError(f"planner '{spec}' is neither {' nor '.join(TRIVIAL)} nor antipodal nor an import path "
+                            "(package.module:Class) nor an export folder")
     meta = ex.read_meta(folder)
     task = meta.get("task")
     if task == "scene":

@@ -1,0 +1,7 @@
+# @package _global_
+# One cell of the VGN table: protocol=vgn_checked, packed scenes, the edge view.
+defaults:
+  - override /protocol: vgn_checked
+
+scene: packed
+view: edge

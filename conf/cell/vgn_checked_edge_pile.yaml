@@ -1,0 +1,7 @@
+# @package _global_
+# One cell of the VGN table: protocol=vgn_checked, pile scenes, the edge view.
+defaults:
+  - override /protocol: vgn_checked
+
+scene: pile
+view: edge

@@ -1,0 +1,71 @@
+"""The physics table under VGN's protocols (python simulate.py -m experiment=sim_vgn): every
+planner on VGN's packed and pile test sets under GIGA's protocol (one side view, dex noise) and
+the Edge protocol's view, with VGN's quirky pre-grasp check (vgn) and a real one (vgn_checked),
+beside the strict single-object column and the published rows, marked as theirs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# Published GSR / DR (%) on VGN's object sets; (protocol, planner): {scene: (gsr, dr)}, source
+PUBLISHED = [
+    ("GIGA", "VGN", {"packed": (74.5, 79.2), "pile": (60.7, 44.0)}, "GIGA Table I"),
+    ("GIGA", "GIGA-HR", {"packed": (87.9, 86.0), "pile": (69.8, 51.1)}, "GIGA Table I"),
+    ("GIGA", "EquiIGD", {"packed": (97.4, 91.4), "pile": (78.6, 78.0)}, "EquiVG Table I"),
+    ("Edge", "EdgeGraspNet", {"packed": (92.0, 94.8), "pile": (89.9, 92.8)}, "Edge Grasp Network Table I"),
+    ("Edge", "OrbitGrasp", {"packed": (98.3, 98.8), "pile": (96.7, 97.9)}, "OrbitGrasp Table 1"),
+]
+VIEW_PROTOCOL = {"side": "GIGA", "edge": "Edge"}
+
+
+def _cell(js: list[dict], key: str) -> str:
+    a = 100 * np.asarray([j[key] for j in js if j.get(key) is not None], float)
+    if not len(a):
+        return ""
+    return f"{a.mean():.1f} ± {a.std():.1f}" if len(a) > 1 else f"{a.mean():.1f}"
+
+
+def vgn_table(jobs: list[dict]) -> str:
+    """Markdown: a row per planner and protocol (vgn, vgn_checked); per view (GIGA's side, Edge's)
+    packed and pile GSR / DR and the share of successes that also pass the lift check; the strict
+    single-object success; then the published rows."""
+    views = [v for v in ("side", "edge") if any(j.get("view") == v for j in jobs)]
+    rows = sorted({(j["planner"], j.get("protocol", "strict")) for j in jobs if j.get("protocol", "strict") != "strict"})
+    head = ["planner", "protocol"]
+    for v in views:
+        for scene in ("packed", "pile"):
+            head += [f"{VIEW_PROTOCOL[v]} {scene} GSR", f"{VIEW_PROTOCOL[v]} {scene} DR", f"{VIEW_PROTOCOL[v]} {scene} lifted"]
+    head.append("strict single objects")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    rounds = set()
+    for planner, protocol in rows:
+        cells = [planner, protocol]
+        for v in views:
+            for scene in ("packed", "pile"):
+                js = [j for j in jobs if (j["planner"], j.get("protocol"), j.get("view"), j["scene"]) ==
+                      (planner, protocol, v, scene)]
+                rounds |= {(j.get("rounds_run"), len(js)) for j in js}
+                cells += [_cell(js, "gsr"), _cell(js, "dr"), _cell(js, "lifted_share")]
+        single = [j for j in jobs if j["planner"] == planner and j["scene"] == "single" and j.get("protocol", "strict") == "strict"]
+        cells.append(_cell(single, "dr"))
+        lines.append("| " + " | ".join(cells) + " |")
+    for proto, name, figures, source in PUBLISHED:
+        if not any(VIEW_PROTOCOL[v] == proto for v in views):
+            continue
+        cells = [f"{name} †", f"{proto} ({source})"]
+        for v in views:
+            for scene in ("packed", "pile"):
+                ours = VIEW_PROTOCOL[v] == proto
+                cells += [f"{figures[scene][0]}" if ours else "", f"{figures[scene][1]}" if ours else "", ""]
+        cells.append("")
+        lines.append("| " + " | ".join(cells) + " |")
+    per = ", ".join(f"{r} rounds x {n} seeds" for r, n in sorted(rounds, key=str) if r)
+    caption = (f"\nGSR / DR (%) mean ± std over seeds; {per or 'no rounds'} per cell, 5 objects per round; VGN's "
+               "packed/test (16) and pile/test (40) object sets. GIGA: VGN's clutter removal with GIGA's one side view "
+               "and dex noise; Edge: the same execution from the Edge Grasp Network's random view with 0.8 mm Gaussian "
+               "noise (Edge's own execution, with its shake test, is not reproduced). **vgn** reproduces VGN's code as "
+               "the published rows ran it, quirks included: its pre-grasp check reads the contacts before collision "
+               "detection runs, so a hand placed inside an object passes; **vgn_checked** runs that check. *lifted*: the "
+               "share of the counted successes whose object's lowest point ended 2 cm above the table. "
+               "† published figures of other systems, their numbers, not ours.\n")
+    return "\n".join(lines) + "\n" + caption

@@ -1,0 +1,219 @@
+"""A 6-DoF antipodal grasp sampler, nothing learned: the baseline every learned planner must beat.
+
+From one depth image and its camera, as every planner works:
+
+1. **Observation.** The depth's points in the workspace above the table, downsampled to
+   `voxel` with normals (open3d, oriented towards the camera), and a TSDF of the workspace
+   (open3d's `UniformTSDFVolume`, `tsdf_resolution`^3 over the 0.30 m cube, truncation 4 voxels).
+2. **Candidates** as VGN and GPD sample them: a surface point p with normal n (n_z > -0.1),
+   the approach along -n, `yaws` rotations about it, and the grasp point `depths` behind the
+   surface along the approach.
+3. **Score** from the points between the fingers (the closing region: the finger width by the
+   finger length by the opening): the grasp is re-centred between the two outermost points along
+   the closing axis; it needs `min_points` there and an extent the opening holds with `margin`
+   each side; its score is the antipodality (the share of points at each side whose normal lies
+   within `friction_deg` of the closing axis), plus `top_weight` x how far the approach points
+   down, plus `fill_weight` x how far the fingers reach over the points.
+4. **Collision check** of the best candidates against the TSDF with the hand's geometry (the
+   Panda's fingers and palm, swept from the pre-grasp pose 5 cm back): any hand point at an
+   observed voxel behind a surface (TSDF < 0), or a fingertip under the table, rejects it.
+
+Grasps are graspkit's (sim/protocol.py `Grasp`: x the closing direction, the pad middle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.protocol import Grasp, SensorInput
+
+# the Panda hand in graspkit's grasp frame (origin the pad middle, x closing, z approach), metres
+FINGER_WIDTH = 0.021  # along y
+FINGER_THICKNESS = 0.0264  # along x, outside the opening
+FINGER_Z = (-0.025, 0.029)  # finger base to fingertip
+PALM = ((-0.104, 0.104), (-0.0316, 0.0316), (-0.109, -0.0174))  # x, y, z extents
+PREGRASP = 0.05
+
+
+@dataclass
+class AntipodalConfig:
+    workspace: float = 0.30  # m: the square workspace centred on the origin, the table top z = 0
+    voxel: float = 0.004  # m: the cloud's downsampling
+    tsdf_resolution: int = 80  # TSDF voxels per side of the 0.30 m workspace cube
+    points: int = 192  # surface points sampled per plan
+    yaws: int = 6  # rotations about the approach over pi (VGN's 6)
+    depths: tuple = (0.005, 0.015, 0.025)  # m: the grasp point behind the surface point along the approach
+    max_opening: float = 0.08
+    margin: float = 0.006  # m kept between the extent held and each finger
+    min_points: int = 6  # points between the fingers at least
+    friction_deg: float = 30.0  # a normal within this of the closing axis counts as antipodal
+    top_weight: float = 0.3  # score per unit of approach pointing down
+    fill_weight: float = 0.3  # score for fingers that reach over the points between them
+    checked: int = 3000  # candidates collision-checked at most, in score order
+    keep: int = 5  # grasps returned
+
+
+def _rotations(z: np.ndarray, yaws: int) -> np.ndarray:
+    """(yaws, 3, 3) frames with approach z and closing axes x spread over pi about it."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x0 = np.cross(z, a)
+    x0 /= np.linalg.norm(x0)
+    y0 = np.cross(z, x0)
+    out = np.empty((yaws, 3, 3))
+    for k, t in enumerate(np.arange(yaws) * np.pi / yaws):
+        x = np.cos(t) * x0 + np.sin(t) * y0
+        out[k] = np.column_stack([x, np.cross(z, x), z])
+    return out
+
+
+def hand_points(opening: float = 0.08, step: float = 0.0075, sweep: float = PREGRASP) -> np.ndarray:
+    """Points filling the open hand's fingers and palm (grasp frame), swept `sweep` back along
+    the approach (the path from the pre-grasp pose)."""
+    def box(lo, hi):
+        axes = [np.arange(a, b + 1e-9, step) if b - a > step else np.array([(a + b) / 2]) for a, b in zip(lo, hi)]
+        return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+
+    half = opening / 2
+    parts = []
+    for side in (-1, 1):
+        xs = sorted((side * half, side * (half + FINGER_THICKNESS)))
+        parts.append(box((xs[0], -FINGER_WIDTH / 2, FINGER_Z[0] - sweep), (xs[1], FINGER_WIDTH / 2, FINGER_Z[1])))
+    parts.append(box((PALM[0][0], PALM[1][0], PALM[2][0] - sweep), (PALM[0][1], PALM[1][1], PALM[2][1])))
+    return np.concatenate(parts)
+
+
+def _hand_corners(opening: float = 0.08, sweep: float = PREGRASP) -> np.ndarray:
+    half = opening / 2
+    boxes = [((half, half + FINGER_THICKNESS), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
+             ((-half - FINGER_THICKNESS, -half), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
+             (PALM[0], PALM[1], (PALM[2][0] - sweep, PALM[2][1]))]
+    return np.array([[x, y, z] for bx, by, bz in boxes for x in bx for y in by for z in bz])
+
+
+HAND_CORNERS = _hand_corners()
+
+
+class Observation3D:
+    """The cloud (points, normals) and the TSDF of one depth image over the workspace."""
+
+    def __init__(self, sensor: SensorInput, cfg: AntipodalConfig):
+        import open3d as o3d
+
+        from perception.geometry import backproject
+
+        self.cfg = cfg
+        T = np.asarray(sensor.T_world_camera, float)
+        depth = np.asarray(sensor.depth, np.float32)
+        pts = backproject(depth, sensor.K).reshape(-1, 3)
+        pts = pts[np.isfinite(pts[:, 2])] @ T[:3, :3].T + T[:3, 3]
+        half = cfg.workspace / 2
+        keep = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.004) & (pts[:, 2] < cfg.workspace)
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts[keep]))
+        pcd = pcd.voxel_down_sample(cfg.voxel)
+        if len(pcd.points) >= 3:
+            pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2.5 * cfg.voxel, max_nn=30))
+            pcd.orient_normals_towards_camera_location(T[:3, 3])
+        self.points = np.asarray(pcd.points)
+        self.normals = np.asarray(pcd.normals) if pcd.has_normals() else np.zeros_like(self.points)
+        # the TSDF: the workspace cube from 5 cm under the table top
+        res = int(cfg.tsdf_resolution)
+        self.voxel_size = cfg.workspace / res
+        self.origin = np.array([-half, -half, -0.05])
+        vol = o3d.pipelines.integration.UniformTSDFVolume(
+            length=cfg.workspace, resolution=res, sdf_trunc=4 * self.voxel_size,
+            color_type=o3d.pipelines.integration.TSDFVolumeColorType.NoColor, origin=self.origin.reshape(3, 1))
+        h, w = depth.shape
+        K = np.asarray(sensor.K, float)
+        rgbd = o3d.geometry.RGBDImage.create_from_color_and_depth(
+            o3d.geometry.Image(np.zeros((h, w, 3), np.uint8)), o3d.geometry.Image(np.nan_to_num(depth, nan=0.0)),
+            depth_scale=1.0, depth_trunc=2.0, convert_rgb_to_intensity=False)
+        vol.integrate(rgbd, o3d.camera.PinholeCameraIntrinsic(w, h, K[0, 0], K[1, 1], K[0, 2], K[1, 2]), np.linalg.inv(T))
+        grid = np.asarray(vol.extract_volume_tsdf()).reshape(res, res, res, 2)
+        self.occupied = (grid[..., 1] > 0) & (grid[..., 0] < 0)  # observed, behind a surface
+
+    def collides(self, T_world_grasp: np.ndarray, hand: np.ndarray) -> bool:
+        corners = HAND_CORNERS @ T_world_grasp[:3, :3].T + T_world_grasp[:3, 3]
+        if corners[:, 2].min() < 0.002:  # the hand's boxes reach under the table top (z = 0)
+            return True
+        p = hand @ T_world_grasp[:3, :3].T + T_world_grasp[:3, 3]
+        idx = np.floor((p - self.origin) / self.voxel_size).astype(int)
+        n = self.occupied.shape[0]
+        inside = np.all((idx >= 0) & (idx < n), axis=1)
+        idx = idx[inside]
+        return bool(self.occupied[idx[:, 0], idx[:, 1], idx[:, 2]].any())
+
+
+class AntipodalPlanner:
+    """The antipodal sampler behind `sim.protocol.Planner` (module docstring)."""
+
+    def __init__(self, cfg: AntipodalConfig | None = None, view: str = "side", name: str = "antipodal"):
+        self.cfg = cfg or AntipodalConfig()
+        self.view = view
+        self.name = name
+        self._hand = hand_points(self.cfg.max_opening)
+
+    def candidates(self, obs: Observation3D, rng) -> list[tuple[float, np.ndarray, float]]:
+        """(score, T_world_grasp, width) of every candidate that holds points, best first."""
+        from scipy.spatial import cKDTree
+
+        cfg = self.cfg
+        pts, nrm = obs.points, obs.normals
+        if len(pts) < cfg.min_points:
+            return []
+        ok = np.flatnonzero(nrm[:, 2] > -0.1)
+        if not len(ok):
+            return []
+        chosen = rng.choice(ok, size=min(cfg.points, len(ok)), replace=False)
+        tree = cKDTree(pts)
+        reach = np.hypot(cfg.max_opening / 2, FINGER_Z[1] + max(cfg.depths)) + 0.01
+        cos_f = np.cos(np.radians(cfg.friction_deg))
+        half_open = cfg.max_opening / 2
+        out = []
+        for i in chosen:
+            p, n = pts[i], nrm[i]
+            z = -n / np.linalg.norm(n)
+            near = np.asarray(tree.query_ball_point(p, reach + max(cfg.depths)))
+            if len(near) < cfg.min_points:
+                continue
+            q, qn = pts[near] - p, nrm[near]
+            for R in _rotations(z, cfg.yaws):
+                local = q @ R  # columns of R: x closing, y, z approach
+                ln = qn @ R
+                for d in cfg.depths:
+                    lz = local[:, 2] - d
+                    # every point the closed span of the hand sweeps (between and under the fingers)
+                    region = (np.abs(local[:, 1]) <= FINGER_WIDTH / 2) & (lz >= FINGER_Z[0]) & (lz <= FINGER_Z[1]) & \
+                             (np.abs(local[:, 0]) <= half_open + FINGER_THICKNESS)
+                    if region.sum() < cfg.min_points:
+                        continue
+                    xs = local[region, 0]
+                    lo, hi = xs.min(), xs.max()
+                    width = hi - lo
+                    if width + 2 * cfg.margin > cfg.max_opening:
+                        continue
+                    centre = (lo + hi) / 2
+                    # antipodality: normals at each side within the friction cone of the closing axis
+                    xn = ln[region, 0]
+                    side_hi = xs > hi - 0.006
+                    side_lo = xs < lo + 0.006
+                    anti = 0.5 * (np.mean(xn[side_hi] > cos_f) + np.mean(xn[side_lo] < -cos_f))
+                    fill = min(1.0, (FINGER_Z[1] - lz[region].min()) / (FINGER_Z[1] - FINGER_Z[0]))
+                    score = anti + cfg.top_weight * max(0.0, -z[2]) + cfg.fill_weight * fill
+                    T = np.eye(4)
+                    T[:3, :3] = R
+                    T[:3, 3] = p + R @ np.array([centre, 0.0, d])
+                    out.append((float(score), T, float(min(width + 2 * cfg.margin, cfg.max_opening))))
+        out.sort(key=lambda t: -t[0])
+        return out
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        obs = Observation3D(sensor, self.cfg)
+        grasps = []
+        for score, T, width in self.candidates(obs, rng)[: self.cfg.checked]:
+            if not obs.collides(T, self._hand):
+                grasps.append(Grasp(T, width, score))
+                if len(grasps) >= self.cfg.keep:
+                    break
+        return grasps
