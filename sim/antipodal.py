@@ -45,12 +45,17 @@ class AntipodalConfig:
     points: int = 192  # surface points sampled per plan
     yaws: int = 6  # rotations about the approach over pi (VGN's 6)
     depths: tuple = (0.005, 0.015, 0.025)  # m: the grasp point behind the surface point along the approach
+    tip_clearance: float = 0.005  # m: the fingertips stop this far over the table
     max_opening: float = 0.08
     margin: float = 0.006  # m kept between the extent held and each finger
+    band: float = FINGER_WIDTH  # m: the width (across the closing axis) of the band whose points the fingers must clear
     min_points: int = 6  # points between the fingers at least
     friction_deg: float = 30.0  # a normal within this of the closing axis counts as antipodal
     top_weight: float = 0.3  # score per unit of approach pointing down
     fill_weight: float = 0.3  # score for fingers that reach over the points between them
+    both_sides: bool = False  # antipodality: the worse side's (True) or the mean of both sides'
+    width_weight: float = 0.0  # score lost per unit of the opening the extent held takes
+    table_scale: bool = True  # rescale the depth so that the table reads z = 0 (undoes a global depth scale)
     checked: int = 3000  # candidates collision-checked at most, in score order
     keep: int = 5  # grasps returned
 
@@ -84,6 +89,28 @@ def hand_points(opening: float = 0.08, step: float = 0.0075, sweep: float = PREG
     return np.concatenate(parts)
 
 
+def table_scale(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -> float:
+    """The factor that puts the table back at z = 0: GIGA's dex noise scales the whole depth image
+    by one Gamma(1000, 0.001) draw (about 3 %, 2 cm at 0.6 m). Per reading, the scale at which it
+    would lie on the table plane; the table's readings are the sharpest peak of those (objects read
+    nearer, the background is absent). 1.0 where no peak is found."""
+    from perception.geometry import backproject
+
+    rays = backproject(np.ones_like(depth), K).reshape(-1, 3) @ T_world_camera[:3, :3].T
+    d = depth.reshape(-1)
+    ok = np.isfinite(d) & (rays[:, 2] < -1e-3)
+    if ok.sum() < 100:
+        return 1.0
+    s = -T_world_camera[2, 3] / (rays[ok, 2] * d[ok])
+    s = s[(s > 0.85) & (s < 1.15)]
+    if len(s) < 100:
+        return 1.0
+    hist, edges = np.histogram(s, bins=300, range=(0.85, 1.15))
+    k = int(np.argmax(hist))
+    near = s[(s >= edges[max(k - 2, 0)]) & (s <= edges[min(k + 3, len(edges) - 1)])]
+    return float(np.median(near))
+
+
 def _hand_corners(opening: float = 0.08, sweep: float = PREGRASP) -> np.ndarray:
     half = opening / 2
     boxes = [((half, half + FINGER_THICKNESS), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
@@ -106,6 +133,8 @@ class Observation3D:
         self.cfg = cfg
         T = np.asarray(sensor.T_world_camera, float)
         depth = np.asarray(sensor.depth, np.float32)
+        if cfg.table_scale:
+            depth = depth * table_scale(depth, sensor.K, T)
         pts = backproject(depth, sensor.K).reshape(-1, 3)
         pts = pts[np.isfinite(pts[:, 2])] @ T[:3, :3].T + T[:3, 3]
         half = cfg.workspace / 2
@@ -181,10 +210,14 @@ class AntipodalPlanner:
             for R in _rotations(z, cfg.yaws):
                 local = q @ R  # columns of R: x closing, y, z approach
                 ln = qn @ R
-                for d in cfg.depths:
+                depths = cfg.depths
+                if R[2, 2] < -1e-3:  # approaching downwards: no deeper than keeps the fingertips over the table
+                    deepest = (cfg.tip_clearance - p[2]) / R[2, 2] - FINGER_Z[1]
+                    depths = sorted({min(d, deepest) for d in cfg.depths})
+                for d in depths:
                     lz = local[:, 2] - d
                     # every point the closed span of the hand sweeps (between and under the fingers)
-                    region = (np.abs(local[:, 1]) <= FINGER_WIDTH / 2) & (lz >= FINGER_Z[0]) & (lz <= FINGER_Z[1]) & \
+                    region = (np.abs(local[:, 1]) <= cfg.band / 2) & (lz >= FINGER_Z[0]) & (lz <= FINGER_Z[1]) & \
                              (np.abs(local[:, 0]) <= half_open + FINGER_THICKNESS)
                     if region.sum() < cfg.min_points:
                         continue
@@ -198,9 +231,11 @@ class AntipodalPlanner:
                     xn = ln[region, 0]
                     side_hi = xs > hi - 0.006
                     side_lo = xs < lo + 0.006
-                    anti = 0.5 * (np.mean(xn[side_hi] > cos_f) + np.mean(xn[side_lo] < -cos_f))
+                    a_hi, a_lo = np.mean(xn[side_hi] > cos_f), np.mean(xn[side_lo] < -cos_f)
+                    anti = min(a_hi, a_lo) if cfg.both_sides else 0.5 * (a_hi + a_lo)
                     fill = min(1.0, (FINGER_Z[1] - lz[region].min()) / (FINGER_Z[1] - FINGER_Z[0]))
-                    score = anti + cfg.top_weight * max(0.0, -z[2]) + cfg.fill_weight * fill
+                    score = anti + cfg.top_weight * max(0.0, -z[2]) + cfg.fill_weight * fill - \
+                        cfg.width_weight * (width + 2 * cfg.margin) / cfg.max_opening
                     T = np.eye(4)
                     T[:3, :3] = R
                     T[:3, 3] = p + R @ np.array([centre, 0.0, d])
