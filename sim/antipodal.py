@@ -11,7 +11,7 @@ From one depth image and its camera, as every planner works:
 3. **Score** from the points between the fingers (the closing region: the finger width by the
    finger length by the opening): the grasp is re-centred between the two outermost points along
    the closing axis; it needs `min_points` there and an extent the opening holds with `margin`
-   each side; its score is the antipodality (the share of points at each side whose normal lies
+   each side, and no point where the palm would press; its score is the antipodality (the share of points at each side whose normal lies
    within `friction_deg` of the closing axis), plus `top_weight` x how far the approach points
    down, plus `fill_weight` x how far the fingers reach over the points.
 4. **Collision check** of the best candidates against the TSDF with the hand's geometry (the
@@ -56,8 +56,9 @@ class AntipodalConfig:
     both_sides: bool = False  # antipodality: the worse side's (True) or the mean of both sides'
     width_weight: float = 0.0  # score lost per unit of the opening the extent held takes
     table_scale: bool = True  # rescale the depth so that the table reads z = 0 (undoes a global depth scale)
+    palm_margin: float = 0.003  # m kept between the palm and the points between the fingers
     checked: int = 3000  # candidates collision-checked at most, in score order
-    keep: int = 5  # grasps returned
+    keep: int = 3  # grasps returned, best first
 
 
 def _rotations(z: np.ndarray, yaws: int) -> np.ndarray:
@@ -220,6 +221,8 @@ class AntipodalPlanner:
                     region = (np.abs(local[:, 1]) <= cfg.band / 2) & (lz >= FINGER_Z[0]) & (lz <= FINGER_Z[1]) & \
                              (np.abs(local[:, 0]) <= half_open + FINGER_THICKNESS)
                     if region.sum() < cfg.min_points:
+                        continue
+                    if (lz[region] < PALM[2][1] + cfg.palm_margin).any():  # the palm would press on them
                         continue
                     xs = local[region, 0]
                     lo, hi = xs.min(), xs.max()
