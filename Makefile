@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock lock-check cornell-pretrained train test test-fast test-notebooks test-slow test-newest benchmark sim-exports sim-table clean
+.PHONY: setup debs lock lock-check cornell-pretrained train test test-fast test-notebooks test-slow test-newest benchmark sim-exports sim-table sim-vgn-table clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -110,6 +110,11 @@ cornell-pretrained: setup
 	  model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_RGB)
 	$(PY) train.py experiment=paper_grasp2d model=grasp_unet model.module.init_from=$(abspath $(SIM_RGB)) \
 	  export=false hydra.run.dir=logs/grasp2d_simpre_e30
+
+# VGN's benchmark (protocol vgn and vgn_checked, GIGA's and Edge's views, VGN's test sets), nothing to train
+sim-vgn-table: setup
+	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_vgn
+	$(PY) scripts/readme_results.py sim_vgn logs/sim_vgn
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

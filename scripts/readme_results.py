@@ -31,7 +31,20 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
 
 # experiments whose folder holds the README's table as it stands: experiment -> (table file, command)
 SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene_clutter hydra.run.dir=logs/{run}"),
-               "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}")}
+               "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}"),
+               "sim_vgn": ("sim_readme.md", "python simulate.py -m experiment=sim_vgn hydra.sweep.dir=logs/{run}")}
+
+
+def run_command(run: Path, default: str) -> str:
+    """The command a sweep ran, from the overrides its multirun.yaml records (else `default`)."""
+    import yaml
+
+    saved = run / "multirun.yaml"
+    if not saved.is_file():
+        return default
+    task = (yaml.safe_load(saved.read_text()).get("hydra") or {}).get("overrides", {}).get("task") or []
+    quoted = [f"'{t}'" if any(c in t for c in ",()[] ") else t for t in task]
+    return "python simulate.py -m " + " ".join(quoted + [f"hydra.sweep.dir=logs/{run.name}"])
 
 
 # single runs whose block lives in an experiment record rather than the README
@@ -43,6 +56,8 @@ def single_run(name: str, run: Path, readme: Path | None = None) -> None:
     file, command = SINGLE_RUNS[name]
     readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
+    if name == "sim_vgn":
+        command = run_command(run, command)
     table = run / file
     if not table.is_file():
         sys.exit(f"error: {table} not found (run {command} first)")

@@ -164,7 +164,7 @@ def test_an_export_that_gives_no_grasps_is_a_one_line_error(tmp_path):
     line = one_line_error_in_process(main, str(export), "--rounds", "1")
     assert "'text' export gives no grasps" in line
     line = one_line_error_in_process(main, "nowhere/export", "--rounds", "1")
-    assert "neither highest nor random nor an export folder" in line
+    assert "neither highest nor random nor antipodal" in line
 
 
 @pytest.mark.slow

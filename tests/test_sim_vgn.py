@@ -260,3 +260,29 @@ def test_one_vgn_job_by_name(tmp_path):
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert {"gsr", "dr", "lifted_share"} <= set(m) and m["protocol"] == "vgn" and m["view"] == "edge"
     assert m["object_set"] == "vgn packed/train"
+
+
+def test_a_planner_config_with_a_target_and_vgn_object_sets():
+    from omegaconf import OmegaConf
+
+    from graspkit.errors import GraspkitError
+    from graspkit.tasks.sim.bench import make_planner, object_set
+
+    cfg = OmegaConf.create({"planner": {"_target_": "tests.test_sim_vgn.TinyPlanner"}, "planners": {}, "view": "edge"})
+    planner = make_planner(cfg, vgn_cfg())
+    assert isinstance(planner, TinyPlanner) and planner.view == "edge"
+    assets, _ = object_set(vgn_cfg(), "pile", "test", ROOT / "data" / "ycb_meshes")
+    assert len(assets) == 40
+    with pytest.raises(GraspkitError, match="packed or pile"):
+        object_set(vgn_cfg(), "single", "test", ROOT / "data" / "ycb_meshes")
+
+
+def test_the_tuning_script_composes_protocols_as_simulate_does():
+    from hydra import compose, initialize_config_dir
+
+    from scripts.tune_antipodal import protocol_config
+
+    for name in ("strict", "vgn", "vgn_checked"):
+        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+            composed = SimConfig.from_dict(dict(compose("simulate", overrides=[f"protocol={name}"]).sim))
+        assert protocol_config(name) == composed

@@ -59,6 +59,15 @@ def vgn_table(jobs: list[dict]) -> str:
                 cells += [f"{figures[scene][0]}" if ours else "", f"{figures[scene][1]}" if ours else "", ""]
         cells.append("")
         lines.append("| " + " | ".join(cells) + " |")
+    speed = []
+    for planner in sorted({p for p, _ in rows}):
+        js = [j for j in jobs if j["planner"] == planner and "plan_ms_median" in j]
+        if js:
+            speed.append(f"{planner} {np.median([j['plan_ms_median'] for j in js]):.0f} ms per plan, "
+                         f"{np.median([j['exec_ms_median'] for j in js]):.0f} ms per execution")
+    ref = [j["reference_gflops"] for j in jobs if "reference_gflops" in j]
+    speed_line = (f"\nSpeed (medians over jobs, 1 process per job, 2 jobs at a time): {'; '.join(speed)}; 2048² fp32 "
+                  f"matmul reference {np.median(ref):.0f} GFLOP/s on 2 threads.\n") if speed and ref else ""
     per = ", ".join(f"{r} rounds x {n} seeds" for r, n in sorted(rounds, key=str) if r)
     caption = (f"\nGSR / DR (%) mean ± std over seeds; {per or 'no rounds'} per cell, 5 objects per round; VGN's "
                "packed/test (16) and pile/test (40) object sets. GIGA: VGN's clutter removal with GIGA's one side view "
@@ -68,4 +77,4 @@ def vgn_table(jobs: list[dict]) -> str:
                "detection runs, so a hand placed inside an object passes; **vgn_checked** runs that check. *lifted*: the "
                "share of the counted successes whose object's lowest point ended 2 cm above the table. "
                "† published figures of other systems, their numbers, not ours.\n")
-    return "\n".join(lines) + "\n" + caption
+    return "\n".join(lines) + "\n" + caption + speed_line

@@ -1,0 +1,84 @@
+"""The antipodal sampler's settings on VGN's train sets (never the test sets): rounds of clutter
+removal under a protocol, with AntipodalConfig fields overridden, GSR / DR and failure causes.
+
+    python scripts/tune_antipodal.py --scene pile --view side --rounds 12 --set table_scale=false
+    python scripts/tune_antipodal.py --scene single --set margin=0.01        (strict, YCB train meshes)
+
+Round r is scene 500000 + r (the benchmark's test rounds are seed * 100000 + r with seed < 5).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import numpy as np
+import yaml
+
+from graspkit import REPO_ROOT
+from graspkit.errors import GraspkitError, run_cli
+
+
+def protocol_sections(name: str) -> dict:
+    """conf/protocol/<name>.yaml's sim sections, over those of the protocols it names as defaults."""
+    path = REPO_ROOT / "conf" / "protocol" / f"{name}.yaml"
+    if not path.is_file():
+        raise GraspkitError(f"no protocol '{name}' (conf/protocol/)")
+    body = yaml.safe_load(path.read_text()) or {}
+    out: dict = {}
+    for parent in body.get("defaults", []):
+        if isinstance(parent, str) and parent != "_self_":
+            for section, values in protocol_sections(parent).items():
+                out.setdefault(section, {}).update(values)
+    for section, values in (body.get("sim") or {}).items():
+        out.setdefault(section, {}).update(values)
+    return out
+
+
+def protocol_config(name: str):
+    """SimConfig with the protocol over conf/sim/default.yaml, as simulate.py composes it."""
+    from graspkit.tasks.sim.bench import read_sim_config
+
+    return read_sim_config(None, protocol_sections(name))
+
+
+def main(argv=None) -> None:
+    from graspkit.errors import OneLineArgumentParser
+    from graspkit.tasks.sim.bench import object_set
+    from sim.antipodal import AntipodalConfig, AntipodalPlanner
+    from sim.protocol import Recorder, run_round, summarize
+
+    p = OneLineArgumentParser(prog="tune_antipodal.py", description=__doc__.splitlines()[0])
+    p.add_argument("--scene", default="packed", choices=("packed", "pile", "single"))
+    p.add_argument("--view", default="side", choices=("side", "edge", "overhead"))
+    p.add_argument("--protocol", default=None, help="default: vgn (single: strict)")
+    p.add_argument("--rounds", type=int, default=12, help="rounds (single: poses per mesh)")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", help="an AntipodalConfig field")
+    args = p.parse_args(argv)
+    protocol = args.protocol or ("strict" if args.scene == "single" else "vgn")
+    cfg = protocol_config(protocol)
+    fields = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        if not sep or key not in AntipodalConfig.__dataclass_fields__:
+            raise GraspkitError(f"--set takes an AntipodalConfig FIELD=VALUE, not '{item}'")
+        fields[key] = yaml.safe_load(value)
+    planner = AntipodalPlanner(AntipodalConfig(**fields), view=args.view)
+    assets, _ = object_set(cfg, args.scene, "train", REPO_ROOT / "data" / "ycb_meshes")
+    rec = Recorder(None)
+    started = time.perf_counter()
+    if args.scene == "single":
+        for i, name in enumerate(sorted(assets)):
+            for j in range(args.rounds):
+                run_round({name: assets[name]}, planner, cfg, "single", 500000 + 1000 * i + j, 1, rec)
+    else:
+        for r in range(args.rounds):
+            run_round(assets, planner, cfg, args.scene, 500000 + r, 5, rec)
+    s = summarize(rec.rows)
+    plan_ms = np.median([r["plan_ms"] for r in rec.rows if "plan_ms" in r])
+    gsr = "no attempt" if s["gsr"] is None else f"{100 * s['gsr']:.1f}"
+    print(f"{protocol} {args.scene} {args.view} {fields}: GSR {gsr} DR {100 * s['dr']:.1f} ({s['attempts']} grasps, "
+          f"{s['objects']} objects) causes {s['causes']}; {time.perf_counter() - started:.0f} s, {plan_ms:.0f} ms per plan")
+
+
+if __name__ == "__main__":
+    run_cli(main)
