@@ -96,12 +96,13 @@ def gaussian_noise(depth: np.ndarray, sigma: float, rng) -> np.ndarray:
 
 def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConfig, T_world_camera: np.ndarray,
            rng, table_half: float = 0.5, extra: list | None = None, table_colour=None,
-           sensor: str | None = None, noise: str | None = None) -> Observation:
+           sensor: str | None = None, noise: str | None = None, patches: bool = True) -> Observation:
     """One RGB-D view of `posed` objects ((uid, name, world vertices, triangles), see
     World.posed_meshes) on the table top z = 0 (a `2 table_half` square, 5 cm thick). For
     randomized renders: `extra` meshes ((vertices, triangles): distractors, seen but not
     simulated), a `table_colour` and a `sensor` model of perception/sensors.py instead of
-    the depth `noise` (default: cfg.noise, `auto` read as calibrated; see view_noise)."""
+    the depth `noise` (default: cfg.noise, `auto` read as calibrated; see view_noise). `patches`
+    false: each mesh in its first colour only (a controlled input for geometry tests)."""
     import open3d as o3d
 
     from perception.clutter import _box, add_mesh, cast_rgbd
@@ -111,7 +112,7 @@ def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConf
     for uid, name, v, f in posed:
         g = add_mesh(scene, v, f)
         geom_to_uid[g] = uid
-        palette[g] = object_colours(name)
+        palette[g] = object_colours(name) if patches else object_colours(name)[0]
     table = add_mesh(scene, *_box((-table_half, -table_half, -0.05), (table_half, table_half, 0.0)))
     palette[table] = np.array([0.75, 0.55, 0.35] if table_colour is None else table_colour)  # default: the clutter tables' wood
     for v, f in extra or []:

@@ -99,7 +99,8 @@ def top_down_grasp(x, y, z, yaw=0.0):
 
 def sim_box_sensor(assets, placed=(("001_tall_box", 0.05, 0.0), ("002_flat_box", -0.06, 0.03)), seed=0):
     """What a planner sees of the test boxes at rest on the simulated table (overhead camera),
-    and the boxes' world positions by name."""
+    and the boxes' world positions by name. Each box in one colour: the tests of planners' geometry
+    get no texture edges inside an object (the benchmark paints them in patches)."""
     import numpy as np
 
     from sim.camera import camera_pose, render
@@ -112,7 +113,8 @@ def sim_box_sensor(assets, placed=(("001_tall_box", 0.05, 0.0), ("002_flat_box",
     try:
         bodies = [world.add_object(assets[name], np.eye(3), [x, y, 0.001]) for name, x, y in placed]
         world.settle()
-        obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "overhead"), np.random.default_rng(seed))
+        obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "overhead"), np.random.default_rng(seed),
+                     patches=False)
         where = {b.name: world.pose(b.uid)[:3, 3] for b in bodies}
     finally:
         world.close()
