@@ -183,6 +183,3 @@ class TextGraspDataModule(L.LightningDataModule):
         if self.val_set is None:
             return []
         return DataLoader(self.val_set, batch_size=self.batch_size, num_workers=self.num_workers, collate_fn=trim_padding)
-
-    def export_metadata(self) -> dict:
-        return {"vocabulary": self.vocabulary, "max_len": self.max_len, "preprocessing": self.preprocessing}

@@ -10,14 +10,14 @@ from __future__ import annotations
 import json
 import platform
 import shutil
-import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
 from graspkit.errors import GraspkitError
+from graspkit.onnx_io import ONNX_FILE, onnx_session, save_onnx  # noqa: F401  (the export API)
 
 FORMAT_VERSION = 1
-SKOPS_FILE, ONNX_FILE, INT8_FILE, META_FILE = "model.skops", "model.onnx", "model.int8.onnx", "model.json"
+SKOPS_FILE, INT8_FILE, META_FILE = "model.skops", "model.int8.onnx", "model.json"
 
 
 def versions() -> dict:
@@ -138,38 +138,6 @@ def load_estimator(folder: Path, artifact: str, task: str):
 
 
 # ----------------------------------------------------------------------------- ONNX
-def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, output_name: str | list[str],
-              dynamic_axes: dict[str, dict[int, str]]) -> str:
-    import torch
-
-    module = module.eval()
-    path = folder / ONNX_FILE
-    with torch.no_grad(), warnings.catch_warnings():
-        warnings.simplefilter("ignore", DeprecationWarning)
-        torch.onnx.export(
-            module, (example,), str(path), input_names=[input_name],
-            output_names=[output_name] if isinstance(output_name, str) else list(output_name),
-            dynamic_axes=dynamic_axes, opset_version=17,
-            # The TorchScript exporter: exact dynamic batch axis, no onnxscript graph rewrite.
-            dynamo=False,
-        )
-    return ONNX_FILE
-
-
-def onnx_session(folder: Path, artifact: str):
-    import onnxruntime as ort
-
-    path = Path(folder) / artifact
-    if not path.is_file():
-        raise GraspkitError(f"export is missing {artifact}")
-    try:
-        options = ort.SessionOptions()
-        options.log_severity_level = 3
-        return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
-    except Exception as exc:
-        raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None
-
-
 # ----------------------------------------------------------------------------- both kinds
 def quantize_mode(cfg) -> str | None:
     """The export's precision: export.quantize of a train.py config, else the model config's

@@ -160,7 +160,7 @@ def int8_module(module, calibration: np.ndarray, workdir: Path) -> OnnxModule:
     """`module` (a torch inference module) exported to ONNX and quantized in `workdir`."""
     import torch
 
-    from graspkit.export import save_onnx
+    from graspkit.onnx_io import save_onnx
 
     calibration = np.asarray(calibration)
     example = torch.from_numpy(calibration[:2])

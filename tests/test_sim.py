@@ -121,8 +121,15 @@ def test_trivial_planners_grasp_on_the_boxes(sim_boxes):
     # the tall box's top (10 cm), grasp_depth below it, straight down
     assert g.T_world_grasp[:3, 3] == pytest.approx([0.05, 0.0, 0.1 - TopDown().grasp_depth], abs=0.03)
     assert g.T_world_grasp[:3, 2] == pytest.approx([0, 0, -1])
-    (g,) = TrivialPlanner("random").plan(sensor, rng)
-    assert g.T_world_grasp[2, 3] >= 0.03 - 1e-9  # the fingertips stay above the table
+    # random: a point on one of the boxes, its grasp depth below that box's top (the flat box's 4 cm top
+    # is above the fingertips' floor, so no clamp hides a wrong height)
+    tops = {"001_tall_box": 0.10, "002_flat_box": 0.04}
+    for _ in range(5):
+        (g,) = TrivialPlanner("random").plan(sensor, rng)
+        p = g.T_world_grasp[:3, 3]
+        on = [b for b in bodies if np.all(np.abs(p[:2] - world.pose(b.uid)[:2, 3]) <= [0.045, 0.045])]
+        assert len(on) == 1, p
+        assert p[2] == pytest.approx(tops[on[0].name] - TopDown().grasp_depth, abs=0.008)
     world.close()
 
 
@@ -191,7 +198,10 @@ def test_simulate_hydra_job_and_summary(sim_boxes, tmp_path):
     jobs = json.loads((tmp_path / "summary.json").read_text())
     assert sorted(j["seed"] for j in jobs) == [0, 1]
     assert "| highest |" in (tmp_path / "sim_table.md").read_text()
-    assert (ROOT / "conf" / "experiment" / "sim_grasp.yaml").is_file()
+    for j in jobs:  # each job's metrics are its own records' counts
+        (folder_,) = [p for p in tmp_path.iterdir() if p.is_dir() and p.name.endswith(f"_highest_packed_{j['seed']}")]
+        rows = read_records(folder_ / "attempts.jsonl")
+        assert j["attempts"] == sum(r["executed"] for r in rows) and j["successes"] == sum(r["success"] for r in rows)
 
 
 def test_the_table_experiment_composes_locally_and_for_slurm():

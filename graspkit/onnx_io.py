@@ -1,0 +1,43 @@
+"""ONNX files: writing a torch module's graph and opening one with ONNX Runtime (the leaf that
+graspkit.export and graspkit.quantize both use)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+from graspkit.errors import GraspkitError
+
+ONNX_FILE = "model.onnx"
+
+
+def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, output_name: str | list[str],
+              dynamic_axes: dict[str, dict[int, str]]) -> str:
+    import torch
+
+    module = module.eval()
+    path = folder / ONNX_FILE
+    with torch.no_grad(), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        torch.onnx.export(
+            module, (example,), str(path), input_names=[input_name],
+            output_names=[output_name] if isinstance(output_name, str) else list(output_name),
+            dynamic_axes=dynamic_axes, opset_version=17,
+            # The TorchScript exporter: exact dynamic batch axis, no onnxscript graph rewrite.
+            dynamo=False,
+        )
+    return ONNX_FILE
+
+
+def onnx_session(folder: Path, artifact: str):
+    import onnxruntime as ort
+
+    path = Path(folder) / artifact
+    if not path.is_file():
+        raise GraspkitError(f"export is missing {artifact}")
+    try:
+        options = ort.SessionOptions()
+        options.log_severity_level = 3
+        return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+    except Exception as exc:
+        raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None
