@@ -4,8 +4,10 @@ name it in their captions, and docs/environment.md keeps one line per published 
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import platform
+import time
 from importlib import metadata
 
 from graspkit import REPO_ROOT
@@ -59,3 +61,30 @@ def describe(env: dict | None) -> str:
                       for n in ("torch", "numpy", "open3d", "opencv-python-headless", "scikit-learn") if v.get(n))
     where = f"requirements.lock {env['lock']}" if env.get("lock") and env.get("on_lock") else "packages off the lock"
     return f"{where} ({short})"
+
+
+@functools.lru_cache(maxsize=None)
+def matmul_gflops(n: int = 2048, threads: int = 2, repeats: int = 5) -> float:
+    """The machine's reference figure: a 2048² fp32 matmul on 2 threads, GFLOP/s (best of 5).
+    Machines of one kind differ 2-3x in speed; a timing is comparable only beside this."""
+    import torch
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(threads)
+    try:
+        a, b = torch.randn(n, n), torch.randn(n, n)
+        a @ b
+        best = min(_seconds(lambda: a @ b) for _ in range(repeats))
+    finally:
+        torch.set_num_threads(before)
+    return 2 * n**3 / best / 1e9
+
+
+def _seconds(fn) -> float:
+    t = time.perf_counter()
+    fn()
+    return time.perf_counter() - t
+
+
+def reference_line() -> str:
+    return f"reference: 2048² fp32 matmul on 2 threads, {matmul_gflops():.0f} GFLOP/s"

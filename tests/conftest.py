@@ -51,6 +51,6 @@ def pytest_report_header(config):
     """The machine's reference figure beside the suite's time: machines of one kind differ 2-3x."""
     if os.environ.get("PYTEST_XDIST_WORKER"):
         return None
-    from benchmarks.common import reference_line
+    from graspkit.environment import reference_line
 
     return reference_line()

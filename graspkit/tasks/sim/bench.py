@@ -110,7 +110,7 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
         summaries.append(run_round(chosen, planner, cfg, scene, s, 1 if scene == "single" else n_objects, recorder,
                                    reach=reach))
     seconds = time.perf_counter() - started
-    from benchmarks.common import matmul_gflops
+    from graspkit.environment import matmul_gflops
 
     metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), "protocol": cfg.protocol.name,
                "view": planner.view, "rounds_run": len(plan), **summarize(recorder.rows),
@@ -203,7 +203,7 @@ def collect(sweep: Path) -> list[dict]:
 
 
 def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
-    from benchmarks.common import reference_line
+    from graspkit.environment import reference_line
 
     sweep = Path(sweep)
     jobs = collect(sweep) if jobs is None else jobs
