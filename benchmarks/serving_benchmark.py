@@ -10,7 +10,7 @@ the ONNX model alone: inputs/s at batch 1 and 8, fp32 and int8 (what batching co
 Each task's default deep model (text: its default, tf-idf SVM) is exported from a tiny run
 into logs/benchmarks/exports/<task> (and <task>_int8; kept for the next run): latency depends
 on the network and the input size, not on how long it trained. Threads: OMP_NUM_THREADS (2 in
-the README). --readme writes the table into README.md between <!-- results:serving:start/end -->.
+the README). --readme writes the table into docs/results.md between <!-- results:serving:start/end -->.
 """
 
 from __future__ import annotations
@@ -239,7 +239,7 @@ def main() -> None:
                              for t, m, p, _, c, _, q, v, _ in rows if p == default_precision(m)]) + "\n"
         replace_block("serving", f"<!-- results:serving:start -->\n{short}<!-- results:serving:end -->")
         replace_block("serving", f"<!-- results:serving:start -->\n{text}<!-- results:serving:end -->", DOC)
-        print(f"README.md and {DOC.relative_to(ROOT)}: serving latency")
+        print(f"docs/results.md and {DOC.relative_to(ROOT)}: serving latency")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Write a paper experiment's table into the README (never typed by hand).
+"""Write a paper experiment's table into docs/results.md (never typed by hand; the README links there).
 
     python scripts/readme_results.py text logs/paper_text
     python scripts/readme_results.py scene_clutter logs/scene_clutter_v1   (a single run's table)
@@ -68,8 +68,8 @@ def single_run(name: str, run: Path, readme: Path | None = None) -> None:
     replace_block(name, block, readme)
     if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
         RESULTS.mkdir(parents=True, exist_ok=True)
-        (RESULTS / f"{name}.json").write_text((run / "summary.json").read_text())
-    print(f"README.md: {name} results from {run}")
+        (RESULTS / f"{name}.json").write_text(relative((run / "summary.json").read_text()))
+    print(f"{(readme or RESULTS_DOC).name}: {name} results from {run}")
 
 
 def table(task: str, jobs: list[dict]) -> str:
@@ -111,7 +111,7 @@ def main(task: str, sweep_dir: str) -> None:
     elif (sweep / "summary.json").is_file():
         jobs = json.loads((sweep / "summary.json").read_text())
         record.parent.mkdir(parents=True, exist_ok=True)
-        record.write_text(json.dumps({"sweep": f"logs/{sweep.name}", "jobs": jobs}, indent=1, ensure_ascii=False) + "\n")
+        record.write_text(relative(json.dumps({"sweep": f"logs/{sweep.name}", "jobs": jobs}, indent=1, ensure_ascii=False)) + "\n")
     else:
         sys.exit(f"error: {sweep}/summary.json not found (run the multirun first)")
     seconds = sum(j["metrics"].get("time/cv_seconds", 0) for j in jobs)
@@ -133,7 +133,7 @@ def main(task: str, sweep_dir: str) -> None:
                             f"[{DOCS[name].name}]({DOCS[name].relative_to(ROOT).as_posix()})).\n\n"
                             f"{table(task, jobs)}<!-- results:{name}:end -->")
     record_environment(name, command, jobs)
-    print(f"README.md: {name} results from {sweep}")
+    print(f"{RESULTS_DOC.name}: {name} results from {sweep}")
 
 
 def record_environment(task: str, command: str, jobs: list[dict], doc: Path | None = None) -> None:
@@ -154,13 +154,23 @@ def record_environment(task: str, command: str, jobs: list[dict], doc: Path | No
     doc.write_text(head + start + "\n" + "\n".join(lines) + "\n" + end + tail)
 
 
+def relative(text: str) -> str:
+    """Paths into this checkout written relative to the repository (no machine's path in a record)."""
+    return text.replace(str(ROOT) + "/", "")
+
+
+RESULTS_DOC = ROOT / "docs" / "results.md"  # the full tables; the README links to them
+
+
 def replace_block(name: str, block: str, readme: Path | None = None) -> None:
-    """Put `block` (which starts and ends with the markers) between README's markers for `name`."""
-    readme = readme or ROOT / "README.md"
+    """Put `block` (which starts and ends with the markers) between the markers for `name` in
+    docs/results.md (or `readme`), with this checkout's paths written relative to the repository."""
+    readme = readme or RESULTS_DOC
+    block = relative(block)
     text = readme.read_text()
     start, end = f"<!-- results:{name}:start -->", f"<!-- results:{name}:end -->"
     if start not in text or end not in text:
-        sys.exit(f"error: README.md has no {start} ... {end} block")
+        sys.exit(f"error: {readme.name} has no {start} ... {end} block")
     head, rest = text.split(start, 1)
     _, tail = rest.split(end, 1)
     readme.write_text(head + block + tail)
