@@ -18,27 +18,20 @@ from graspkit import REPO_ROOT
 from graspkit.errors import GraspkitError, run_cli
 
 
-def protocol_sections(name: str) -> dict:
-    """conf/protocol/<name>.yaml's sim sections, over those of the protocols it names as defaults."""
-    path = REPO_ROOT / "conf" / "protocol" / f"{name}.yaml"
-    if not path.is_file():
-        raise GraspkitError(f"no protocol '{name}' (conf/protocol/)")
-    body = yaml.safe_load(path.read_text()) or {}
-    out: dict = {}
-    for parent in body.get("defaults", []):
-        if isinstance(parent, str) and parent != "_self_":
-            for section, values in protocol_sections(parent).items():
-                out.setdefault(section, {}).update(values)
-    for section, values in (body.get("sim") or {}).items():
-        out.setdefault(section, {}).update(values)
-    return out
-
-
 def protocol_config(name: str):
-    """SimConfig with the protocol over conf/sim/default.yaml, as simulate.py composes it."""
-    from graspkit.tasks.sim.bench import read_sim_config
+    """The SimConfig simulate.py composes for `protocol=<name>` (Hydra's own composition)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+    from omegaconf import OmegaConf
 
-    return read_sim_config(None, protocol_sections(name))
+    from sim.config import SimConfig
+
+    try:
+        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+            cfg = compose("simulate", overrides=[f"protocol={name}"])
+    except HydraException as exc:
+        raise GraspkitError(f"no protocol '{name}' ({' '.join(str(exc).split())[:160]})") from None
+    return SimConfig.from_dict(OmegaConf.to_container(cfg.sim, resolve=True))
 
 
 def main(argv=None) -> None:

@@ -129,15 +129,16 @@ class Observation3D:
     def __init__(self, sensor: SensorInput, cfg: AntipodalConfig):
         import open3d as o3d
 
-        from perception.geometry import backproject
+        from dataclasses import replace
+
+        from sim.top_down import valid_points
 
         self.cfg = cfg
         T = np.asarray(sensor.T_world_camera, float)
         depth = np.asarray(sensor.depth, np.float32)
         if cfg.table_scale:
             depth = depth * table_scale(depth, sensor.K, T)
-        pts = backproject(depth, sensor.K).reshape(-1, 3)
-        pts = pts[np.isfinite(pts[:, 2])] @ T[:3, :3].T + T[:3, 3]
+        pts = valid_points(replace(sensor, depth=depth))
         half = cfg.workspace / 2
         keep = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.004) & (pts[:, 2] < cfg.workspace)
         pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts[keep]))

@@ -141,10 +141,9 @@ def make_world(cfg: SimConfig):
 def in_view(sensor: SensorInput, cfg: SimConfig) -> bool:
     """VGN ends a round when its cropped cloud is empty: no reading in the workspace above the table
     (x, y within 2 cm of the workspace's sides, z from 5 mm over the table to 0.25 m)."""
-    from perception.geometry import backproject
+    from sim.top_down import valid_points
 
-    pts = backproject(sensor.depth, sensor.K).reshape(-1, 3)
-    pts = pts[np.isfinite(pts[:, 2])] @ sensor.T_world_camera[:3, :3].T + sensor.T_world_camera[:3, 3]
+    pts = valid_points(sensor)
     half = cfg.world.workspace / 2 - 0.02
     ok = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.005) & (pts[:, 2] <= 0.25)
     return bool(ok.any())

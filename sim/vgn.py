@@ -57,10 +57,6 @@ class UrdfAsset:
     triangles: np.ndarray
     centre_of_mass: np.ndarray  # the URDFs carry no inertial origin: the link frame
 
-    @property
-    def collision_path(self) -> Path:
-        return self.urdf
-
 
 def _mesh_of(urdf: Path) -> Path:
     import xml.etree.ElementTree as ET

@@ -277,12 +277,12 @@ def test_a_planner_config_with_a_target_and_vgn_object_sets():
         object_set(vgn_cfg(), "single", "test", ROOT / "data" / "ycb_meshes")
 
 
-def test_the_tuning_script_composes_protocols_as_simulate_does():
-    from hydra import compose, initialize_config_dir
-
+def test_the_tuning_script_gets_each_protocols_settings():
+    from graspkit.errors import GraspkitError
     from scripts.tune_antipodal import protocol_config
 
-    for name in ("strict", "vgn", "vgn_checked"):
-        with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
-            composed = SimConfig.from_dict(dict(compose("simulate", overrides=[f"protocol={name}"]).sim))
-        assert protocol_config(name) == composed
+    checked = protocol_config("vgn_checked")
+    assert checked.protocol.pregrasp_check == "real" and checked.protocol.allow_contact and checked.protocol.hand == "panda"
+    assert checked.camera.side_azimuth_deg == -90.0 and protocol_config("strict") == SimConfig()
+    with pytest.raises(GraspkitError, match="no protocol 'vgnn'"):
+        protocol_config("vgnn")
