@@ -209,6 +209,10 @@ class CornellDataModule(L.LightningDataModule):
     def encode(self, images) -> torch.Tensor:
         return torch.from_numpy(encode_grasp_inputs(list(images), self.image_height, self.crop)[0])
 
+    def frames(self, images) -> list[np.ndarray]:
+        """Each image's 2x3 map into the net's input (encode's crop), to bring grasps back."""
+        return [grasp_frame(im.shape, self.image_height, self.crop) for im in images]
+
     def set_fold(self, images, targets, extra_inputs=()) -> None:
         self.train_set = GraspTrainingSet(images, targets, self.image_height, self.crop, self.width_norm, **self.augment)
 

@@ -87,6 +87,10 @@ class PurposeDataModule(L.LightningDataModule):
     def set_fold(self, images, targets, extra_inputs=()) -> None:
         self.train_set = TensorDataset(self.encode(images), *encode_targets(targets, self.image_size))
 
+    def export_metadata(self, folder) -> dict:
+        """A net export's preprocessing (predict resizes to image_size, with depth as a 4th channel)."""
+        return {"image_size": self.image_size, "in_channels": self.in_channels}
+
     def model_kwargs(self) -> dict:
         return {"in_channels": self.in_channels, "num_purposes": len(PURPOSES), "num_regions": len(AFFORDANCES)}
 

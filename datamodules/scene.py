@@ -77,6 +77,10 @@ class SceneImageDataModule(L.LightningDataModule):
         self.train_set = TensorDataset(x[order[n_val:]], y[order[n_val:]])
         self.val_set = TensorDataset(x[order[:n_val]], y[order[:n_val]]) if n_val else None
 
+    def export_metadata(self, folder) -> dict:
+        """A net export's preprocessing: the crops' size and aspect rule."""
+        return {"image_size": self.image_size, "keep_aspect": self.keep_aspect}
+
     def model_kwargs(self) -> dict:
         return {"num_classes": len(self.label_names)}
 

@@ -171,6 +171,13 @@ class TextGraspDataModule(L.LightningDataModule):
         else:
             self.train_set, self.val_set = TensorDataset(ids, y, target), None
 
+    def export_metadata(self, folder) -> dict:
+        """A net export's preprocessing beyond model.json's: the fold's vocabulary (vocab.json) and max_len."""
+        import json
+
+        (Path(folder) / "vocab.json").write_text(json.dumps(self.vocabulary, ensure_ascii=False))
+        return {"max_len": self.max_len, "vocabulary": "vocab.json"}
+
     def model_kwargs(self) -> dict:
         """What a neural model needs from this fold: embedding init and output size."""
         return {"embedding_matrix": torch.from_numpy(self.embedding), "num_classes": len(self.label_names)}

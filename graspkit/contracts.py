@@ -24,8 +24,17 @@ class TaskRunner(Protocol):
     def evaluate(self, result, dm: "TaskData", out: Path, model_name: str) -> dict[str, float]:
         """Flat metrics (`eval/...`, `cv/...`) and the task's artifacts in `out`."""
 
-    def fit_and_export(self, model, dm: "TaskData", folder: Path, cfg) -> Path:
-        """Fit on all data and write an export folder (model.json + ONNX or skops)."""
+    # The export (graspkit.training.fit_and_export fits and writes it, for every task and model):
+    export_io: tuple  # the ONNX graph's (input name, output name or names)
+
+    def final_data(self, dm: "TaskData", cfg) -> tuple:
+        """(inputs, targets) the exported model is fitted on."""
+
+    def export_metadata(self, dm: "TaskData", cfg) -> dict:
+        """The task's model.json entries (labels, the preprocessing predict repeats). Optional
+        beside it: `fitted_metadata(est, dm, X, folder)` for entries that need the fitted model,
+        `check_fit(est, X, y)` naming what makes a fit degenerate (it is then refitted with a
+        new seed), and `nets_only = True` for a task whose models are all nets."""
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         """The console table: ours beside the paper's."""
@@ -64,8 +73,20 @@ class Predictor(Protocol):
     def predict_batch(self, kind: str, values: list[str], options: dict) -> list:
         """Many inputs in one call (the same results, in order)."""
 
+    def raw_outputs(self, inputs) -> dict:
+        """The export's raw outputs for a list of dataset inputs (`TaskData.inputs` items), keyed as
+        `outputs_of` keys the in-memory model's: the contract test checks they are the same."""
+
     def describe(self, result) -> str:
         """The result as the lines predict.py prints without --json."""
 
     def save(self, result, out: Path, stem: str) -> list[Path]:
         """Pictures (overlays, maps, clouds) of a result into `out`."""
+
+
+def outputs_of(est, inputs) -> dict:
+    """A fitted estimator's raw outputs for dataset inputs: its `predict_outputs` (dense-output
+    models and every net), else a classifier's {"probabilities": predict_proba}."""
+    if hasattr(est, "predict_outputs"):
+        return est.predict_outputs(inputs)
+    return {"probabilities": est.predict_proba(inputs)}

@@ -1,5 +1,6 @@
 """Deployable exports: a folder with model.json (task, model, labels, preprocessing, versions)
 beside the artifacts — ONNX for nets, skops for scikit-learn models (never a bare pickle).
+graspkit.training.fit_and_export writes them; the model spec (graspkit.model_factory) writes the artifact.
 
 Exports are written to a temporary sibling folder and renamed into place, so a failed export
 leaves no half-written folder behind.
@@ -138,7 +139,6 @@ def load_estimator(folder: Path, artifact: str, task: str):
 
 
 # ----------------------------------------------------------------------------- ONNX
-# ----------------------------------------------------------------------------- both kinds
 def quantize_mode(cfg) -> str | None:
     """The export's precision: export.quantize of a train.py config, else the model config's
     `quantize` (its default, set from docs/experiments/quantization.md); None (fp32) or 'int8'.
@@ -150,31 +150,6 @@ def quantize_mode(cfg) -> str | None:
         return None
     mode = export.get("quantize")
     return check_mode(mode if mode is not None else (cfg.get("model") or {}).get("quantize"))
-
-
-def export_fitted(est, kind: str, folder: Path, example=None, input_name: str = "input",
-                  output_names: str | list[str] = "output", quantize: str | None = None) -> dict:
-    """Write a fitted model's artifact into `folder`; returns its model.json entries
-    (artifact, format and, for Lightning runs, the last checkpoint). Every axis 0 is batch.
-    quantize='int8': the served artifact is the static INT8 model (model.int8.onnx, calibrated on
-    the fit's training inputs); the fp32 model.onnx stays beside it."""
-    if kind == "estimator":
-        if quantize:
-            raise GraspkitError("export.quantize applies to the nets' ONNX exports, not a scikit-learn model")
-        return {"artifact": save_estimator(est, folder), "format": "skops"}
-    outputs = [output_names] if isinstance(output_names, str) else list(output_names)
-    axes = {name: {0: "batch"} for name in [input_name, *outputs]}
-    meta = {"artifact": save_onnx(est.module_.inference_module(), example, folder, input_name, output_names, axes),
-            "format": "onnx"}
-    if quantize:
-        from graspkit.quantize import quantize_onnx
-
-        meta.update(artifact=INT8_FILE, fp32_artifact=ONNX_FILE,
-                    quantization=quantize_onnx(folder / ONNX_FILE, folder / INT8_FILE, est.calibration()))
-    ckpt = est.trainer_.checkpoint_callback
-    if ckpt is not None and ckpt.last_model_path:
-        meta["checkpoint"] = str(Path(ckpt.last_model_path).resolve())
-    return meta
 
 
 def add_int8(folder: Path, calibration) -> dict:

@@ -34,14 +34,20 @@ def quiet_lightning() -> None:
 
 @dataclass
 class ModelSpec:
+    """A model config's estimators: `make(k)` a fresh one for protocol split k, `final()` the one
+    whose fit is exported, and `export` its artifact. The two kinds (EstimatorSpec, NetSpec) are
+    the only place that tells scikit-learn models and LightningModules apart."""
+
     name: str
-    kind: str  # "estimator" or "lightning"
     make: Callable[[int], object]  # split index -> fresh estimator
     state_dir: Path | None = None  # where finished splits are kept (resume); None = not kept
     resume: bool = False
     writer: bool = True  # False on DDP ranks > 0: they read the state, rank 0 writes it
     variants: tuple = ()  # evaluate_variants: each split's net also predicts as each of these
     suffix: str = ""  # ".int8": that variant's predictions' states (ModelSpec.variant_predictions)
+    kind = "model"
+    is_net = False  # a LightningModule: the datamodule builds its training set; ONNX export
+    transductive = False  # its fit also sees the test inputs (never their labels): embedding look-ups
 
     def protocol_state(self, key: str = "cv") -> ProtocolState | None:
         if self.state_dir is None:
@@ -54,12 +60,73 @@ class ModelSpec:
             raise GraspkitError(f"split {k} has no {variant} predictions in {self.state_dir}; rerun without resume=true")
         return dataclasses.replace(self, make=refuse, resume=True, variants=(), suffix=f".{variant}")
 
+    def final(self, attempt: int = 0):
+        """A fresh estimator for the exported fit (`attempt` > 0: a reseeded retry)."""
+        raise NotImplementedError
+
+    def export(self, est, folder: Path, example, input_name: str, output_names, quantize: str | None) -> dict:
+        """Write the fitted `est`'s artifact into `folder`; its model.json entries."""
+        raise NotImplementedError
+
+    def check_export(self, quantize: str | None) -> None:
+        """Refuse export settings this kind cannot honour (before hours of protocol)."""
+
+    def check_reexport(self) -> None:
+        """What export.py needs of a finished run beyond its config."""
+
+
+@dataclass
+class EstimatorSpec(ModelSpec):
+    """A scikit-learn-style estimator: refit for the export (the fits are deterministic), saved with skops."""
+
+    final_make: Callable[[], object] | None = None
+    kind = "estimator"
+
+    def final(self, attempt: int = 0):
+        return self.final_make()
+
+    def export(self, est, folder, example, input_name, output_names, quantize) -> dict:
+        from graspkit.export import save_estimator
+
+        self.check_export(quantize)
+        return {"artifact": save_estimator(est, folder), "format": "skops"}
+
+    def check_export(self, quantize):
+        if quantize:
+            raise GraspkitError(f"export.quantize applies to the nets' ONNX exports; '{self.name}' is a scikit-learn model")
+
+
+@dataclass
+class NetSpec(ModelSpec):
+    """A LightningModule behind LightningEstimator: exported as ONNX from its final fit."""
+
+    final_make: Callable[[int], object] | None = None  # attempt -> the final fit's estimator
+    checkpoint_dir: Path | None = None  # the final fit's checkpoints (export.py re-exports from them)
+    kind = "lightning"
+    is_net = True
+    transductive = True
+
+    def final(self, attempt: int = 0):
+        return self.final_make(attempt)
+
+    def export(self, est, folder, example, input_name, output_names, quantize) -> dict:
+        return est.export(folder, example, input_name, output_names, quantize)
+
+    def check_reexport(self) -> None:
+        from graspkit.resume import last_checkpoint
+
+        if self.checkpoint_dir is None or last_checkpoint(self.checkpoint_dir) is None:
+            where = self.checkpoint_dir / "last.ckpt" if self.checkpoint_dir else "callbacks.model_checkpoint.dirpath"
+            raise GraspkitError(f"no checkpoint to export: {where} is missing")
+
 
 def _trainer_factory(cfg: DictConfig) -> Callable[..., L.Trainer]:
-    def make(quiet: bool = True, checkpoint_dir: Path | None = None, curve_dir: Path | None = None) -> L.Trainer:
-        """quiet: a CV split (no bars, configured loggers or checkpoints); `checkpoint_dir`
-        then gets the split's own last.ckpt every epoch (resume), `curve_dir` its training
+    def make(final: bool = False, checkpoint_dir: Path | None = None, curve_dir: Path | None = None) -> L.Trainer:
+        """final: the exported fit (the configured callbacks and loggers). Otherwise a protocol
+        split (no bars, configured loggers or checkpoints): `checkpoint_dir` then gets the split's
+        own last.ckpt every `split_checkpoint_every` epochs (resume), `curve_dir` its training
         curve (metrics.csv: loss and training metrics per epoch)."""
+        quiet = not final
         callbacks = []
         for name, cb in (cfg.get("callbacks") or {}).items():
             if cb is None or "_target_" not in cb:
@@ -111,7 +178,8 @@ def build_model(cfg: DictConfig, datamodule, state_dir: Path | None = None) -> M
         # classifiers: fit/predict/predict_proba; dense-output models (maps): fit/predict_outputs
         if not (hasattr(probe, "fit") and (hasattr(probe, "predict_proba") or hasattr(probe, "predict_outputs"))):
             raise GraspkitError(f"{type(probe).__name__} is not a scikit-learn-style estimator (fit and predict_proba or predict_outputs)")
-        return ModelSpec(model_cfg.name, "estimator", lambda k: instantiate(model_cfg.estimator), **state)
+        make = lambda k=0: instantiate(model_cfg.estimator)  # noqa: E731
+        return EstimatorSpec(model_cfg.name, make, final_make=make, **state)
     module_factory = instantiate(model_cfg.module)
     target = getattr(module_factory, "func", module_factory)
     if not (isinstance(target, type) and issubclass(target, L.LightningModule)):
@@ -119,15 +187,20 @@ def build_model(cfg: DictConfig, datamodule, state_dir: Path | None = None) -> M
     quiet_lightning()
     trainer_factory = _trainer_factory(cfg)
     # The final (exported) fit checkpoints where the model_checkpoint callback writes.
-    final_dir = (cfg.get("callbacks") or {}).get("model_checkpoint", {}) or {}
-    final_dir = Path(final_dir["dirpath"]) if resume and final_dir.get("dirpath") else None
-    return ModelSpec(
-        model_cfg.name,
-        "lightning",
-        lambda k: LightningEstimator(module_factory, datamodule, trainer_factory, seed=seed + k,
-                                     resume=resume, final_checkpoint_dir=final_dir),
-        **state,
-    )
+    final_dir = ((cfg.get("callbacks") or {}).get("model_checkpoint", {}) or {}).get("dirpath")
+    final_dir = Path(final_dir) if final_dir else None
+
+    def final(attempt: int = 0) -> LightningEstimator:
+        # a reseeded retry (attempt > 0) starts afresh: nothing to resume from
+        return LightningEstimator(module_factory, datamodule, trainer_factory, seed=seed + FINAL_RESEED * attempt,
+                                  resume=resume and attempt == 0, final=True, checkpoint_dir=final_dir)
+
+    return NetSpec(model_cfg.name,
+                   lambda k: LightningEstimator(module_factory, datamodule, trainer_factory, seed=seed + k, resume=resume),
+                   final_make=final, checkpoint_dir=final_dir, **state)
+
+
+FINAL_RESEED = 1000  # a reseeded final fit's seed offset per attempt (beyond any split's seed + k)
 
 
 def model_settings(cfg: DictConfig) -> dict:

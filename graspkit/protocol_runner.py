@@ -4,7 +4,7 @@ LightningEstimator) through a protocol's splits, with resume. Every task calls i
 Per split: a fresh estimator, `fit` on the training samples, the task's `predict_split` on the
 test samples (a dict of arrays: class predictions, probabilities, maps). With a ProtocolState,
 finished splits are saved as they finish and read back on resume instead of refitted; a
-Lightning estimator checkpoints the split it trains (`checkpoint_dir`).
+Lightning estimator checkpoints the split it trains (its `checkpoint_dir` parameter).
 """
 
 from __future__ import annotations
@@ -63,9 +63,8 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
         saved.pop("test", None)
         return SplitOutputs(split, saved)
     est = make_estimator(k)
-    if state is not None and hasattr(est, "checkpoint_dir"):
-        est.checkpoint_dir = state.checkpoint_dir(k)
-        est.curve_dir = state.curve_dir(k)
+    if state is not None and "checkpoint_dir" in (est.get_params(deep=False) if hasattr(est, "get_params") else {}):
+        est.set_params(checkpoint_dir=state.checkpoint_dir(k), curve_dir=state.curve_dir(k))  # a net: resumable splits
     if transductive_inputs:
         est.fit(X[split.train], y[split.train], extra_X=X[split.test])
     else:

@@ -47,6 +47,13 @@ class TaskSpec:
     # the smallest real run of the task (overrides): the contract test fits every model config
     # of the task with these, plus trainer.max_epochs=1
     smoke: tuple[str, ...] = ()
+    # a real input of its first predict kind: the text itself, or a path relative to the repository
+    example: str = ""
+
+    def example_input(self) -> tuple[str, str]:
+        """(predict input kind, value) of `example`: a file path resolved in the repository."""
+        kind = self.inputs[0]
+        return kind, self.example if kind in ("text", "object") else str(REPO_ROOT / self.example)
 
     @property
     def runner(self) -> str:

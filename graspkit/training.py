@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
+import logging
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import lightning as L
@@ -15,8 +17,8 @@ from omegaconf import DictConfig, OmegaConf
 import graspkit.config  # noqa: F401  (config resolvers, for composed configs)
 from graspkit.environment import environment
 from graspkit.errors import GraspkitError
-from graspkit.export import quantize_mode
-from graspkit.model_factory import build_model
+from graspkit.export import quantize_mode, staged_dir, write_meta
+from graspkit.model_factory import ModelSpec, build_model, model_settings
 from graspkit.resume import global_rank
 
 
@@ -97,8 +99,9 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
     datamodule.setup()
     # Finished splits live in the run dir (rank 0 writes, every rank reads) for resume=true.
     model = build_model(cfg, datamodule, state_dir=Path(cfg.paths.output_dir) / "protocol_state")
-    if quantize_mode(cfg) and model.kind == "estimator" and cfg.get("export", True):  # before hours of protocol
-        raise GraspkitError(f"export.quantize applies to the nets' ONNX exports; '{model.name}' is a scikit-learn model")
+    check_model(task, model)
+    if cfg.get("export", True):  # before hours of protocol
+        model.check_export(quantize_mode(cfg))
     protocol = instantiate(cfg.task.protocol)
 
     started = time.perf_counter()
@@ -120,7 +123,7 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
         raise GraspkitError(f"optimized_metric '{name}' is not among the metrics: {sorted(metrics)}")
 
     if cfg.get("export", True):
-        task.fit_and_export(model, datamodule, output_dir / "export", cfg)
+        fit_and_export(task, model, datamodule, output_dir / "export", cfg)
 
     write_json_atomic(output_dir / "timing.json", timing)
     write_json_atomic(output_dir / "environment.json", environment())
@@ -141,10 +144,54 @@ def export_run(cfg: DictConfig, folder: Path) -> Path:
     datamodule = instantiate_datamodule(cfg)
     datamodule.setup()
     model = build_model(cfg, datamodule)
-    if model.kind == "lightning":
-        from graspkit.resume import last_checkpoint
+    check_model(task, model)
+    model.check_reexport()
+    return fit_and_export(task, model, datamodule, folder, cfg).folder
 
-        ckpt_dir = Path(cfg.callbacks.model_checkpoint.dirpath)
-        if last_checkpoint(ckpt_dir) is None:
-            raise GraspkitError(f"no checkpoint to export: {ckpt_dir / 'last.ckpt'} is missing")
-    return task.fit_and_export(model, datamodule, folder, cfg)
+
+def check_model(task, model: ModelSpec) -> None:
+    if getattr(task, "nets_only", False) and not model.is_net:
+        raise GraspkitError(f"{task.name} models are nets (a 'module' config), not the scikit-learn model {model.name!r}")
+
+
+FINAL_ATTEMPTS = 3  # a final fit the task's check_fit rejects is retried with a new seed, this often in all
+
+
+@dataclass
+class Fitted:
+    folder: Path  # the export
+    estimator: object  # the in-memory model the export was written from
+
+
+def fit_and_export(task, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Fitted:
+    """The exported model, for every task and both kinds of model: the task's final training set
+    (`task.final_data`) fitted by the model's final estimator, its artifact (ONNX or skops) and
+    model.json (the task's `export_metadata`, after the fit its optional `fitted_metadata`),
+    written atomically. A task's optional `check_fit(est, X, y)` names what makes a fit
+    degenerate (a net whose maps collapsed); such a fit is retried with a new seed."""
+    X, y = task.final_data(dm, cfg)
+    quantize = quantize_mode(cfg)
+    model.check_export(quantize)
+    meta = {"task": task.name, "model": model.name, "settings": model_settings(cfg), **task.export_metadata(dm, cfg)}
+    check = getattr(task, "check_fit", None)
+    rejected = []
+    with staged_dir(folder) as tmp:
+        for attempt in range(FINAL_ATTEMPTS):
+            est = model.final(attempt).fit(X, y)
+            problem = check(est, X, y) if check is not None else None
+            if problem is None:
+                break
+            rejected.append({"seed": getattr(est, "seed", None), "problem": problem})
+            logging.getLogger("graspkit").warning("final fit of %s (seed %s) is degenerate: %s; refitting with a new seed",
+                                                  model.name, getattr(est, "seed", None), problem)
+        else:
+            raise GraspkitError(f"the final fit of {model.name} stayed degenerate over {FINAL_ATTEMPTS} seeds: {problem}")
+        if rejected:
+            meta["final_fit"] = {"seed": getattr(est, "seed", None), "rejected": rejected}
+        input_name, output_names = task.export_io
+        meta.update(model.export(est, tmp, X[:2], input_name, output_names, quantize))
+        after = getattr(task, "fitted_metadata", None)
+        if after is not None:
+            meta.update(after(est, dm, X, tmp))
+        write_meta(tmp, meta)
+    return Fitted(folder, est)

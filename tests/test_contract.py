@@ -3,12 +3,13 @@ tested here without editing this file).
 
 For each model: compose it with its task, the task's smoke overrides (graspkit.registry) and the
 model config's own `smoke` list if it has one,
-run one tiny protocol through the task runner, export, load the export with
-`graspkit.load_export` and predict through the public predict path, and check that the export
-(ONNX or skops) gives the in-memory model's outputs on real inputs."""
+run one tiny protocol through the task runner, export (graspkit.training.fit_and_export), load the
+export with `graspkit.load_export` and predict the task's example input through the public predict
+path, and check that the export (ONNX or skops) gives the in-memory model's outputs on real inputs.
+Nothing here names a task: a new task passes by its registry entry, runner and predictor."""
 
 import math
-import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,10 +18,10 @@ from hydra.utils import instantiate
 
 import graspkit
 from graspkit import registry
-from graspkit.contracts import Predictor, TaskData, TaskRunner
+from graspkit.contracts import Predictor, TaskData, TaskRunner, outputs_of
 from graspkit.model_factory import build_model
 from graspkit.results import public
-from graspkit.training import check_pairing, instantiate_datamodule
+from graspkit.training import check_pairing, fit_and_export, instantiate_datamodule
 from evaluation.protocols import FirstSplits as FirstSplit
 from tests.helpers import ROOT, compose_train
 
@@ -34,49 +35,14 @@ def model_configs():
     return out
 
 
-def example_input(task: str, tmp_path):
-    """A real input of each task's first predict kind."""
-    if task == "text":
-        return "text", "a writing instrument with an ink cartridge and a nib"
-    if task == "scene":
-        return "image", str(ROOT / "data" / "trashnet_subset" / "metal" / "metal1.jpg")
-    if task == "shape3d":
-        return "mesh", str(ROOT / "data" / "ycb_meshes" / "025_mug.ply")
-    if task == "purpose":
-        with zipfile.ZipFile(ROOT / "data" / "umd_i" / "UMD_i.zip") as z:
-            name = next(n for n in sorted(z.namelist()) if "/hammer_01/" in n and n.endswith("_rgb.jpg"))
-            (tmp_path / "hammer.jpg").write_bytes(z.read(name))
-        return "image", str(tmp_path / "hammer.jpg")
-    if task == "grasp2d":
-        return "image", str(ROOT / "data" / "cornell" / "01" / "pcd0101r.png")
-    raise AssertionError(f"no example input for task {task}: add one here")
-
-
-def parity(task: str, runner, predictor, dm):
-    """(in-memory outputs, export outputs) on real training inputs."""
-    est = runner.fitted_
-    if task == "text":
-        texts = list(dm.texts[:4])
-        return est.predict_proba(texts), predictor._predict(texts)
-    if task == "scene":
-        crops = list(dm.inputs[:4])
-        return est.predict_proba(crops), predictor.classify(crops)
-    if task == "shape3d":
-        p = predictor.predict(dm.inputs[0])["probabilities"]
-        return est.predict_proba(dm.inputs[:1])[0], np.array([p[n] for n in dm.label_names])
-    if task == "purpose":
-        from graspkit.tasks.purpose.runner import predict_outputs
-
-        kind = "lightning" if hasattr(est, "module_") else "estimator"
-        ours = predict_outputs(est, kind, dm.inputs[:1])
-        theirs = predictor._run(dm.inputs[0])
-        keys = sorted(set(ours) & set(theirs))
-        assert keys, (ours.keys(), theirs.keys())
-        return np.concatenate([np.ravel(ours[k]) for k in keys]), np.concatenate([np.ravel(theirs[k]) for k in keys])
-    if task == "grasp2d":
-        x = dm.encode(dm.inputs[:2])
-        return est.module_.predict_outputs(x)["maps"], predictor.session.run(None, {"images": x.numpy()})[0]
-    raise AssertionError(f"no parity check for task {task}: add one here")
+def parity(est, predictor, dm) -> tuple[np.ndarray, np.ndarray]:
+    """The in-memory model's and the export's raw outputs on two real training inputs, flattened
+    over the outputs both give. One input at a time, as predict serves them: a batch's float32
+    BLAS may round a feature 1e-6 apart, enough to flip an SVM's near-tied pairwise vote."""
+    pairs = [(outputs_of(est, [x]), predictor.raw_outputs([x])) for x in list(dm.inputs[:2])]
+    keys = sorted(set(pairs[0][0]) & set(pairs[0][1]))
+    assert keys, (sorted(pairs[0][0]), sorted(pairs[0][1]))
+    return tuple(np.concatenate([np.ravel(np.asarray(p[side][k], float)) for p in pairs for k in keys]) for side in (0, 1))
 
 
 def test_every_task_fulfils_the_registry():
@@ -88,6 +54,8 @@ def test_every_task_fulfils_the_registry():
         assert spec.benchmark.is_file() and spec.notebook.is_file()
         assert spec.models() and spec.data(), spec.name
         assert set(spec.inputs) <= set(registry.INPUT_KINDS)
+        kind, value = spec.example_input()
+        assert kind in ("text", "object") or Path(value).is_file(), (spec.name, value)
         task_cfg = yaml.safe_load((ROOT / "conf" / "task" / f"{spec.name}.yaml").read_text())
         assert task_cfg["name"] == spec.name and task_cfg["runner"]["_target_"].startswith(spec.runner + ".")
     assert registry.get("affordance") is registry.get("purpose")  # exports written under the old name load
@@ -124,11 +92,11 @@ def test_model_config_contract(model, task, tmp_path):
                for k, v in metrics.items() if k == cfg.optimized_metric)
 
     # export, load it through the public API, predict a real input
-    folder = runner.fit_and_export(spec_model, dm, tmp_path / "export", cfg)
+    fitted = fit_and_export(runner, spec_model, dm, tmp_path / "export", cfg)
+    folder, est = fitted.folder, fitted.estimator
     predictor = graspkit.load_export(folder)
     assert isinstance(predictor, Predictor) and predictor.meta["model"] == model
-    kind, value = example_input(task, tmp_path)
-    assert kind in spec.inputs
+    kind, value = spec.example_input()
     result = predictor.predict_input(kind, value, {})
     assert public(result) is not None and predictor.describe(result)
     [batch] = predictor.predict_batch(kind, [value], {})
@@ -137,10 +105,10 @@ def test_model_config_contract(model, task, tmp_path):
     assert all(p.is_file() and p.stat().st_size > 0 for p in saved)
 
     # the export is the in-memory model
-    ours, theirs = parity(task, runner, predictor, dm)
-    np.testing.assert_allclose(np.asarray(theirs, float), np.asarray(ours, float), atol=1e-4, rtol=1e-4)
+    ours, theirs = parity(est, predictor, dm)
+    np.testing.assert_allclose(theirs, ours, atol=1e-4, rtol=1e-4)
 
-    if spec_model.kind == "lightning":  # export.quantize=int8: the same net, static INT8, served alone
+    if spec_model.is_net:  # export.quantize=int8: the same net, static INT8, served alone
         import shutil
 
         import onnx
@@ -148,14 +116,14 @@ def test_model_config_contract(model, task, tmp_path):
         from graspkit import export as ex
 
         shutil.copytree(folder, tmp_path / "int8")
-        meta = ex.add_int8(tmp_path / "int8", runner.fitted_.calibration())
+        meta = ex.add_int8(tmp_path / "int8", est.calibration())
         graph = onnx.load(str(tmp_path / "int8" / meta["artifact"])).graph
         assert meta["artifact"] == "model.int8.onnx" and meta["quantization"]["calibration_inputs"] > 0
         assert {"QuantizeLinear", "DequantizeLinear"} <= {n.op_type for n in graph.node}
         assert any(t.data_type == onnx.TensorProto.INT8 for t in graph.initializer)  # the weights are int8
         quantized = graspkit.load_export(tmp_path / "int8")
         assert public(quantized.predict_input(kind, value, {})) is not None
-        ours, theirs = (np.ravel(np.asarray(v, float)) for v in parity(task, runner, quantized, dm))
+        ours, theirs = parity(est, quantized, dm)
         # close to the fp32 net, not equal: within half the outputs' spread (unrelated outputs of the same
         # spread differ by 1.1 of it); the protocols' fp32/int8 figures: docs/experiments/quantization.md
         assert np.abs(ours - theirs).mean() <= 0.5 * ours.std() + 0.01, (np.abs(ours - theirs).mean(), ours.std())
@@ -199,3 +167,25 @@ def test_protocols_are_scikit_learn_splitters():
             assert np.array_equal(train, split.train) and np.array_equal(test, split.test)
     halves = list(CategoryHalves(2, seed=0).split(X, y, groups=y))
     assert len(halves) == 2 and all(len(set(tr) & set(te)) == 0 for tr, te in halves)
+
+
+def test_the_net_estimator_follows_scikit_learn_conventions(tmp_path):
+    """clone gives an unfitted twin that shares the template datamodule; a fit builds its fold in
+    a copy of it, so two splits' estimators never see each other's training set."""
+    from sklearn.base import clone
+
+    spec = registry.get("text")
+    cfg = compose_train(tmp_path / "run", "task=text", "model=text_cnn", *spec.smoke, "trainer.max_epochs=1", "logger=none")
+    dm = instantiate_datamodule(cfg)
+    dm.setup()
+    est = build_model(cfg, dm).make(0)
+    twin = clone(est)
+    assert twin is not est and twin.datamodule is est.datamodule
+    assert twin.get_params() == est.get_params()
+    twin.set_params(seed=est.seed + 1)
+    assert twin.seed == est.seed + 1 != clone(est).seed
+    half = np.arange(len(dm.labels)) % 2 == 0
+    est.fit(dm.texts[half], dm.labels[half])
+    assert not hasattr(dm, "train_set") and est.datamodule_ is not dm  # the template is untouched
+    assert len(est.datamodule_.train_set) > 0 and not hasattr(twin, "module_")
+    assert est.predict_proba(list(dm.texts[~half][:3])).shape == (3, len(dm.label_names))

@@ -180,6 +180,33 @@ def test_tiny_run_writes_metrics_tables_and_overlays(tiny_run):
     assert 0.4 < metrics["eval/jaw_ratio"] < 1.2
 
 
+def test_a_collapsed_quality_map_is_caught():
+    from graspkit.tasks.grasp2d.runner import collapsed
+
+    samples = load_cornell(CORNELL, max_images=12)
+    training = GraspTrainingSet([s.rgb for s in samples], [s.positive for s in samples], 96, 64, 32.0, 0.0,
+                                (1.0, 1.0), 0.0, False)
+    quality = np.stack([training[i][1][0].numpy() for i in range(len(training))])
+    assert collapsed(quality) is None  # the real targets peak where each object lies
+    spiked = quality.copy()
+    spiked[:8, 0, 0] = 2.0  # 8 of 12 maps peak at the corner, as GG-CNN2's collapsed fit did
+    assert collapsed(spiked) == "8 of 12 quality maps peak at pixel (0, 0)"
+    assert collapsed(spiked[:5]) is not None and collapsed(spiked[4:]) is None  # 4 of 8 is not more than half
+
+
+def test_a_final_fit_that_stays_collapsed_is_an_error_and_writes_nothing(tmp_path):
+    """collapse_share=0 calls every fit collapsed: three seeds, then a one-line error, no export."""
+    from graspkit import registry
+    from graspkit.training import FINAL_ATTEMPTS, train
+
+    cfg = compose_train(tmp_path / "run", "task=grasp2d", "model=ggcnn2", *registry.get("grasp2d").smoke,
+                        "task.protocol.n_splits=2", "trainer.max_epochs=1", "logger=none",
+                        "task.runner.collapse_share=0.0")
+    with pytest.raises(GraspkitError, match=f"stayed degenerate over {FINAL_ATTEMPTS} seeds: .* quality maps peak at pixel"):
+        train(cfg)
+    assert not (tmp_path / "run" / "export").exists() and not (tmp_path / "run" / "export.partial").exists()
+
+
 def test_jaw_rule_fixed_or_from_training_rectangles():
     from graspkit.tasks.grasp2d.runner import Grasp2DTask
 

@@ -10,6 +10,7 @@ runner:
   max_angle_deg: 30.0  # the rectangle metric: angle within 30 degrees (mod 180) ...
   min_iou: 0.25  # ... and Jaccard index above 0.25 with one ground-truth rectangle
   overlays: 8  # PNGs of this many hits and as many misses in overlays/ (0: none)
+  collapse_share: 0.5  # a final fit whose quality maps peak at one pixel on more than this share of the images is refitted with a new seed
 protocol:
   _target_: evaluation.protocols.ImageKFold
   n_splits: 5  # image-wise 5-fold CV, as the papers

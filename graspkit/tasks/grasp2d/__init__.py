@@ -11,4 +11,5 @@ SPEC = TaskSpec(
     options=("depth", "camera"),
     smoke=("data.max_images=12", "data.crop=64", "data.image_height=96", "data.width_norm=32",
            "task.protocol.n_splits=3", "task.runner.overlays=2"),
+    example="data/cornell/01/pcd0101r.png",
 )

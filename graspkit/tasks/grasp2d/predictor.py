@@ -81,6 +81,11 @@ class Grasp2DPredictor:
         x, frames = encode_grasp_inputs([image], self.image_height, self.crop)
         return self.session.run(None, {"images": x})[0][0], frames[0]
 
+    def raw_outputs(self, inputs) -> dict:
+        """The net's raw maps for dataset inputs (images, with depth as a 4th channel where
+        trained so): the contract test's parity check."""
+        return {"maps": np.stack([self.maps(image)[0] for image in inputs])}
+
     def predict(self, rgb: np.ndarray, depth: np.ndarray | None = None, camera: CameraConfig | None = None,
                 top_k: int | None = None) -> dict:
         if self.in_channels == 4 and depth is None:

@@ -11,9 +11,7 @@ from omegaconf import DictConfig
 
 from evaluation.classification import mean_std
 from evaluation.grasp2d import image_hits
-from graspkit import export as ex
-from graspkit.errors import GraspkitError
-from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.model_factory import ModelSpec
 from graspkit.protocol_runner import SplitOutputs, run_protocol
 from graspkit.report import Column, results_table, show
 from perception.draw import draw_grasps
@@ -30,7 +28,9 @@ class Grasp2DTask:
     name = TASK
 
     def __init__(self, top_k: int = 5, sigma: float = 1.0, min_distance: int = 10, threshold: float = 0.1,
-                 jaw_ratio: float | None = None, max_angle_deg: float = 30.0, min_iou: float = 0.25, overlays: int = 8):
+                 jaw_ratio: float | None = None, max_angle_deg: float = 30.0, min_iou: float = 0.25, overlays: int = 8,
+                 collapse_share: float = 0.5):
+        self.collapse_share = float(collapse_share)
         self.jaw_ratio = None if jaw_ratio is None else float(jaw_ratio)
         self.decode = {"k": int(top_k), "sigma": float(sigma), "min_distance": int(min_distance),
                        "threshold": float(threshold), "jaw_ratio": self.jaw_ratio or 0.5}
@@ -62,16 +62,8 @@ class Grasp2DTask:
 
     # ------------------------------------------------------------------ protocol
     def cross_validate(self, model: ModelSpec, dm, protocol) -> list[SplitOutputs]:
-        if model.kind != "lightning":
-            raise GraspkitError(f"grasp2d models are grasp-map nets (a 'module' config), not {model.name!r}")
-        from datamodules.preprocessing import encode_grasp_inputs
-
         def predict_split(est, images) -> dict:
-            x, frames = encode_grasp_inputs(list(images), dm.image_height, dm.crop)
-            import torch
-
-            maps = est.module_.predict_outputs(torch.from_numpy(x))["maps"]
-            return {"grasps": self.grasps(maps, frames, dm.width_norm)}
+            return {"grasps": self.grasps(est.predict_outputs(images)["maps"], dm.frames(images), dm.width_norm)}
 
         return run_protocol(model.make, dm.inputs, dm.targets, protocol, groups=dm.groups,
                             predict_split=predict_split, desc=f"{model.name} folds", state=model.protocol_state())
@@ -129,19 +121,25 @@ class Grasp2DTask:
                 draw_grasps(dm.samples[idx].rgb, g, dm.targets[idx], folder / f"{'hit' if hit else 'miss'}_{dm.names[idx]}.png", hits)
 
     # ------------------------------------------------------------------ export
-    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
-        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
-        meta = {"task": TASK, "model": model.name, "label_names": ["grasp"], "settings": model_settings(cfg),
-                "image_height": dm.image_height, "crop": dm.crop, "width_norm": dm.width_norm,
-                "in_channels": dm.in_channels, "decode": {**self.decode, "jaw_ratio": self.jaw_ratio_of(dm.targets)}, "maps": ["quality", "cos2t", "sin2t", "width"],
+    # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
+    nets_only = True  # grasp-map nets (a 'module' config)
+    export_io = ("images", "maps")  # the ONNX graph's input and output names
+
+    def final_data(self, dm, cfg: DictConfig):
+        return dm.inputs, dm.targets
+
+    def export_metadata(self, dm, cfg: DictConfig) -> dict:
+        return {"label_names": ["grasp"], "image_height": dm.image_height, "crop": dm.crop,
+                "width_norm": dm.width_norm, "in_channels": dm.in_channels,
+                "decode": {**self.decode, "jaw_ratio": self.jaw_ratio_of(dm.targets)},
+                "maps": ["quality", "cos2t", "sin2t", "width"],
                 "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth),
                          **(dm.card() if hasattr(dm, "card") else {})}}  # sim labels: their version and meshes
-        with ex.staged_dir(folder) as tmp:
-            est.fit(dm.inputs, dm.targets, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images", "maps",
-                                         quantize=ex.quantize_mode(cfg)))
-            ex.write_meta(tmp, meta)
-        return folder
+
+    def check_fit(self, est, X, y) -> str | None:
+        """A collapsed net: its quality maps peak at one pixel whatever the image (GG-CNN2's
+        final fit did: a corner pixel on every image, so no grasp anywhere near an object)."""
+        return collapsed(est.predict_outputs(X)["maps"][:, 0], self.collapse_share)
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         k = metrics["eval/top_k"]
@@ -166,3 +164,16 @@ def readme_comparisons(jobs: list[dict]) -> list[str]:
     if lines:
         lines.append("- Paper: published, whole Cornell dataset (885 images); ours: folder 01, RGB only.")
     return lines
+
+
+def collapsed(quality: np.ndarray, share: float = 0.5) -> str | None:
+    """Why (N, H, W) quality maps are degenerate, or None: more than `share` of the images peak
+    at one and the same pixel (objects in a dataset lie in different places; a net that learned
+    them peaks where each one is)."""
+    peaks = quality.reshape(len(quality), -1).argmax(axis=1)
+    pixel, count = np.unique(peaks, return_counts=True)
+    top = int(count.argmax())
+    if len(quality) > 1 and count[top] > share * len(quality):
+        row, col = np.unravel_index(pixel[top], quality.shape[1:])
+        return f"{count[top]} of {len(quality)} quality maps peak at pixel ({row}, {col})"
+    return None

@@ -12,4 +12,5 @@ SPEC = TaskSpec(
     legacy_names=("affordance",),  # exports written before the task had one name
     smoke=("task.protocol.n_rounds=1", "data.categories=[hammer,knife,mug,spoon]", "data.max_side=160",
            "task.runner.overlays=false"),
+    example="data/umd_i/examples/hammer_01_00000106_rgb.jpg",
 )

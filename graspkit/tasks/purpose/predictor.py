@@ -35,6 +35,11 @@ class PurposePredictor:
             return {"purposes": purposes, "grasp_maps": grasp, "regions": regions}
         return self.estimator.predict_outputs([rgb])
 
+    def raw_outputs(self, inputs) -> dict:
+        """The model's raw outputs for dataset inputs (images): the contract test's parity check."""
+        runs = [self._run(rgb) for rgb in inputs]
+        return {k: np.concatenate([r[k] for r in runs]) for k in runs[0]}
+
     def predict(self, rgb: np.ndarray) -> dict:
         out = self._run(rgb)
         h, w = rgb.shape[:2]

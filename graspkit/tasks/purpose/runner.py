@@ -13,8 +13,7 @@ from omegaconf import DictConfig
 from datamodules.umd import AFFORDANCES, PURPOSES
 from evaluation.purpose import (balanced_threshold, f1_binary, map_average_precision, mean_rates, normalise,
                                 purpose_errors, table_ii, table_iii, to_grid, weighted_f_measure)
-from graspkit import export as ex
-from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.model_factory import ModelSpec
 from graspkit.protocol_runner import SplitOutputs, run_protocol
 from graspkit.report import Column, job_metric, results_table, show
 from perception.draw import overlay_png
@@ -32,16 +31,6 @@ README_COLUMNS = [Column("eval/purpose_error", "purpose error %", 1, 1),
                   Column("eval/grasp_ap", "cell AP %", 1, 1)]
 
 
-def model_outputs(est, kind: str) -> tuple[str, ...]:
-    return tuple(est.module_.outputs if kind == "lightning" else est.outputs)
-
-
-def predict_outputs(est, kind: str, images) -> dict:
-    if kind == "lightning":
-        return est.module_.predict_outputs(est.datamodule.encode(images))
-    return est.predict_outputs(images)
-
-
 class PurposeTask:
     name = TASK
 
@@ -53,13 +42,13 @@ class PurposeTask:
     # ------------------------------------------------------------------ protocol
     def cross_validate(self, model: ModelSpec, dm, protocol) -> list[SplitOutputs]:
         def predict_split(est, images) -> dict:
-            out = predict_outputs(est, model.kind, images)
+            out = est.predict_outputs(images)
             if "grasp_maps" in out:
                 out["grasp_grid"] = to_grid(out["grasp_maps"], self.cols, self.rows)
             return out
 
         def predict_train(est, images) -> dict:  # for the threshold chosen on training images
-            out = predict_outputs(est, model.kind, images)
+            out = est.predict_outputs(images)
             return {"grasp_grid": to_grid(out["grasp_maps"], self.cols, self.rows)} if "grasp_maps" in out else {}
 
         return run_protocol(model.make, dm.inputs, dm.targets, protocol, groups=dm.categories_,
@@ -173,27 +162,25 @@ class PurposeTask:
                 grid = normalise(ro.outputs["grasp_grid"][i, PURPOSES.index(p)])
                 overlay_png(rgb, grid, mask, self.threshold, folder / f"{dm.names[idx]}_{p}.png")
 
-    # ------------------------------------------------------------------ export
-    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
-        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
-        meta = {"task": TASK, "model": model.name, "label_names": list(PURPOSES), "affordances": list(AFFORDANCES),
-                "grid": [self.cols, self.rows], "threshold": self.threshold, "settings": model_settings(cfg),
+    # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
+    export_io = ("images", ["purposes", "grasp_maps", "regions"])  # the ONNX graph's input and output names
+
+    def final_data(self, dm, cfg: DictConfig):
+        return dm.inputs, dm.targets
+
+    def export_metadata(self, dm, cfg: DictConfig) -> dict:
+        return {"label_names": list(PURPOSES), "affordances": list(AFFORDANCES), "grid": [self.cols, self.rows],
+                "threshold": self.threshold,
                 "data": {"name": dm.name, "images": len(dm.inputs), "use_depth": bool(dm.use_depth)}}
-        with ex.staged_dir(folder) as tmp:
-            est.fit(dm.inputs, dm.targets) if model.kind == "estimator" else est.fit(dm.inputs, dm.targets, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "images",
-                                         ["purposes", "grasp_maps", "regions"], quantize=ex.quantize_mode(cfg)))
-            if "grasp_maps" in model_outputs(est, model.kind):
-                # predict's grasp cells: the balanced threshold on the export's own training images
-                maps = self._maps(dm, range(len(dm.inputs)), to_grid(predict_outputs(est, model.kind, dm.inputs)["grasp_maps"],
-                                                                   self.cols, self.rows))
-                meta["threshold"] = balanced_threshold([t for _, t, _ in maps], [g for _, _, g in maps])
-                meta["threshold_rule"] = "equal FP and FN rates on the training images"
-            meta["outputs"] = list(model_outputs(est, model.kind))
-            if model.kind != "estimator":
-                meta["image_size"], meta["in_channels"] = dm.image_size, dm.in_channels
-            ex.write_meta(tmp, meta)
-        return folder
+
+    def fitted_metadata(self, est, dm, X, folder: Path) -> dict:
+        meta = {"outputs": list(est.outputs)}
+        if "grasp_maps" in est.outputs:
+            # predict's grasp cells: the balanced threshold on the export's own training images
+            maps = self._maps(dm, range(len(X)), to_grid(est.predict_outputs(X)["grasp_maps"], self.cols, self.rows))
+            meta["threshold"] = balanced_threshold([t for _, t, _ in maps], [g for _, _, g in maps])
+            meta["threshold_rule"] = "equal FP and FN rates on the training images"
+        return meta
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         table = results_table(f"purpose-based grasping on UMD-i: {model_name} ({metrics['eval/rounds']} rounds of category halves)", "metric (%)")

@@ -10,4 +10,5 @@ SPEC = TaskSpec(
     protocol="accuracy on the held-out 30% of class-balanced random splits, mean ± std over repeats",
     trusted_types=("models.scene_bovw.BoVWClassifier",),
     smoke=("data=trashnet", "data.max_side=96", "task.protocol.n_repeats=1", "data.classes=[glass,metal]"),
+    example="data/trashnet_subset/metal/metal1.jpg",
 )

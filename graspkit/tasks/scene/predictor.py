@@ -67,6 +67,10 @@ class ScenePredictor:
             return self.session.run(None, {"images": x})[0]
         return self.estimator.predict_proba(crops)
 
+    def raw_outputs(self, inputs) -> dict:
+        """The model's raw outputs for dataset inputs (crops): the contract test's parity check."""
+        return {"probabilities": self.classify(list(inputs))}
+
     def predict(self, rgb: np.ndarray, depth: np.ndarray | None = None, camera: CameraConfig | None = None,
                 workspace_mask: np.ndarray | None = None, timings: dict | None = None) -> list[dict]:
         """Every object found: label ('unknown' below the export's calibrated confidence),

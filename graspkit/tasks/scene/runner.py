@@ -12,8 +12,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
 from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
-from graspkit import export as ex
-from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.model_factory import ModelSpec
 from graspkit.protocol_runner import ProtocolPredictions, class_predictions, classify, run_protocol
 from graspkit.report import Column, job_metric, results_table, show
 
@@ -163,43 +162,41 @@ class SceneTask:
                        f"{model_name} on {dm.name}: {preds.shape[0]} random 70/30 splits")
         return metrics
 
-    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
-        """Final classifier on one balanced training set of all images (the paper's rule),
-        exported with the segmentation settings for predict.py."""
+    # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
+    export_io = ("images", "probabilities")  # the ONNX graph's input and output names
+
+    def final_data(self, dm, cfg: DictConfig):
+        """One class-balanced training set of all images (the paper's rule)."""
         rng = np.random.default_rng(int(cfg.seed))
         per_class = np.bincount(dm.labels).min()
         index = np.sort(np.concatenate([rng.permutation(np.flatnonzero(dm.labels == c))[:per_class]
                                         for c in range(len(dm.label_names))]))
-        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
-        meta = {
-            "task": TASK,
-            "model": model.name,
+        return dm.inputs[index], dm.labels[index]
+
+    def export_metadata(self, dm, cfg: DictConfig) -> dict:
+        """The classifier's labels with the segmentation, gripper and open-set settings predict applies."""
+        return {
             "label_names": dm.label_names,
-            "settings": model_settings(cfg),
             "segmentation": self.segmentation,
             "gripper": self.gripper,
             # below this confidence a crop is 'unknown' (calibrated on held-out known crops)
             "reject": None if self.reject_threshold_ is None else {
                 "score": "max_probability", "threshold": self.reject_threshold_,
                 "accept_known": float(self.open_set["accept_known"])},
-            "data": {"name": dm.name, "root": str(Path(dm.root).name), "images": int(len(index))},
+            "data": {"name": dm.name, "root": str(Path(dm.root).name),
+                     "images": int(np.bincount(dm.labels).min() * len(dm.label_names))},
         }
-        with ex.staged_dir(folder) as tmp:
-            X, y = dm.inputs[index], dm.labels[index]
-            est.fit(X, y) if model.kind == "estimator" else est.fit(X, y, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(X[:2]), "images", "probabilities",
-                                         quantize=ex.quantize_mode(cfg)))
-            if model.kind != "estimator":
-                meta["image_size"], meta["keep_aspect"] = dm.image_size, dm.keep_aspect
-            if self.uses_learned():  # the export carries its segmenter, so predict needs nothing else
-                import shutil
 
-                from graspkit.tasks.scene.segmenter import trained_segmenter
+    def fitted_metadata(self, est, dm, X, folder: Path) -> dict:
+        if not self.uses_learned():
+            return {}
+        # the export carries its segmenter, so predict needs nothing else
+        import shutil
 
-                shutil.copytree(trained_segmenter(self.segmentation["learned"]), tmp / "segmenter")
-                meta["segmentation"] = {**self.segmentation, "learned": {**self.segmentation["learned"], "path": "segmenter"}}
-            ex.write_meta(tmp, meta)
-        return folder
+        from graspkit.tasks.scene.segmenter import trained_segmenter
+
+        shutil.copytree(trained_segmenter(self.segmentation["learned"]), folder / "segmenter")
+        return {"segmentation": {**self.segmentation, "learned": {**self.segmentation["learned"], "path": "segmenter"}}}
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         table = results_table(f"scene objects: {model_name} ({metrics['eval/repeats']} balanced 70/30 splits)")

@@ -13,4 +13,5 @@ SPEC = TaskSpec(
     smoke=("data.objects=[003_cracker_box,025_mug,056_tennis_ball,030_fork,006_mustard_bottle,013_apple]",
            "data.capture.n_views=2", "data.capture.sweep_deg=30", "task.runner.unseen.n_splits=2",
            "task.runner.seen.n_repeats=1", "data.n_points=128", "data.cache_dir=${paths.root_dir}/.cache/shape3d_tests"),
+    example="data/ycb_meshes/025_mug.ply",
 )

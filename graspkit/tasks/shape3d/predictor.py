@@ -57,6 +57,10 @@ class Shape3DPredictor:
         return centred(pts).astype(np.float32)
 
     # ------------------------------------------------------------------ classification
+    def raw_outputs(self, inputs) -> dict:
+        """The model's raw outputs for dataset inputs (clouds): the contract test's parity check."""
+        return {"probabilities": np.stack([[self.predict(c)["probabilities"][n] for n in self.labels] for c in inputs])}
+
     def predict(self, cloud: np.ndarray) -> dict:
         if self.session is not None:
             x = encode_clouds([cloud], int(self.meta["n_points"]), self.meta.get("point_scale"),

@@ -11,8 +11,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from evaluation.classification import confusion, mean_std, per_class_precision_recall, plot_confusion
-from graspkit import export as ex
-from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.model_factory import ModelSpec
 from graspkit.protocol_runner import class_predictions, run_protocol
 from graspkit.report import Column, results_table, show
 
@@ -65,18 +64,18 @@ class Shape3DTask:
             w.writerows(rows)
         return metrics
 
-    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
-        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
-        meta = {"task": TASK, "model": model.name, "label_names": dm.label_names, "settings": model_settings(cfg),
-                "n_points": dm.n_points, "keep_scale": dm.keep_scale, "point_scale": dm.point_scale, "sample_seed": int(dm.seed),
+    # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
+    export_io = ("points", "probabilities")  # the ONNX graph's input and output names
+
+    def final_data(self, dm, cfg: DictConfig):
+        return dm.inputs, dm.labels
+
+    def export_metadata(self, dm, cfg: DictConfig) -> dict:
+        """The labels with the capture, registration, segmentation and sampling predict repeats."""
+        return {"label_names": dm.label_names, "n_points": dm.n_points, "keep_scale": dm.keep_scale,
+                "point_scale": dm.point_scale, "sample_seed": int(dm.seed),
                 "capture": dict(vars(dm.capture)), "registration": dict(vars(dm.registration)),
                 "segmentation": dict(vars(dm.segmentation)), "data": {"name": dm.name, "captures": int(len(dm.labels))}}
-        with ex.staged_dir(folder) as tmp:
-            est.fit(dm.inputs, dm.labels) if model.kind == "estimator" else est.fit(dm.inputs, dm.labels, quiet=False)
-            meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(dm.inputs[:2]), "points", "probabilities",
-                                         quantize=ex.quantize_mode(cfg)))
-            ex.write_meta(tmp, meta)
-        return folder
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         table = results_table(f"3D grasp types: {model_name} ({metrics['eval/objects']} objects, {metrics['eval/captures']} captures)")

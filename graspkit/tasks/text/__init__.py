@@ -20,4 +20,5 @@ SPEC = TaskSpec(
         "scipy.sparse._csr.csr_matrix",
     ),
     smoke=("task.protocol.n_repeats=1", "task.protocol.n_splits=2"),
+    example="a writing instrument with an ink cartridge and a nib",
 )

@@ -54,6 +54,10 @@ class TextPredictor:
         scores = self.session.run(None, {self.session.get_inputs()[0].name: ids})[0].astype(np.float64)
         return scores / np.clip(scores.sum(axis=1, keepdims=True), 1e-12, None)
 
+    def raw_outputs(self, inputs) -> dict:
+        """The model's raw outputs for dataset inputs (texts): the contract test's parity check."""
+        return {"probabilities": self._predict(list(inputs))}
+
     def check(self, text: str) -> str:
         if not isinstance(text, str) or not text.strip():
             raise GraspkitError("empty text: give a description of the object")

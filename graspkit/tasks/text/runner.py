@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import json
 from pathlib import Path
 
 import numpy as np
@@ -17,9 +16,8 @@ from evaluation.classification import (
     per_class_precision_recall,
     plot_confusion,
 )
-from graspkit import export as ex
 from graspkit.errors import GraspkitError
-from graspkit.model_factory import ModelSpec, model_settings
+from graspkit.model_factory import ModelSpec
 from graspkit.protocol_runner import ProtocolPredictions, class_predictions, run_protocol
 from graspkit.report import Column, results_table, show
 
@@ -39,7 +37,7 @@ class TextTask:
         X, make = dm.texts, model.make
         if dm.augment_power_precision:  # objects by index, so training texts can be augmented
             X, make = np.arange(len(dm.labels)), lambda k: _Augmenting(model.make(k), dm)
-        results = run_protocol(make, X, dm.labels, protocol, transductive_inputs=model.kind == "lightning",
+        results = run_protocol(make, X, dm.labels, protocol, transductive_inputs=model.transductive,
                                desc=f"{model.name} CV", state=model.protocol_state())
         return class_predictions(results, protocol.n_repeats, len(dm.labels), len(dm.label_names))
 
@@ -72,32 +70,17 @@ class TextTask:
                        f"{model_name}: out-of-fold predictions, {preds.shape[0]} repeats")
         return metrics
 
-    def fit_and_export(self, model: ModelSpec, dm, folder: Path, cfg: DictConfig) -> Path:
-        """Final model on all objects, exported for predict.py."""
-        texts = dm.training_texts(np.arange(len(dm.labels)))
-        est = self.fitted_ = model.make(0)  # kept: the in-memory model the export must match
-        meta = {
-            "task": TASK,
-            "model": model.name,
-            "label_names": dm.label_names,
-            "preprocessing": dict(dm.preprocessing),
-            "settings": model_settings(cfg),
-            "data": {"descriptions": str(dm.descriptions_path.name), "objects": len(dm.labels),
-                     "sources": dm.sources, "augment_power_precision": dm.augment_power_precision},
-        }
-        with ex.staged_dir(folder) as tmp:
-            if model.kind == "estimator":
-                est.fit(texts, dm.labels)
-                meta.update(ex.export_fitted(est, model.kind, tmp, quantize=ex.quantize_mode(cfg)))
-            else:
-                est.fit(texts, dm.labels, quiet=False)
-                meta.update(ex.export_fitted(est, model.kind, tmp, dm.encode(texts[:2]), "token_ids", "scores",
-                                             quantize=ex.quantize_mode(cfg)))
-                meta["max_len"] = dm.max_len
-                (tmp / "vocab.json").write_text(json.dumps(dm.vocabulary, ensure_ascii=False))
-                meta["vocabulary"] = "vocab.json"
-            ex.write_meta(tmp, meta)
-        return folder
+    # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
+    export_io = ("token_ids", "scores")  # the ONNX graph's input and output names
+
+    def final_data(self, dm, cfg: DictConfig):
+        """The exported model trains on every object."""
+        return dm.training_texts(np.arange(len(dm.labels))), dm.labels
+
+    def export_metadata(self, dm, cfg: DictConfig) -> dict:
+        return {"label_names": dm.label_names, "preprocessing": dict(dm.preprocessing),
+                "data": {"descriptions": str(dm.descriptions_path.name), "objects": len(dm.labels),
+                         "sources": dm.sources, "augment_power_precision": dm.augment_power_precision}}
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         table = results_table(f"text -> grasp type: {model_name} ({metrics['cv/repeats']} x stratified k-fold CV)")
@@ -113,7 +96,7 @@ class TextTask:
 def check_neural_options(model: ModelSpec, dm) -> None:
     """The options that only shape a neural model's training samples must not be silently
     ignored by a classical one (an ablation would report a change that never happened)."""
-    if model.kind == "lightning":
+    if model.is_net:
         return
     if dm.train_documents != "object" or dm.vote_targets:
         raise GraspkitError(f"data.train_documents={dm.train_documents} / data.vote_targets={dm.vote_targets} "
