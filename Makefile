@@ -98,14 +98,14 @@ sim-exports: setup
 	@for m in ggcnn2 grconvnet grasp_unet; do \
 	  test -f $(SIM_EXPORTS)/$$m/export/model.json || $(PY) train.py task=grasp2d model=$$m task.protocol.n_splits=2 hydra.run.dir=$(SIM_EXPORTS)/$$m || exit 1; done
 	@test -f $(SIM_EXPORTS)/scene_bovw/export/model.json || $(PY) train.py task=scene model=bovw_svm hydra.run.dir=$(SIM_EXPORTS)/scene_bovw
-	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
+	$(PY) -m graspkit sim mode=labels labels.folder=logs/sim_labels labels.shards=30 labels.jobs=2
 	@test -f $(SIM_EXPORTS)/grasp_unet_sim/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_EXPORTS)/grasp_unet_sim
 
 # Sim pre-training, then Cornell fine-tuning at the paper table's budget (30 epochs, image-wise 5-fold):
 # grasp_unet on the physics labels, RGB only (Cornell folder 01 has no point clouds)
 SIM_RGB := $(SIM_EXPORTS)/grasp_unet_sim_rgb
 cornell-pretrained: setup
-	$(PY) -m graspkit sim-labels logs/sim_labels --shards 30 --jobs 2
+	$(PY) -m graspkit sim mode=labels labels.folder=logs/sim_labels labels.shards=30 labels.jobs=2
 	@test -f $(SIM_RGB)/export/model.json || $(PY) train.py task=grasp2d data=sim_grasps data.use_depth=false \
 	  model=grasp_unet task.protocol.n_splits=2 trainer.max_epochs=20 hydra.run.dir=$(SIM_RGB)
 	$(PY) train.py experiment=paper_grasp2d model=grasp_unet model.module.init_from=$(abspath $(SIM_RGB)) \

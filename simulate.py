@@ -1,27 +1,12 @@
-"""The physics benchmark: planners through simulated clutter removal (graspkit/tasks/sim/bench.py).
+"""The physics benchmark (graspkit/tasks/sim/app.py; `graspkit sim` is the same app).
 
     python simulate.py planner=highest scene=pile rounds=10 seed=0
-    python simulate.py planner=logs/sim_exports/ggcnn2/export scene=single
-    python simulate.py -m experiment=sim_grasp          # the README's table (sim_table.md)
+    python simulate.py planner=antipodal protocol=vgn scene=packed view=side rounds=20 seed=0
+    python simulate.py -m experiment=sim_vgn            # VGN's table (sim_readme.md)
+    python simulate.py mode=labels labels.shards=30     # grasp labels from physics (data=sim_grasps)
 """
 
-import os
-
-os.environ.setdefault("HYDRA_FULL_ERROR", "1")
-
-import hydra  # noqa: E402
-from omegaconf import DictConfig  # noqa: E402
-
-import graspkit.config  # noqa: E402,F401  (registers the config resolvers)
-from graspkit.errors import run_cli  # noqa: E402
-
-
-@hydra.main(config_path="conf", config_name="simulate", version_base="1.3")
-def main(cfg: DictConfig) -> float:
-    from graspkit.tasks.sim.bench import hydra_job
-
-    return run_cli(lambda: hydra_job(cfg))
-
+from graspkit.tasks.sim.app import main
 
 if __name__ == "__main__":
-    run_cli(main)
+    main()

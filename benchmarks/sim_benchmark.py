@@ -2,7 +2,7 @@
 removal, with the trivial `highest` planner on the test meshes (2 threads; printed, never
 asserted). Scene generation, rendering, one grasp execution (with the settle after it) and a
 whole round of 5 objects; and the grasp-label generator (sim/labels.py) on train-mesh scenes:
-executed and labelled grasps per second in one process (`graspkit sim-labels --jobs N` runs N).
+executed and labelled grasps per second in one process (`graspkit sim mode=labels labels.jobs=N` runs N).
 
     python benchmarks/sim_benchmark.py [--rounds 5] [--scene pile]
 """
@@ -26,7 +26,8 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=5)
     p.add_argument("--scene", default="pile", choices=("pile", "packed"))
     args = p.parse_args()
-    from graspkit.tasks.sim.bench import mesh_set, read_sim_config
+    from graspkit.tasks.sim.object_sets import mesh_set
+    from graspkit.tasks.sim.settings import read_sim_config
     from graspkit.tasks.sim.planners import TrivialPlanner
     from sim.camera import camera_pose, render
     from sim.gripper import Gripper

@@ -3,7 +3,7 @@ image, its successful grasps the positive rectangles and its failed ones the neg
 grasp2d task's nets, augmentation, protocol and rectangle metric run on it unchanged. The
 images carry the sensor's depth (RGB + depth input). Folds group scenes by shard.
 
-Make the labels first (`graspkit sim-labels FOLDER`); this module only reads them."""
+Make the labels first (`graspkit sim mode=labels labels.folder=FOLDER`); this module only reads them."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ class SimGraspDataModule(CornellDataModule):
         root = Path(self.root)
         path = root / "manifest.json"
         if not path.is_file():
-            raise GraspkitError(f"no grasp labels in {root} (no manifest.json): make them with `graspkit sim-labels {root}`")
+            raise GraspkitError(f"no grasp labels in {root} (no manifest.json): make them with `graspkit sim mode=labels labels.folder={root}`")
         try:
             self.manifest = json.loads(path.read_text())
         except ValueError as exc:

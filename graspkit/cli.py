@@ -2,8 +2,8 @@
 
     graspkit serve EXPORT [--host 127.0.0.1] [--port 8000] [--max-mb 20]
     graspkit predict EXPORT ...      (graspkit predict --help)
-    graspkit sim PLANNER ...         (graspkit sim --help: the physics benchmark)
-    graspkit sim-labels FOLDER ...   (grasp labels from physics for data=sim_grasps)
+    graspkit sim [KEY=VALUE ...]     (the physics benchmark: simulate.py's Hydra app, graspkit sim --help;
+                                      grasp labels from physics: graspkit sim mode=labels ...)
 """
 
 from __future__ import annotations
@@ -20,14 +20,14 @@ def main(argv=None):
         from graspkit.predict import main as predict
 
         return predict(argv[1:], prog="graspkit predict")
-    if argv[:1] == ["sim"]:  # the task layer's benchmark, found by name as predict finds the tasks
-        import importlib
+    if argv[:1] == ["sim"]:  # simulate.py's Hydra app, which reads its overrides from sys.argv
+        from graspkit.tasks.sim.app import main as simulate
 
-        return importlib.import_module("graspkit.tasks.sim.bench").main(argv[1:])
-    if argv[:1] == ["sim-labels"]:
-        import importlib
-
-        return importlib.import_module("graspkit.tasks.sim.label_cli").main(argv[1:])
+        saved, sys.argv = sys.argv, ["graspkit sim", *argv[1:]]
+        try:
+            return simulate()
+        finally:
+            sys.argv = saved
     p = OneLineArgumentParser(prog="graspkit", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
     s = sub.add_parser("serve", help="serve an export over HTTP (LitServe)")
@@ -37,8 +37,7 @@ def main(argv=None):
     s.add_argument("--max-mb", type=float, default=20.0, help="largest request body in MiB (larger: 413)")
     s.add_argument("--timeout", type=float, default=30.0, help="seconds a request may wait for the model")
     sub.add_parser("predict", help="predict with an export (graspkit predict --help)")
-    sub.add_parser("sim", help="run grasp planners through simulated clutter removal (graspkit sim --help)")
-    sub.add_parser("sim-labels", help="label grasps by executing them in simulation (graspkit sim-labels --help)")
+    sub.add_parser("sim", help="the physics benchmark and its grasp labels: simulate.py's options (graspkit sim --help)")
     args = p.parse_args(argv)
     if args.command == "serve":
         if not 0 < args.port < 65536:

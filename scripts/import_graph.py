@@ -1,11 +1,14 @@
-"""The project's import graph between its layers, from the source (static imports, `ast`).
+"""The project's import graph between its layers, from the source (`ast`): import statements
+and imports by a constant string (`importlib.import_module("pkg.mod")`, `__import__`).
 
     python scripts/import_graph.py [ROOT]        # edges, cycles, and arrows that point outward
 
 Layers, inner to outer: perception, evaluation | datamodules | sim | models, graspkit (plumbing),
-graspkit.tasks, CLIs (train.py, predict.py, export.py, scripts/, benchmarks/). An arrow may point
-only inward (to a lower layer or within the same package). Exit code 1 when a cycle or an
-outward arrow exists. tests/test_layers.py runs it.
+graspkit.tasks, CLIs (train.py, predict.py, export.py, simulate.py, the `graspkit` command
+graspkit/cli.py, scripts/, benchmarks/). An arrow may point only inward (to a lower layer or
+within the same package): nothing imports a CLI, scripts/ or benchmarks/ (they are not packaged).
+The registry finds the tasks by folder (a computed name), which is not an arrow. Exit code 1 when
+a cycle or an outward arrow exists. tests/test_layers.py runs it.
 """
 
 from __future__ import annotations
@@ -19,9 +22,14 @@ PACKAGES = ("perception", "evaluation", "datamodules", "sim", "models", "graspki
 LAYER = {"perception": 0, "evaluation": 1, "datamodules": 1, "sim": 1, "models": 2, "graspkit": 3, "graspkit.tasks": 4, "cli": 5}
 
 
+CLI_MODULES = ("graspkit/cli.py", "graspkit/__main__.py")  # the `graspkit` command: a CLI inside the package
+
+
 def node_of(path: Path, root: Path) -> str | None:
     rel = path.relative_to(root)
     top = rel.parts[0]
+    if rel.as_posix() in CLI_MODULES:
+        return "cli"
     if top in PACKAGES:
         return "graspkit.tasks" if rel.parts[:2] == ("graspkit", "tasks") else top
     if top in ("scripts", "benchmarks") or (len(rel.parts) == 1 and rel.suffix == ".py"):
@@ -31,6 +39,8 @@ def node_of(path: Path, root: Path) -> str | None:
 
 def target_of(module: str) -> str | None:
     parts = module.split(".")
+    if parts[0] in ("scripts", "benchmarks") or module.replace(".", "/") + ".py" in CLI_MODULES:
+        return "cli"
     if parts[0] not in PACKAGES:
         return None
     return "graspkit.tasks" if parts[:2] == ["graspkit", "tasks"] else parts[0]
@@ -50,11 +60,21 @@ def edges(root: Path) -> Counter:
                 names = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
                 names = [node.module]
+            elif isinstance(node, ast.Call) and string_import(node):
+                names = [node.args[0].value]
             for name in names:
                 dst = target_of(name)
                 if dst is not None and dst != src:
                     found[(src, dst)] += 1
     return found
+
+
+def string_import(call: ast.Call) -> bool:
+    """import_module("a.b") / importlib.import_module("a.b") / __import__("a.b") with a constant name."""
+    f = call.func
+    name = f.attr if isinstance(f, ast.Attribute) else f.id if isinstance(f, ast.Name) else None
+    return (name in ("import_module", "__import__") and bool(call.args) and isinstance(call.args[0], ast.Constant)
+            and isinstance(call.args[0].value, str))
 
 
 def cycles(found: Counter) -> list[list[str]]:

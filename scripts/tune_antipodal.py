@@ -36,7 +36,7 @@ def protocol_config(name: str):
 
 def main(argv=None) -> None:
     from graspkit.errors import OneLineArgumentParser
-    from graspkit.tasks.sim.bench import object_set
+    from graspkit.tasks.sim.object_sets import object_set
     from sim.antipodal import AntipodalConfig, AntipodalPlanner
     from sim.protocol import Recorder, run_round, summarize
 

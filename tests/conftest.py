@@ -37,7 +37,7 @@ def texts_labels(text_dataset):
 def sim_boxes(tmp_path_factory):
     """(mesh folder, assets) of the two test boxes (tests.helpers.write_box_meshes), with their
     convex decompositions in the project's cache."""
-    from graspkit.tasks.sim.bench import CACHE
+    from graspkit.tasks.sim.settings import CACHE
     from sim.config import ObjectConfig
     from sim.objects import load_assets
     from tests.helpers import write_box_meshes

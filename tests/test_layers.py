@@ -24,3 +24,18 @@ def test_predict_path_imports_no_training_stack():
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "", f"the predict path imported: {proc.stdout.strip()}"
+
+
+def test_the_check_sees_string_imports_and_the_unpackaged_folders(tmp_path):
+    """An outward arrow by a constant string (importlib) or into benchmarks/ or scripts/ fails the check."""
+    for rel, body in {"perception/a.py": "import importlib\nimportlib.import_module('graspkit.tasks.sim.app')\n",
+                      "graspkit/b.py": "from benchmarks.common import matmul_gflops\n",
+                      "graspkit/cli.py": "import graspkit.tasks.sim.app\n",  # the graspkit command is a CLI: fine
+                      "graspkit/tasks/c.py": "import perception.a\n"}.items():
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(body)
+    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "import_graph.py"), str(tmp_path)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 1
+    bad = proc.stdout.split("outward arrows:")[1]
+    assert "perception -> graspkit.tasks" in bad and "graspkit -> cli" in bad and "cli ->" not in bad

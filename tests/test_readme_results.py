@@ -120,7 +120,7 @@ def test_environment_caption_names_the_lock(tmp_path):
 def test_sim_table_mean_and_std_over_seeds_beside_gigas_figures(tmp_path):
     """The physics benchmark's table from job metrics: GSR / DR mean ± std over seeds per planner
     and scene type, single-object success, GIGA's published rows marked as theirs; then the README."""
-    from graspkit.tasks.sim.bench import write_summary
+    from graspkit.tasks.sim.tables import write_summary
     from scripts.readme_results import single_run
 
     def job(planner, scene, seed, gsr, dr, causes=None):

@@ -157,36 +157,39 @@ def test_sim_config_rejects_unknown_keys():
 
 def test_conf_sim_default_states_every_setting():
     """conf/sim/default.yaml lists every SimConfig field, with the dataclass's values."""
-    from graspkit.tasks.sim.bench import read_sim_config
+    from graspkit.tasks.sim.settings import read_sim_config
 
     assert read_sim_config() == SimConfig()
 
 
 def test_an_export_that_gives_no_grasps_is_a_one_line_error(tmp_path):
-    from graspkit.tasks.sim.bench import main
+    from graspkit.cli import main
 
     export = tmp_path / "text_export"
     export.mkdir()
     (export / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.skops"}))
-    line = one_line_error_in_process(main, str(export), "--rounds", "1")
+    line = one_line_error_in_process(main, "sim", f"planner={export}", "rounds=1", f"hydra.run.dir={tmp_path / 'run'}")
     assert "'text' export gives no grasps" in line
-    line = one_line_error_in_process(main, "nowhere/export", "--rounds", "1")
+    line = one_line_error_in_process(main, "sim", "planner=nowhere/export", "rounds=1", f"hydra.run.dir={tmp_path / 'run'}")
     assert "neither highest nor random nor antipodal" in line
 
 
 @pytest.mark.slow
-def test_sim_cli_runs_planners_and_writes_records(sim_boxes, tmp_path):
+def test_graspkit_sim_is_simulate_py(sim_boxes, tmp_path):
+    """One front end: `graspkit sim` is simulate.py's Hydra app (the same --help, the same sweep)."""
+    helps = [run_cli(*cmd, "--help") for cmd in (("simulate.py",), ("-m", "graspkit", "sim"))]
+    assert all(h.returncode == 0 for h in helps) and helps[0].stdout == helps[1].stdout
+    assert "simulate.py -m experiment=sim_vgn" in helps[0].stdout and "protocol: strict, vgn, vgn_checked" in helps[0].stdout
     folder, _ = sim_boxes
-    proc = run_cli("-m", "graspkit", "sim", "highest", "random", "--scenes", "packed", "single", "--rounds", "1",
-                   "--poses", "1", "--objects", "2", "--meshes", "train", "--meshes-dir", folder, "--out", tmp_path,
-                   "--puma560")
+    proc = run_cli("-m", "graspkit", "sim", "-m", "planner=highest,random", "scene=packed,single", "rounds=1", "poses=1",
+                   "objects=2", "meshes=train", f"meshes_dir={folder}", "puma560=true", f"hydra.sweep.dir={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "| highest |" in proc.stdout and "GIGA (HR)" in proc.stdout
-    jobs = sorted(p.name for p in tmp_path.iterdir() if p.is_dir())
-    assert jobs == ["0_highest_packed_0", "0_highest_single_0", "1_random_packed_0", "1_random_single_0"]
-    rows = read_records(tmp_path / "0_highest_single_0" / "attempts.jsonl")
+    jobs = sorted(p.name.split("_", 1)[1] for p in tmp_path.iterdir() if p.is_dir())
+    assert jobs == ["highest_packed_0", "highest_single_0", "random_packed_0", "random_single_0"]
+    (single,) = tmp_path.glob("*_highest_single_0")
+    rows = read_records(single / "attempts.jsonl")
     assert len(rows) == 2 and all(r["scene"] == "single" and "unreachable_grasps" in r for r in rows)
-    assert (tmp_path / "sim_table.md").is_file()
+    assert "| highest |" in (tmp_path / "sim_table.md").read_text() and "GIGA (HR)" in proc.stdout
 
 
 @pytest.mark.slow
@@ -216,11 +219,12 @@ def test_the_table_experiment_composes_locally_and_for_slurm():
     assert SimConfig.from_dict(dict(cfg.sim)) == SimConfig()
 
 
-def test_sim_cli_set_overrides_are_checked():
-    from graspkit.tasks.sim.bench import main
+def test_sim_overrides_are_checked(tmp_path):
+    from graspkit.cli import main
 
-    assert "--set takes SECTION.KEY=VALUE" in one_line_error_in_process(main, "highest", "--set", "collision_check")
-    assert "unknown sim.top_down setting" in one_line_error_in_process(main, "highest", "--set", "top_down.depth=1")
+    run = f"hydra.run.dir={tmp_path}"
+    assert "Could not override 'sim.top_down.depth'" in one_line_error_in_process(main, "sim", "sim.top_down.depth=1", run)
+    assert "unknown sim.top_down setting" in one_line_error_in_process(main, "sim", "+sim.top_down.depth=1", run)
 
 
 def test_collision_check_ranks_grasps_whose_hand_lands_on_the_cloud_last():

@@ -1,5 +1,5 @@
-"""Grasp labels from physics (sim/labels.py, `graspkit sim-labels`) and the grasp2d nets trained
-on them (data=sim_grasps)."""
+"""Grasp labels from physics (sim/labels.py, `graspkit sim mode=labels`) and the grasp2d nets
+trained on them (data=sim_grasps)."""
 
 import json
 
@@ -10,23 +10,32 @@ from perception.errors import GraspkitError
 from tests.helpers import ROOT, compose_train
 
 # three train meshes (their convex decompositions are built once, a few seconds each on a fresh clone)
-TINY = ["--set", "labels.scenes_per_shard=1", "--set", "labels.candidates=8", "--set", "labels.tilt_deg=30",
-        "--only", "010_potted_meat_can", "026_sponge", "058_golf_ball"]
+TINY = ["+labels.settings.scenes_per_shard=1", "+labels.settings.candidates=8", "+labels.settings.tilt_deg=30",
+        "labels.only=[010_potted_meat_can,026_sponge,058_golf_ball]", "labels.jobs=1"]
+
+
+def make_labels(folder, *overrides) -> float:
+    """`graspkit sim mode=labels labels.folder=FOLDER ...` in this process (simulate.py's job)."""
+    from hydra import compose, initialize_config_dir
+
+    import graspkit.config  # noqa: F401  (resolvers)
+    from graspkit.tasks.sim.app import job
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("simulate", overrides=["mode=labels", f"labels.folder={folder}", *overrides])
+    return job(cfg)
 
 
 @pytest.fixture(scope="module")
 def labels(tmp_path_factory):
     """Two shards of one scene each, 8 executed grasps per scene, about half of them tilted."""
-    from graspkit.tasks.sim.label_cli import main
-
     folder = tmp_path_factory.mktemp("labels")
-    main([str(folder), "--shards", "2", "--jobs", "1", *TINY])
+    make_labels(folder, "labels.shards=2", *TINY)
     return folder
 
 
 @pytest.mark.slow
 def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_path):
-    from graspkit.tasks.sim.label_cli import main
     from perception.clutter import mesh_split
     from sim.labels import targets
 
@@ -49,20 +58,20 @@ def test_generation_writes_shards_and_resumes_without_duplicates(labels, tmp_pat
         np.testing.assert_allclose(z["maps"][0], targets(top_down, (480, 640), 32.0).astype(np.float16))
     # an interrupted run (shard 0 only) finished by a second call: shard 1 is made, shard 0 not again
     partial = tmp_path / "partial"
-    main([str(partial), "--shards", "1", "--jobs", "1", *TINY])
+    make_labels(partial, "labels.shards=1", *TINY)
     first = (partial / "shard_00000.npz").stat().st_mtime_ns
-    main([str(partial), "--shards", "2", "--jobs", "1", *TINY])
+    make_labels(partial, "labels.shards=2", *TINY)
     again = json.loads((partial / "manifest.json").read_text())
     assert sorted(again["shards"]) == sorted(manifest["shards"]) and (partial / "shard_00000.npz").stat().st_mtime_ns == first
     assert len((partial / "grasps.jsonl").read_text().splitlines()) == 16
     # the same seeds give the same labels
     assert [s["successes"] for s in again["shards"].values()] == [s["successes"] for s in manifest["shards"].values()]
     with pytest.raises(GraspkitError, match="other settings"):
-        main([str(partial), "--shards", "1", *TINY, "--set", "labels.candidates=5"])
+        make_labels(partial, "labels.shards=1", *[o.replace("candidates=8", "candidates=5") for o in TINY])
     with pytest.raises(GraspkitError, match="unknown label setting"):
-        main([str(tmp_path / "x"), "--set", "labels.candidatez=5"])
-    with pytest.raises(GraspkitError, match="not train meshes: 005_tomato_soup_can"):
-        main([str(tmp_path / "x"), "--only", "005_tomato_soup_can"])
+        make_labels(tmp_path / "x", "+labels.settings.candidatez=5")
+    with pytest.raises(GraspkitError, match="labels.only takes train meshes, not .*005_tomato_soup_can"):
+        make_labels(tmp_path / "x", "labels.only=[005_tomato_soup_can]")
 
 
 def test_targets_of_a_hand_built_grasp():
@@ -102,7 +111,7 @@ def test_grasp_nets_train_on_sim_labels_and_name_them(labels, tmp_path):
 def test_missing_labels_are_a_one_line_error(tmp_path):
     from datamodules.sim_grasps import SimGraspDataModule
 
-    with pytest.raises(GraspkitError, match="graspkit sim-labels"):
+    with pytest.raises(GraspkitError, match="graspkit sim mode=labels"):
         SimGraspDataModule(str(tmp_path)).setup()
 
 
@@ -114,18 +123,18 @@ def test_label_jobs_compose_for_machines_and_run_a_shard_range(tmp_path):
     from omegaconf import open_dict
 
     import graspkit.config  # noqa: F401  (resolvers)
-    from graspkit.tasks.sim.bench import hydra_job
+    from graspkit.tasks.sim.app import job
 
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("simulate", overrides=["experiment=sim_labels"], return_hydra_config=True)
         assert cfg.hydra.sweeper.params["labels.first"] == "0,10,20" and cfg.mode == "labels"
         slurm = compose("simulate", overrides=["experiment=sim_labels", "hydra/launcher=slurm"], return_hydra_config=True)
         assert "submitit" in slurm.hydra.launcher._target_
-        job = compose("simulate", overrides=["mode=labels", f"labels.folder={tmp_path}", "labels.first=3", "labels.shards=1",
-                                             "labels.jobs=1", "+labels.settings.scenes_per_shard=1",
-                                             "+labels.settings.candidates=2", "labels.only=[026_sponge]"])
-    with open_dict(job):
-        job.paths.output_dir = str(tmp_path / "job")
-    assert hydra_job(job) == 1.0
+        cfg_job = compose("simulate", overrides=["mode=labels", f"labels.folder={tmp_path}", "labels.first=3",
+                                                 "labels.shards=1", "labels.jobs=1", "+labels.settings.scenes_per_shard=1",
+                                                 "+labels.settings.candidates=2", "labels.only=[026_sponge]"])
+    with open_dict(cfg_job):
+        cfg_job.paths.output_dir = str(tmp_path / "job")
+    assert job(cfg_job) == 1.0
     manifest = json.loads((tmp_path / "manifest.json").read_text())
     assert list(manifest["shards"]) == ["shard_00003.npz"] and manifest["labels"]["candidates"] == 2

@@ -81,7 +81,7 @@ def test_an_object_pivoting_on_the_table_fails_the_lift_check(tmp_path):
     """A 24 cm bar held at one end: its far end stays on the table (strict: a failure)."""
     import open3d as o3d
 
-    from graspkit.tasks.sim.bench import CACHE
+    from graspkit.tasks.sim.settings import CACHE
     from sim.config import ObjectConfig
     from sim.gripper import Gripper
     from sim.objects import load_asset
@@ -266,7 +266,8 @@ def test_a_planner_config_with_a_target_and_vgn_object_sets():
     from omegaconf import OmegaConf
 
     from graspkit.errors import GraspkitError
-    from graspkit.tasks.sim.bench import make_planner, object_set
+    from graspkit.tasks.sim.app import make_planner
+    from graspkit.tasks.sim.object_sets import object_set
 
     cfg = OmegaConf.create({"planner": {"_target_": "tests.test_sim_vgn.TinyPlanner"}, "planners": {}, "view": "edge"})
     planner = make_planner(cfg, vgn_cfg())

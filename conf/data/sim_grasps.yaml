@@ -1,9 +1,9 @@
 # Grasps labelled by executing them in the physics benchmark's simulator (sim/labels.py): scenes
 # of the train meshes, randomized renders, antipodal candidates. Make them first:
-#   graspkit sim-labels logs/sim_labels --shards 40
+#   graspkit sim mode=labels labels.folder=logs/sim_labels labels.shards=40
 _target_: datamodules.sim_grasps.SimGraspDataModule
 task: grasp2d
-description: "grasps labelled by physics: train-mesh scenes, randomized overhead RGB-D (graspkit sim-labels)"
+description: "grasps labelled by physics: train-mesh scenes, randomized overhead RGB-D (graspkit sim mode=labels)"
 name: sim_grasps
 root: ${paths.log_dir}/sim_labels
 max_images: null
