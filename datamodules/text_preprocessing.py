@@ -1,7 +1,8 @@
 """The paper's text preprocessing: stopword filtering, lemmatization, stemming (each switchable).
 
 A scikit-learn transformer (raw text in, space-joined tokens out), so it is the first step of
-every exported text model and `predict.py` needs nothing but the export.
+every exported text model and `predict.py` needs nothing but the export. The tokenization itself
+is datamodules/text_tokens.py, which a plain-array export's predictor uses without scikit-learn.
 
 Choices where the paper is silent (all offline, no NLTK downloads):
 - tokens are lowercase alphabetic runs (`[a-z]+`, at least 2 letters); NLTK's punkt needs a download;
@@ -13,35 +14,10 @@ Choices where the paper is silent (all offline, no NLTK downloads):
 
 from __future__ import annotations
 
-import functools
-import re
-
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.feature_extraction.text import ENGLISH_STOP_WORDS
 
-_LOWER_TOKEN = re.compile(r"[a-z]+")
-_ANY_TOKEN = re.compile(r"[A-Za-z]+")
-
-
-@functools.lru_cache(maxsize=None)
-def _lemma(word: str) -> str:
-    # = NLTK's WordNetLemmatizer().lemmatize(word) (morphy as a noun), on the project's SQLite
-    # noun index: NLTK's reader takes ~10 s to open, the index milliseconds (tested equal)
-    from datamodules.wordnet import morphy_noun
-
-    return morphy_noun(word) or word
-
-
-@functools.lru_cache(maxsize=1)
-def _porter():
-    from nltk.stem import PorterStemmer
-
-    return PorterStemmer()
-
-
-@functools.lru_cache(maxsize=None)
-def _stem(word: str) -> str:
-    return _porter().stem(word)
+from datamodules.text_tokens import analyse
 
 
 class TextPreprocessor(BaseEstimator, TransformerMixin):
@@ -54,23 +30,8 @@ class TextPreprocessor(BaseEstimator, TransformerMixin):
 
     def analyse(self, text: str) -> list[tuple[str, str]]:
         """(token, surface word) pairs; the surface word lets stems be looked up in GloVe."""
-        if not isinstance(text, str):
-            raise TypeError(f"expected text, got {type(text).__name__}")
-        text = text.lower() if self.lowercase else text
-        pattern = _LOWER_TOKEN if self.lowercase else _ANY_TOKEN
-        out = []
-        for word in pattern.findall(text):
-            if len(word) < self.min_token_length:
-                continue
-            if self.stopwords and word.lower() in ENGLISH_STOP_WORDS:
-                continue
-            token = word
-            if self.lemmatize:
-                token = _lemma(token)
-            if self.stem:
-                token = _stem(token)
-            out.append((token, word.lower()))
-        return out
+        return analyse(text, ENGLISH_STOP_WORDS, self.lowercase, self.stopwords, self.lemmatize, self.stem,
+                       self.min_token_length)
 
     def tokens(self, text: str) -> list[str]:
         return [token for token, _ in self.analyse(text)]

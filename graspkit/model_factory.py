@@ -86,10 +86,18 @@ class EstimatorSpec(ModelSpec):
         return self.final_make()
 
     def export(self, est, folder, example, input_name, output_names, quantize) -> dict:
+        """skops; a model that also has a plain-array form (`to_arrays`, checked against itself on
+        `example`) serves that, with the skops file beside it for Python users."""
         from graspkit.export import save_estimator
 
         self.check_export(quantize)
-        return {"artifact": save_estimator(est, folder), "format": "skops"}
+        meta = {"artifact": save_estimator(est, folder), "format": "skops"}
+        if callable(getattr(est, "to_arrays", None)):
+            from models.linear_text import ARRAYS_FILE
+
+            est.to_arrays(example).save(folder / ARRAYS_FILE)
+            meta = {"artifact": ARRAYS_FILE, "format": "arrays", "skops_artifact": meta["artifact"]}
+        return meta
 
     def check_export(self, quantize):
         if quantize:

@@ -88,7 +88,7 @@ def _closure(name: str, cache: dict) -> set[str]:
 
 
 def _stems(text: str) -> set[str]:
-    from datamodules.text_preprocessing import _stem
+    from datamodules.text_tokens import _stem
 
     return {_stem(w) for w in re.findall(r"[a-z]+", text.lower()) if w not in STOP and len(w) > 1}
 

@@ -71,3 +71,49 @@ def test_glove_from_text_file(tmp_path):
     np.testing.assert_allclose(small["knife"], kv["knife"], atol=1e-5)
     # The packaged vectors are the real GloVe: related words are closer than unrelated ones.
     assert kv.similarity("apple", "banana") > kv.similarity("apple", "stapler")
+
+
+def test_tfidf_svm_as_plain_arrays_is_the_fitted_pipeline(fold, tmp_path):
+    """models.linear_text: the same probabilities as the scikit-learn pipeline on held-out objects
+    (whose texts hold words the fit never saw), after a save / load round trip."""
+    from models.linear_text import TfidfSVMArrays
+
+    Xtr, ytr, Xte, _ = fold
+    model = TfidfSVMText().fit(Xtr, ytr)
+    model.to_arrays(Xte[:3]).save(tmp_path / "model.npz")
+    arrays = TfidfSVMArrays.load(tmp_path / "model.npz")
+    texts = list(Xte) + ["a zyzzyva of quux", ""]  # no known word: the intercepts alone, as the pipeline
+    np.testing.assert_allclose(arrays.predict_proba(texts), model.predict_proba(texts), atol=1e-9)
+    np.testing.assert_array_equal(arrays.classes[arrays.decision_scores(texts).argmax(1)], model.predict(texts))
+    (tmp_path / "bad.npz").write_bytes(b"not a zip")
+    with pytest.raises(Exception, match="not a readable tf-idf SVM export"):
+        TfidfSVMArrays.load(tmp_path / "bad.npz")
+
+
+def test_a_cold_text_prediction_imports_no_scikit_learn_scipy_or_nltk(tmp_path):
+    """The default text export (text_svm) serves plain arrays: predicting from it loads none of the
+    libraries that made a cold prediction take 3 s (the import check; the time: benchmarks/text_benchmark.py)."""
+    import json
+    import subprocess
+    import sys
+
+    from hydra.utils import instantiate
+
+    from graspkit import registry
+    from graspkit.model_factory import build_model
+    from graspkit.training import fit_and_export, instantiate_datamodule
+    from tests.helpers import ROOT, compose_train
+
+    cfg = compose_train(tmp_path / "run", "task=text", "model=text_svm", *registry.get("text").smoke, "logger=none")
+    dm = instantiate_datamodule(cfg)
+    dm.setup()
+    folder = fit_and_export(instantiate(cfg.task.runner), build_model(cfg, dm), dm, tmp_path / "export", cfg).folder
+    meta = json.loads((folder / "model.json").read_text())
+    assert meta["format"] == "arrays" and meta["artifact"] == "model.npz" and (folder / meta["skops_artifact"]).is_file()
+    code = ("import sys, graspkit\n"
+            "result = graspkit.load_export(sys.argv[1]).predict_input('text', 'a pen with an ink cartridge', {})\n"
+            "print(result['grasp'], ','.join(m for m in ('sklearn', 'scipy', 'nltk', 'skops', 'torch') if m in sys.modules))\n")
+    proc = subprocess.run([sys.executable, "-c", code, str(folder)], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    grasp, heavy = proc.stdout.strip().split(" ")[0], proc.stdout.strip().split(" ")[1:]
+    assert grasp in meta["label_names"] and heavy == [], proc.stdout

@@ -54,7 +54,8 @@ def test_svm_run_outputs(svm_run):
     rows = (out / "per_object.csv").read_text().splitlines()
     assert len(rows) == 101 and rows[1].startswith("Acorn,")
     meta = json.loads((out / "export" / "model.json").read_text())
-    assert meta["task"] == "text" and meta["format"] == "skops" and meta["label_names"][0] == "lateral"
+    assert meta["task"] == "text" and meta["format"] == "arrays" and meta["label_names"][0] == "lateral"
+    assert (out / "export" / meta["skops_artifact"]).is_file()  # the scikit-learn pipeline beside the arrays
 
 
 def test_cnn_run_checkpoint_and_onnx(cnn_run):
@@ -107,6 +108,9 @@ def test_predict_bad_inputs(svm_run, tmp_path):
     (broken / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.skops", "format": "skops", "label_names": ["a"]}))
     (broken / "model.skops").write_bytes(b"PK\x03\x04 truncated")
     one_line_error_in_process(main, broken, "--text", "a pen")
+    (broken / "model.json").write_text(json.dumps({"task": "text", "artifact": "model.npz", "format": "arrays", "label_names": ["a"]}))
+    (broken / "model.npz").write_bytes(b"PK\x03\x04 truncated")
+    assert "not a readable tf-idf SVM export" in one_line_error_in_process(main, broken, "--text", "a pen")
 
 
 @pytest.mark.slow

@@ -8,8 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from datamodules.preprocessing import encode_tokens
-from datamodules.text_preprocessing import TextPreprocessor
 from graspkit import export as ex
 from graspkit.errors import GraspkitError
 from graspkit.results import probability_lines
@@ -21,8 +19,18 @@ class TextPredictor:
         self.meta = ex.read_meta(self.folder)
         ex.check_task(self.meta, self.folder, "text")
         self.label_names = list(self.meta["label_names"])
-        self.preprocessor = TextPreprocessor(**self.meta.get("preprocessing", {}))
         fmt = self.meta.get("format")
+        if fmt == "arrays":  # plain NumPy: no scikit-learn, SciPy or NLTK package import (a cold start)
+            from models.linear_text import TfidfSVMArrays
+
+            self.arrays = TfidfSVMArrays.load(self.folder / self.meta["artifact"])
+            self.preprocessor = self.arrays.tokenizer
+            self.index = self.arrays.index
+            self._predict = self.arrays.predict_proba
+            return
+        from datamodules.text_preprocessing import TextPreprocessor
+
+        self.preprocessor = TextPreprocessor(**self.meta.get("preprocessing", {}))
         if fmt == "skops":
             self.estimator = ex.load_estimator(self.folder, self.meta["artifact"], "text")
             self._predict = self._predict_estimator
@@ -50,6 +58,8 @@ class TextPredictor:
         return np.asarray(self.estimator.predict_proba(texts), dtype=np.float64)
 
     def _predict_onnx(self, texts: list[str]) -> np.ndarray:
+        from datamodules.preprocessing import encode_tokens
+
         ids = encode_tokens([self.preprocessor.tokens(t) for t in texts], self.index, self.max_len)
         scores = self.session.run(None, {self.session.get_inputs()[0].name: ids})[0].astype(np.float64)
         return scores / np.clip(scores.sum(axis=1, keepdims=True), 1e-12, None)
