@@ -69,6 +69,10 @@ def single_run(name: str, run: Path, readme: Path | None = None) -> None:
     if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
         RESULTS.mkdir(parents=True, exist_ok=True)
         (RESULTS / f"{name}.json").write_text(relative((run / "summary.json").read_text()))
+    if name == "sim_vgn" and (run / "summary.json").is_file():
+        from graspkit.tasks.sim.vgn_table import vgn_headline
+
+        write_headline(name, vgn_headline(json.loads((run / "summary.json").read_text())) + " [Full table](docs/results.md).")
     print(f"{(readme or RESULTS_DOC).name}: {name} results from {run}")
 
 
@@ -101,6 +105,10 @@ TABLES = {"grasp2d_pretraining": ("grasp2d", "grasp2d_pretraining")}
 
 def main(task: str, sweep_dir: str) -> None:
     sweep = Path(sweep_dir)
+    if task == "sim_vgn" and sweep.suffix == ".json":  # the README's line again from the committed record
+        from graspkit.tasks.sim.vgn_table import vgn_headline
+
+        return write_headline(task, vgn_headline(json.loads(sweep.read_text())) + " [Full table](docs/results.md).")
     if task in SINGLE_RUNS:
         return single_run(task, sweep)
     name, (task, experiment) = task, TABLES.get(task, (task, f"paper_{task}"))
@@ -128,6 +136,8 @@ def main(task: str, sweep_dir: str) -> None:
         + f"<!-- results:{name}:end -->"
     )
     replace_block(name, block, DOCS.get(name))
+    if name == task:  # a paper table: its headline in the README
+        write_headline(name, f"Ours against the paper, {headline(task, jobs)} [Full table](docs/results.md).")
     if name in ALSO_IN_README:  # the table alone in the README, the full block in its record
         replace_block(name, f"<!-- results:{name}:start -->\nProduced by `{command}` (details: "
                             f"[{DOCS[name].name}]({DOCS[name].relative_to(ROOT).as_posix()})).\n\n"
@@ -160,6 +170,50 @@ def relative(text: str) -> str:
 
 
 RESULTS_DOC = ROOT / "docs" / "results.md"  # the full tables; the README links to them
+README = ROOT / "README.md"  # one generated headline line per table
+
+
+def headline(task: str, jobs: list[dict]) -> str:
+    """The README's line for a paper table: its first column (the task runner's README_COLUMNS)
+    for each model with a published figure, ours beside the paper's, and the best model here."""
+    from graspkit.report import Column
+
+    module = importlib.import_module(registry.get(task).runner)
+    col = (getattr(module, "README_COLUMNS", None) or [Column(jobs[0]["optimized_metric"].removesuffix("_mean"), "")])[0]
+    lower = any(w in col.metric for w in ("error", "_fp", "_fn", "loss"))
+    several = len({j.get("data") for j in jobs}) > 1
+    seen, rows = set(), []
+    for j in jobs:  # a model's first job (one row per model, and per dataset where there are several)
+        key = (j["model"], j.get("data") if several else None)
+        mean = j["metrics"].get(col.metric + "_mean")
+        if key in seen or mean is None:
+            continue
+        seen.add(key)
+        rows.append((key, mean * col.scale, (j.get("paper") or {}).get(col.metric + "_mean")))
+    if not rows:
+        return ""
+
+    def name(key):
+        return key[0] + (f" on {key[1]}" if key[1] else "")
+
+    fmt = f".{col.digits}f"
+    parts = [f"{name(k)} {v:{fmt}} (paper {p * col.scale:{fmt}})" for k, v, p in rows if p is not None]
+    best = (min if lower else max)(rows, key=lambda r: r[1])
+    if all(best[0] != k for k, _, p in rows if p is not None):
+        parts.append(f"best here {name(best[0])} {best[1]:{fmt}}")
+    return f"{col.header or col.metric}: " + "; ".join(parts) + "."
+
+
+def write_headline(name: str, line: str, readme: Path | None = None) -> None:
+    """`line` between README.md's <!-- headline:NAME:start --> and <!-- headline:NAME:end --> markers."""
+    readme = readme or README
+    text = readme.read_text()
+    start, end = f"<!-- headline:{name}:start -->", f"<!-- headline:{name}:end -->"
+    if start not in text or end not in text:
+        sys.exit(f"error: {readme.name} has no {start} ... {end} block")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    readme.write_text(head + start + relative(line) + end + tail)
 
 
 def replace_block(name: str, block: str, readme: Path | None = None) -> None:

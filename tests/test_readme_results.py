@@ -4,6 +4,7 @@ difference's standard error), the purpose maps at both threshold rules."""
 import json
 
 from scripts.readme_results import comparisons
+from tests.helpers import ROOT
 
 
 def job(model, data, accs):
@@ -164,3 +165,31 @@ def test_int8_table_costs_in_points_and_picks_the_default(tmp_path):
     rows = [r for r in doc.read_text().splitlines() if r.startswith("| shape3d") or r.startswith("| purpose")]
     assert "| +0.30 | int8 | — | `python train.py task=shape3d evaluate_variants=[int8]` |" in rows[0]
     assert "| +1.00 | fp32 |" in rows[1]
+
+
+def test_headline_puts_ours_beside_the_paper_and_names_the_best_model(tmp_path):
+    """The README's generated line per task, from a committed table record."""
+    import json
+
+    from scripts.readme_results import headline, write_headline
+
+    jobs = json.loads((ROOT / "docs" / "results" / "shape3d.json").read_text())["jobs"]
+    line = headline("shape3d", jobs)
+    assert line.startswith("accuracy, seen objects: eigenshape_euclid 0.817 (paper 0.891);")
+    assert line.endswith("best here pointnet 0.925.")  # no paper figure for PointNet: ours alone
+    readme = tmp_path / "README.md"
+    readme.write_text("a\n<!-- headline:shape3d:start -->old<!-- headline:shape3d:end -->\nb\n")
+    write_headline("shape3d", line, readme)
+    assert readme.read_text() == f"a\n<!-- headline:shape3d:start -->{line}<!-- headline:shape3d:end -->\nb\n"
+
+
+def test_the_readme_is_a_guide_not_a_report():
+    """At most 1,500 words of prose and commands (the tables live in docs/results.md), and every
+    headline it carries is generated (between markers that scripts/readme_results.py writes)."""
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    assert len(re.sub(r"<!--.*?-->", "", text).split()) <= 1500
+    assert "<!-- results:" not in text and "/work/" not in text and "/home/" not in text
+    for name in ("text", "purpose", "scene", "shape3d", "grasp2d", "sim_vgn"):
+        assert f"<!-- headline:{name}:start -->" in text and f"<!-- headline:{name}:end -->" in text

@@ -78,3 +78,21 @@ def vgn_table(jobs: list[dict]) -> str:
                "share of the counted successes whose object's lowest point ended 2 cm above the table. "
                "† published figures of other systems, their numbers, not ours.\n")
     return "\n".join(lines) + "\n" + caption + speed_line
+
+
+def vgn_headline(jobs: list[dict]) -> str:
+    """The README's line: each planner under VGN's protocol from GIGA's side view, packed and pile
+    GSR / DR, beside the strongest published rows of that protocol (theirs, marked †)."""
+    parts = []
+    for planner in sorted({j["planner"] for j in jobs if j.get("protocol") == "vgn" and j.get("view") == "side"}):
+        cells = []
+        for scene in ("packed", "pile"):
+            js = [j for j in jobs if (j["planner"], j.get("protocol"), j.get("view"), j["scene"]) == (planner, "vgn", "side", scene)]
+            if js:
+                gsr, dr = (100 * np.mean([j[k] for j in js if j.get(k) is not None]) for k in ("gsr", "dr"))
+                cells.append(f"{scene} {gsr:.1f} / {dr:.1f}")
+        parts.append(f"{planner} {', '.join(cells)}")
+    theirs = [f"{name}† {f['packed'][0]} / {f['packed'][1]}, {f['pile'][0]} / {f['pile'][1]}"
+              for proto, name, f, _ in PUBLISHED if proto == "GIGA" and name in ("GIGA-HR", "EquiIGD")]
+    return ("VGN's benchmark, GIGA's protocol (GSR / DR %, test sets): " + "; ".join(parts) +
+            "; published: " + "; ".join(theirs) + ".")
