@@ -29,9 +29,10 @@ from tests.helpers import ROOT, compose_train
 def model_configs():
     out = []
     for path in sorted((ROOT / "conf" / "model").glob("*.yaml")):
-        task = (yaml.safe_load(path.read_text()) or {}).get("task")
-        if task is not None:  # the per-task default aliases hold only `defaults:`
-            out.append(pytest.param(path.stem, task, id=path.stem))
+        body = yaml.safe_load(path.read_text()) or {}
+        if body.get("task") is not None:  # the per-task default aliases hold only `defaults:`
+            marks = [pytest.mark.slow] if body.get("contract_test") == "slow" else []  # heavy fits: make test only
+            out.append(pytest.param(path.stem, body["task"], id=path.stem, marks=marks))
     return out
 
 

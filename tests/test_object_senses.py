@@ -50,6 +50,7 @@ def test_explicit_sense_hint_and_alternatives():
         lookup_object("  ")
 
 
+@pytest.mark.slow  # opens NLTK's WordNet reader (about 10 s): not in the inner loop
 def test_noun_index_matches_nltk():
     """The SQLite noun index gives NLTK's senses (order, gloss, SemCor counts) and its morphy."""
     from datamodules import wordnet

@@ -170,6 +170,7 @@ def test_purpose_svm_fit_predict(umd):
     assert err < 0.3  # all-negative guessing makes ~0.22 here; a broken model makes far more
 
 
+@pytest.mark.slow  # the GLM over every image's cells (about 10 s): not in the inner loop
 def test_grasp_glm_fit_predict(umd):
     s = _split(umd)
     glm = GraspGLM(features={"grid_cols": 32, "grid_rows": 24, "cell_px": 5}).fit(umd.inputs[s.train], umd.targets[s.train])

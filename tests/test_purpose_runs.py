@@ -69,6 +69,7 @@ def test_svm_run_writes_table_ii(svm_run):
     assert "Table II analogue" in (out / "tables.md").read_text()
 
 
+@pytest.mark.slow  # the GLM run (about 20 s): not in the inner loop
 def test_glm_run_writes_table_iii_and_overlays(glm_run):
     out, value = glm_run
     metrics = json.loads((out / "metrics.json").read_text())

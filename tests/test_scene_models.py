@@ -29,6 +29,7 @@ def test_descriptors(trash, descriptor, detector):
     assert d.ndim == 2 and d.shape[1] == (128 if descriptor == "sift" else 256) and len(d) > 0
 
 
+@pytest.mark.slow  # SIFT vocabulary on real crops (about 10 s): not in the inner loop
 def test_bovw_fit_predict_beats_chance(trash):
     rng = np.random.default_rng(0)
     idx = rng.permutation(len(trash.labels))

@@ -134,6 +134,7 @@ def test_low_confidence_objects_are_unknown(bovw_run):
     assert unknown["grasp"] == known["grasp"] and unknown["area"] == known["area"]
 
 
+@pytest.mark.slow  # the crop CNN run (about 25 s): not in the inner loop
 def test_cnn_run_exports_onnx(cnn_run):
     out, value = cnn_run
     assert 0 <= value <= 1
@@ -146,6 +147,7 @@ def test_cnn_run_exports_onnx(cnn_run):
     assert "state_dict" in ckpt
 
 
+@pytest.mark.slow  # the crop CNN run (about 25 s): not in the inner loop
 def test_cnn_run_scores_its_splits_as_int8_and_without_tta(cnn_run):
     """evaluate_variants: the same fitted splits predict again through their INT8 models and
     without the flip TTA; each variant's figures sit beside the fp32 ones."""
@@ -181,6 +183,7 @@ def test_variants_are_checked_before_any_training():
         quantize_mode(compose_train(ROOT / "logs" / "unused", *TINY, "export.quantize=int4"))
 
 
+@pytest.mark.slow  # the crop CNN run (about 25 s): not in the inner loop
 def test_exported_cnn_sees_crops_as_training_did(cnn_run):
     """No train/serve skew: predict.py's ONNX path (letterboxed like training, from model.json)
     gives the checkpoint's own probabilities on a real, non-square image."""
@@ -292,6 +295,7 @@ def test_wrong_task_model_pair_is_a_config_error(tmp_path):
     assert "belongs to task 'text'" in line
 
 
+@pytest.mark.slow  # the tiny scene_clutter run (about 30 s): not in the inner loop
 def test_workspace_box_from_the_camera_keeps_objects_inside_it(bovw_run):
     from graspkit.tasks.scene.predictor import ScenePredictor
     from perception.grasp_pose import CameraConfig

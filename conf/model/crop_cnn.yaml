@@ -4,6 +4,7 @@ description: "beyond the paper: EfficientNet-Lite0 (ImageNet weights) fine-tuned
 paper: {}
 input_size: 224  # the CNN's input side (the weights' training size): the data config's image_size follows it
 smoke: [model.input_size=64]  # the contract test's tiny run (tests/test_contract.py)
+contract_test: slow  # its contract fit (10+ s) runs in make test, not in make test-fast
 module:
   _target_: models.crop_cnn.CropCNNModule
   _convert_: all

@@ -4,6 +4,7 @@ description: "the paper's 51-d Saxena cell features + one logistic regression pe
 optimized_metric: eval/grasp_fpfn_mean
 paper: {eval/grasp_fp_mean: 11.00, eval/grasp_fn_mean: 10.47}
 smoke: [task.runner.grid_cols=32]  # the contract test's tiny run: a 32 x 24 grid (tests/test_contract.py)
+contract_test: slow  # its contract fit (10+ s) runs in make test, not in make test-fast
 # 51-d Saxena cell features -> one logistic regression per purpose on the 64 x 48 grid.
 estimator:
   _target_: models.purpose_classical.GraspGLM

@@ -1,6 +1,7 @@
 name: grasp_unet
 task: grasp2d
 description: "ours: U-Net on EfficientNet-Lite0 (ImageNet weights) -> quality, angle, width maps (default)"  # one line for train.py --help
+contract_test: slow  # its contract fit (10+ s) runs in make test, not in make test-fast
 paper: {}
 max_epochs: 60  # epochs of fresh augmented samples; experiment=paper_grasp2d pins 30 for every model
 quantize: int8  # the export serves the static INT8 net: Cornell top-1 0.76 against 0.75 fp32 on the 5 folds (docs/experiments/quantization.md)

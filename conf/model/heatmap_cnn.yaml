@@ -5,6 +5,7 @@ optimized_metric: eval/grasp_fpfn_mean
 paper: {}
 input_size: 160  # the CNN's input side: the data config's image_size follows it
 smoke: [model.input_size=64]  # the contract test's tiny run (tests/test_contract.py)
+contract_test: slow  # its contract fit (10+ s) runs in make test, not in make test-fast
 max_epochs: 40
 quantize: int8  # the export serves the static INT8 net: FP+FN 10.2 % against 11.1 % fp32 on the paper protocol (docs/experiments/quantization.md)
 # U-Net decoder on the pretrained encoder: purposes (multi-label head on the pooled deepest
