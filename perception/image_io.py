@@ -76,6 +76,21 @@ def read_rgb(path: str | Path, allow_gray: bool = False) -> np.ndarray:
     return check_rgb(np.ascontiguousarray(header[:, :, ::-1]), str(path))
 
 
+def read_mask(path: str | Path, shape: tuple[int, int] | None = None) -> np.ndarray:
+    """A binary mask image (PNG, nonzero = inside) as bool; `shape`: the (H, W) it must have."""
+    path = Path(path)
+    try:
+        raw = np.fromfile(path, dtype=np.uint8)
+    except OSError:
+        raise GraspkitError(f"cannot read mask {path}") from None
+    mask = cv2.imdecode(raw, cv2.IMREAD_GRAYSCALE) if raw.size else None
+    if mask is None:
+        raise GraspkitError(f"{path} is not a readable mask image")
+    if shape is not None and mask.shape != tuple(shape):
+        raise GraspkitError(f"{path}: the mask is {mask.shape}, the capture {tuple(shape)}")
+    return mask > 0
+
+
 def read_rgbd(path: str | Path) -> dict:
     """A capture .npz with `rgb` (HxWx3 uint8), `depth` (HxW float metres, NaN = no reading), `K` (3x3)."""
     path = Path(path)

@@ -77,3 +77,37 @@ def test_rendered_clutter_has_exact_labels_and_is_seeded():
     on = (a.labels > 0) & np.isfinite(a.depth)
     assert np.nanmedian(world[on][:, 2]) > 0.005
     assert score(a.labels, a.labels).overlap_f == 1.0
+
+
+def test_tabletop_scores_the_best_match_and_counts_the_rest_spurious():
+    from graspkit.tasks.scene.clutter import tabletop_scores
+
+    truth = np.zeros((10, 10), bool)
+    truth[2:6, 2:6] = True  # 16 pixels
+    half = np.zeros_like(truth)
+    half[2:6, 2:4] = True  # 8 of them: IoU 0.5
+    other = np.zeros_like(truth)
+    other[8:, 8:] = True
+    assert tabletop_scores([truth.copy()], truth) == (1.0, 0)
+    assert tabletop_scores([other, half], truth) == (0.5, 1)
+    assert tabletop_scores([other], truth) == (0.0, 1)  # the object missed, something else found
+    assert tabletop_scores([], truth) == (0.0, 0)
+
+
+def test_the_default_segmenter_on_the_labelled_real_captures(tmp_path):
+    """The 10 real rgbd_tabletop captures against their vendored masks: the regression guard of
+    the scene task's default (mean IoU 0.896, every capture >= 0.80, nothing spurious, measured)."""
+    from omegaconf import OmegaConf
+
+    from graspkit.tasks.scene.clutter import _tabletop
+    from graspkit.tasks.scene.predictor import make_segmenter
+    from tests.helpers import ROOT, compose_train
+
+    cfg = compose_train(tmp_path, "task=scene")
+    seg = OmegaConf.to_container(cfg.task.runner.segmentation, resolve=True)
+    m = _tabletop(ROOT / "data" / "rgbd_tabletop", make_segmenter({**seg, "variant": "depth"}, has_depth=True),
+                  tmp_path, "depth", "")
+    assert m["eval/clutter/depth/tabletop/labelled"] == 10
+    assert m["eval/clutter/depth/tabletop/min_iou"] >= 0.80 and m["eval/clutter/depth/tabletop/mean_iou"] >= 0.88
+    assert m["eval/clutter/depth/tabletop/spurious"] == 0
+    assert (tmp_path / "tabletop.csv").read_text().count("\n") == 11

@@ -133,25 +133,49 @@ def evaluate_clutter(cfg: dict, segmentation: dict, out: Path) -> dict:
     return metrics
 
 
+def tabletop_scores(masks: list[np.ndarray], truth: np.ndarray) -> tuple[float, int]:
+    """(IoU of the found object that best matches the labelled one, spurious objects): every other
+    object found counts as spurious, and so does the best match below IoU 0.5 (then nothing was found)."""
+    truth = truth.astype(bool)
+    ious = [float((m & truth).sum() / max((m | truth).sum(), 1)) for m in masks]
+    best = max(ious, default=0.0)
+    return best, len(masks) - (1 if best >= 0.5 else 0)
+
+
 def _tabletop(folder: Path, segmenter, out: Path, name: str, suffix: str) -> dict:
-    from perception.image_io import read_rgbd
+    """Every real capture of `folder`: objects found and, where `masks/<capture>_mask.png` labels
+    its object, the IoU of the best match and the spurious objects."""
+    from perception.image_io import read_mask, read_rgbd
 
     captures = sorted(folder.glob("*.npz"))
     if not captures:
         raise GraspkitError(f"no RGB-D captures (.npz) in {folder}")
-    counts, shown = [], []
+    rows, shown = [], []
     for path in captures:
         c = read_rgbd(path)
         seg = segmenter(c["rgb"], c["depth"], c["K"])
-        counts.append(len(seg.instances))
+        row = {"capture": path.stem, "objects": len(seg.instances), "iou": "", "spurious": ""}
+        labelled = folder / "masks" / f"{path.stem}_mask.png"
+        if labelled.is_file():
+            truth = read_mask(labelled, c["rgb"].shape[:2])
+            row["iou"], row["spurious"] = tabletop_scores([i.mask for i in seg.instances], truth)
+        rows.append(row)
         shown.append((path.stem, c["rgb"], seg))
-    with open(out / f"tabletop_counts{suffix}.csv", "w", newline="") as fh:
-        writer = csv.writer(fh)
-        writer.writerow(["capture", "objects"])
-        writer.writerows((p.stem, k) for p, k in zip(captures, counts))
+    with open(out / f"tabletop{suffix}.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows([{**r, "iou": f"{r['iou']:.3f}" if r["iou"] != "" else ""} for r in rows])
     _tabletop_overlays(shown, out / f"tabletop_overlays{suffix}.png")
-    return {key(name, "tabletop", "captures"): len(captures),
-            key(name, "tabletop", "one_object"): float(np.mean(np.array(counts) == 1))}
+    metrics = {key(name, "tabletop", "captures"): len(captures),
+               key(name, "tabletop", "one_object"): float(np.mean([r["objects"] == 1 for r in rows]))}
+    scored = [r for r in rows if r["iou"] != ""]
+    if scored:
+        ious = np.array([r["iou"] for r in scored])
+        metrics.update({key(name, "tabletop", "labelled"): len(scored), key(name, "tabletop", "mean_iou"): float(ious.mean()),
+                        key(name, "tabletop", "min_iou"): float(ious.min()),
+                        key(name, "tabletop", "iou80"): float(np.mean(ious >= 0.80)),
+                        key(name, "tabletop", "spurious"): int(sum(r["spurious"] for r in scored))})
+    return metrics
 
 
 def _colour(labels: np.ndarray) -> np.ndarray:
@@ -217,7 +241,8 @@ def write_table(metrics: dict, path: Path) -> None:
 
     counts = ", ".join(f"{int(m(segs[0], w, 'scenes'))} {SETS[w]}" for w in sets)
     lines = [f"Cluttered tables: {counts} of {metrics.get('eval/clutter_meshes', '?')} held-out YCB meshes (UOIS metrics "
-             "averaged over scenes; failures summed over them); every real rgbd_tabletop capture shows one object.", "",
+             "averaged over scenes; failures summed over them); every real rgbd_tabletop capture shows one object, "
+             "labelled by the source's own segmentation (data/rgbd_tabletop/masks).", "",
              "| segmenter | evaluation set | overlap F | objects at IoU ≥ 0.75 | spurious / scene | robot parts / off-table kept "
              "| splits / merges / flat missed | ms / capture |", "|---|---|---|---|---|---|---|---|"]
     for seg in segs:
@@ -230,6 +255,11 @@ def write_table(metrics: dict, path: Path) -> None:
             lines.append(f"| {NAMES.get(seg, seg)} | rgbd_tabletop: one object found | "
                          f"{m(seg, 'tabletop', 'one_object') * m(seg, 'tabletop', 'captures'):.0f} of "
                          f"{m(seg, 'tabletop', 'captures'):.0f} | | | | | |")
+        if key(seg, "tabletop", "mean_iou") in metrics:
+            lines.append(f"| {NAMES.get(seg, seg)} | rgbd_tabletop: the {m(seg, 'tabletop', 'labelled'):.0f} labelled real "
+                         f"captures, IoU mean (min) | {m(seg, 'tabletop', 'mean_iou'):.3f} ({m(seg, 'tabletop', 'min_iou'):.3f}) "
+                         f"| {m(seg, 'tabletop', 'iou80') * m(seg, 'tabletop', 'labelled'):.0f} at IoU ≥ 0.80 "
+                         f"| {m(seg, 'tabletop', 'spurious'):.0f} in all | | | |")
     lines.append(f"| goal | held-out renders | ≥ {GOALS['overlap_f']} | ≥ {GOALS['iou75']} | ≤ {GOALS['spurious']} | 0 / 0 "
                  f"| | learned ≤ {GOALS['ms']} |")
     if "eval/open_set_acc" in metrics:
