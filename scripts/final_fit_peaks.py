@@ -9,18 +9,27 @@ and what graspkit.tasks.grasp2d.runner.collapsed says of them.
 
 import sys
 
+from pathlib import Path
+
 import numpy as np
 import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import open_dict
 
+import graspkit.config  # noqa: F401  (config resolvers)
 from graspkit.model_factory import build_model
 from graspkit.tasks.grasp2d.runner import collapsed
 from graspkit.training import instantiate_datamodule
-from tests.helpers import compose_train
+
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def main(model: str = "ggcnn2", seed: str = "0", *overrides: str) -> None:
     torch.set_num_threads(2)
-    cfg = compose_train("logs/final_fit_peaks", "task=grasp2d", f"model={model}", "logger=none", f"seed={seed}", *overrides)
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=["task=grasp2d", f"model={model}", "logger=none", f"seed={seed}", *overrides])
+    with open_dict(cfg):
+        cfg.paths.output_dir = str(ROOT / "logs" / "final_fit_peaks")
     dm = instantiate_datamodule(cfg)
     dm.setup()
     est = build_model(cfg, dm).final().fit(dm.inputs, dm.targets)
