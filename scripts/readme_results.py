@@ -206,28 +206,24 @@ def headline(task: str, jobs: list[dict]) -> str:
 
 def write_headline(name: str, line: str, readme: Path | None = None) -> None:
     """`line` between README.md's <!-- headline:NAME:start --> and <!-- headline:NAME:end --> markers."""
-    readme = readme or README
-    text = readme.read_text()
     start, end = f"<!-- headline:{name}:start -->", f"<!-- headline:{name}:end -->"
-    if start not in text or end not in text:
-        sys.exit(f"error: {readme.name} has no {start} ... {end} block")
-    head, rest = text.split(start, 1)
-    _, tail = rest.split(end, 1)
-    readme.write_text(head + start + relative(line) + end + tail)
+    _between(readme or README, start, end, start + relative(line) + end)
 
 
 def replace_block(name: str, block: str, readme: Path | None = None) -> None:
     """Put `block` (which starts and ends with the markers) between the markers for `name` in
     docs/results.md (or `readme`), with this checkout's paths written relative to the repository."""
-    readme = readme or RESULTS_DOC
-    block = relative(block)
-    text = readme.read_text()
-    start, end = f"<!-- results:{name}:start -->", f"<!-- results:{name}:end -->"
-    if start not in text or end not in text:
-        sys.exit(f"error: {readme.name} has no {start} ... {end} block")
-    head, rest = text.split(start, 1)
+    _between(readme or RESULTS_DOC, f"<!-- results:{name}:start -->", f"<!-- results:{name}:end -->", relative(block))
+
+
+def _between(doc: Path, start: str, end: str, text: str) -> None:
+    """Replace `start` ... `end` (markers included) in `doc` by `text`."""
+    body = doc.read_text()
+    if start not in body or end not in body:
+        sys.exit(f"error: {doc.name} has no {start} ... {end} block")
+    head, rest = body.split(start, 1)
     _, tail = rest.split(end, 1)
-    readme.write_text(head + block + tail)
+    doc.write_text(head + text + tail)
 
 
 INT8_DOC = ROOT / "docs" / "experiments" / "quantization.md"
