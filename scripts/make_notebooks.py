@@ -17,9 +17,9 @@ NOTEBOOKS = {
     "text": [
         new_markdown_cell("# Text → grasp type\n\nThe paper's table (ours beside the paper's), the confusion matrices, "
                           "the per-object ✓/○/× table (the paper's Tables VII/VIII) and a prediction by object name.\n\n"
-                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text_v7`."),
+                          "Full experiment: `python train.py -m experiment=paper_text hydra.sweep.dir=logs/paper_text`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('text', 'logs/paper_text_v7', ['experiment=paper_text', 'task.protocol.n_repeats=1', 'task.protocol.n_splits=3', 'trainer.max_epochs=2'])
+SWEEP = paper_sweep('text', 'logs/paper_text', ['experiment=paper_text', 'task.protocol.n_repeats=1', 'task.protocol.n_splits=3', 'trainer.max_epochs=2'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),
         new_code_cell("""for job in job_dirs(SWEEP, 'confusion_matrix.png'):
     print(job.name)
