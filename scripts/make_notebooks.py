@@ -41,9 +41,9 @@ print(r['synset'], [(a['synset'], a['score']) for a in r['alternatives']])"""),
     "purpose": [
         new_markdown_cell("# Purpose-based grasp maps on UMD-i\n\nThe paper's Tables II/III analogues and predicted (red) "
                           "vs. true (green) grasp maps.\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose_v3`."),
+                          "`python train.py -m experiment=paper_purpose hydra.sweep.dir=logs/paper_purpose`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('purpose', 'logs/paper_purpose_v3',
+SWEEP = paper_sweep('purpose', 'logs/paper_purpose',
                     ['experiment=paper_purpose', 'model=purpose_svm,heatmap_cnn', 'task.protocol.n_rounds=1',
                      'trainer.max_epochs=2', '++model.input_size=96'])
 display(Markdown((SWEEP / 'summary.md').read_text()))"""),

@@ -174,34 +174,39 @@ README = ROOT / "README.md"  # one generated headline line per table
 
 
 def headline(task: str, jobs: list[dict]) -> str:
-    """The README's line for a paper table: its first column (the task runner's README_COLUMNS)
-    for each model with a published figure, ours beside the paper's, and the best model here."""
+    """The README's line for a paper table: every column of the task runner's README_COLUMNS that
+    has a published figure, each model with one, ours beside the paper's; for the first column
+    also the best model here."""
     from graspkit.report import Column
 
     module = importlib.import_module(registry.get(task).runner)
-    col = (getattr(module, "README_COLUMNS", None) or [Column(jobs[0]["optimized_metric"].removesuffix("_mean"), "")])[0]
-    lower = any(w in col.metric for w in ("error", "_fp", "_fn", "loss"))
+    columns = getattr(module, "README_COLUMNS", None) or [Column(jobs[0]["optimized_metric"].removesuffix("_mean"), "")]
     several = len({j.get("data") for j in jobs}) > 1
-    seen, rows = set(), []
-    for j in jobs:  # a model's first job (one row per model, and per dataset where there are several)
-        key = (j["model"], j.get("data") if several else None)
-        mean = j["metrics"].get(col.metric + "_mean")
-        if key in seen or mean is None:
-            continue
-        seen.add(key)
-        rows.append((key, mean * col.scale, (j.get("paper") or {}).get(col.metric + "_mean")))
-    if not rows:
-        return ""
 
     def name(key):
         return key[0] + (f" on {key[1]}" if key[1] else "")
 
-    fmt = f".{col.digits}f"
-    parts = [f"{name(k)} {v:{fmt}} (paper {p * col.scale:{fmt}})" for k, v, p in rows if p is not None]
-    best = (min if lower else max)(rows, key=lambda r: r[1])
-    if all(best[0] != k for k, _, p in rows if p is not None):
-        parts.append(f"best here {name(best[0])} {best[1]:{fmt}}")
-    return f"{col.header or col.metric}: " + "; ".join(parts) + "."
+    sentences = []
+    for n, col in enumerate(columns):
+        seen, rows = set(), []
+        for j in jobs:  # a model's first job (one row per model, and per dataset where there are several)
+            key = (j["model"], j.get("data") if several else None)
+            mean = j["metrics"].get(col.metric + "_mean")
+            if key in seen or mean is None:
+                continue
+            seen.add(key)
+            rows.append((key, mean * col.scale, (j.get("paper") or {}).get(col.metric + "_mean")))
+        fmt = f".{col.digits}f"
+        parts = [f"{name(k)} {v:{fmt}} (paper {p * col.scale:{fmt}})" for k, v, p in rows if p is not None]
+        if not parts:
+            continue
+        if n == 0:
+            lower = any(w in col.metric for w in ("error", "_fp", "_fn", "loss"))
+            best = (min if lower else max)(rows, key=lambda r: r[1])
+            if all(best[0] != k for k, _, p in rows if p is not None):
+                parts.append(f"best here {name(best[0])} {best[1]:{fmt}}")
+        sentences.append(f"{col.header or col.metric}: " + "; ".join(parts) + ".")
+    return " ".join(sentences)
 
 
 def write_headline(name: str, line: str, readme: Path | None = None) -> None:
