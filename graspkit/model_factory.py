@@ -71,6 +71,9 @@ class ModelSpec:
     def check_export(self, quantize: str | None) -> None:
         """Refuse export settings this kind cannot honour (before hours of protocol)."""
 
+    def discard(self, est) -> None:
+        """Remove what a rejected final fit left behind (fit_and_export refits with a new seed)."""
+
     def check_reexport(self) -> None:
         """What export.py needs of a finished run beyond its config."""
 
@@ -119,6 +122,15 @@ class NetSpec(ModelSpec):
 
     def export(self, est, folder, example, input_name, output_names, quantize) -> dict:
         return est.export(folder, example, input_name, output_names, quantize)
+
+    def discard(self, est) -> None:
+        """The rejected fit's checkpoints: export.py and resume=true must find the refit's last.ckpt."""
+        ckpt = est.trainer_.checkpoint_callback
+        if ckpt is None:
+            return
+        for path in {*getattr(ckpt, "best_k_models", {}), ckpt.last_model_path, ckpt.best_model_path}:
+            if path:
+                Path(path).unlink(missing_ok=True)
 
     def check_reexport(self) -> None:
         from graspkit.resume import last_checkpoint

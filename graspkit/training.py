@@ -182,6 +182,7 @@ def fit_and_export(task, model: ModelSpec, dm, folder: Path, cfg: DictConfig) ->
             if problem is None:
                 break
             rejected.append({"seed": getattr(est, "seed", None), "problem": problem})
+            model.discard(est)
             logging.getLogger("graspkit").warning("final fit of %s (seed %s) is degenerate: %s; refitting with a new seed",
                                                   model.name, getattr(est, "seed", None), problem)
         else:

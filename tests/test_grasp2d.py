@@ -205,6 +205,8 @@ def test_a_final_fit_that_stays_collapsed_is_an_error_and_writes_nothing(tmp_pat
     with pytest.raises(GraspkitError, match=f"stayed degenerate over {FINAL_ATTEMPTS} seeds: .* quality maps peak at pixel"):
         train(cfg)
     assert not (tmp_path / "run" / "export").exists() and not (tmp_path / "run" / "export.partial").exists()
+    ckpts = tmp_path / "run" / "checkpoints"
+    assert ckpts.is_dir() and not list(ckpts.glob("*.ckpt"))  # the rejected fits' checkpoints are gone
 
 
 def test_jaw_rule_fixed_or_from_training_rectangles():
