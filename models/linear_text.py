@@ -7,6 +7,7 @@ TfidfSVMText.to_arrays and checked there against the fitted pipeline, so both gi
 from __future__ import annotations
 
 import json
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +46,7 @@ class TfidfSVMArrays:
             with np.load(path, allow_pickle=False) as z:
                 return cls(z["vocabulary"], z["idf"], z["coef"], z["intercept"], z["classes"], z["stop_words"],
                            json.loads(str(z["preprocessing"])))
-        except (OSError, ValueError, KeyError, json.JSONDecodeError) as exc:
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
             raise GraspkitError(f"{path} is not a readable tf-idf SVM export ({type(exc).__name__})") from None
 
     # ------------------------------------------------------------------ the model
