@@ -76,18 +76,18 @@ def read_rgb(path: str | Path, allow_gray: bool = False) -> np.ndarray:
     return check_rgb(np.ascontiguousarray(header[:, :, ::-1]), str(path))
 
 
-def read_mask(path: str | Path, shape: tuple[int, int] | None = None) -> np.ndarray:
-    """A binary mask image (PNG, nonzero = inside) as bool; `shape`: the (H, W) it must have."""
+def read_mask(path: str | Path, shape: tuple[int, int] | None = None, what: str = "mask") -> np.ndarray:
+    """A binary mask image (PNG, nonzero = inside) as bool; `shape`: the (H, W) it must have;
+    `what` names it in the one-line errors."""
     path = Path(path)
-    try:
-        raw = np.fromfile(path, dtype=np.uint8)
-    except OSError:
-        raise GraspkitError(f"cannot read mask {path}") from None
+    if not path.is_file():
+        raise GraspkitError(f"{what} not found: {path}")
+    raw = np.fromfile(path, dtype=np.uint8)
     mask = cv2.imdecode(raw, cv2.IMREAD_GRAYSCALE) if raw.size else None
     if mask is None:
-        raise GraspkitError(f"{path} is not a readable mask image")
+        raise GraspkitError(f"{what} {path} is not a readable image")
     if shape is not None and mask.shape != tuple(shape):
-        raise GraspkitError(f"{path}: the mask is {mask.shape}, the capture {tuple(shape)}")
+        raise GraspkitError(f"{what} {path} is {mask.shape[1]}x{mask.shape[0]}, the image {shape[1]}x{shape[0]}")
     return mask > 0
 
 

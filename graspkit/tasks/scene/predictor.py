@@ -221,16 +221,9 @@ class SceneObjects(list):
 
 def read_workspace_mask(path: Path, shape) -> np.ndarray:
     """A camera JSON's workspace_mask: a PNG beside it, nonzero = workspace, the image's size."""
-    import cv2
+    from perception.image_io import read_mask
 
-    if not path.is_file():
-        raise GraspkitError(f"workspace mask not found: {path}")
-    mask = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-    if mask is None:
-        raise GraspkitError(f"workspace mask {path} is not a readable image")
-    if mask.shape != tuple(shape):
-        raise GraspkitError(f"workspace mask {path} is {mask.shape[1]}x{mask.shape[0]}, the image {shape[1]}x{shape[0]}")
-    return mask > 0
+    return read_mask(path, shape, "workspace mask")
 
 
 Predictor = ScenePredictor
