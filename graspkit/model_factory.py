@@ -45,7 +45,6 @@ class ModelSpec:
     writer: bool = True  # False on DDP ranks > 0: they read the state, rank 0 writes it
     variants: tuple = ()  # evaluate_variants: each split's net also predicts as each of these
     suffix: str = ""  # ".int8": that variant's predictions' states (ModelSpec.variant_predictions)
-    kind = "model"
     is_net = False  # a LightningModule: the datamodule builds its training set; ONNX export
     transductive = False  # its fit also sees the test inputs (never their labels): embedding look-ups
 
@@ -83,7 +82,6 @@ class EstimatorSpec(ModelSpec):
     """A scikit-learn-style estimator: refit for the export (the fits are deterministic), saved with skops."""
 
     final_make: Callable[[], object] | None = None
-    kind = "estimator"
 
     def final(self, attempt: int = 0):
         return self.final_make()
@@ -113,7 +111,6 @@ class NetSpec(ModelSpec):
 
     final_make: Callable[[int], object] | None = None  # attempt -> the final fit's estimator
     checkpoint_dir: Path | None = None  # the final fit's checkpoints (export.py re-exports from them)
-    kind = "lightning"
     is_net = True
     transductive = True
 

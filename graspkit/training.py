@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import json
+import logging
 import shutil
 import tempfile
-import logging
 import time
 from dataclasses import dataclass
 from pathlib import Path
