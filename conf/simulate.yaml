@@ -37,7 +37,8 @@ puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach
 pictures: true  # a JPEG of each observation with the chosen grasp (attempts/)
 # mode labels: instead of a benchmark job, shards first .. first + shards - 1 of a grasp-label
 # folder (sim/labels.py; experiment=sim_labels spreads the shards over jobs or machines)
-mode: benchmark  # benchmark | labels
+# mode labels6d: shards of 6-DoF grasp labels on VGN's train sets (sim/labels6d.py, VGN's recipe)
+mode: benchmark  # benchmark | labels | labels6d
 labels:
   folder: ${paths.log_dir}/sim_labels
   first: 0
@@ -46,3 +47,10 @@ labels:
   seed: 0
   settings: {}  # sim.labels.LabelConfig fields, e.g. {candidates: 16}
   only: null  # a list of train meshes (null: all of them)
+labels6d:
+  folder: ${paths.log_dir}/labels6d
+  first: 0
+  shards: 10  # 4 scenes, about 190 executed grasps each
+  jobs: 2  # joblib processes per job
+  seed: 0
+  settings: {}  # sim.labels6d.Labels6DConfig fields, e.g. {candidates: 32}

@@ -232,3 +232,26 @@ class FirstSplits(Protocol):
 
     def __len__(self) -> int:
         return self.n
+
+
+@dataclass
+class GroupHoldout(Protocol):
+    """One held-out share of the groups (scenes), scikit-learn's GroupShuffleSplit: the 6-DoF
+    grasp net's validation on held-out train scenes, every grasp of a scene on one side."""
+
+    test_size: float = 0.1
+    seed: int = 0
+    n_repeats: int = 1
+
+    def splits(self, y, groups=None) -> Iterator[Split]:
+        from sklearn.model_selection import GroupShuffleSplit
+
+        n = len(y)
+        groups = np.arange(n) if groups is None else np.asarray(groups)
+        if len(set(groups.tolist())) < 2:
+            raise ValueError("a held-out split needs at least 2 groups")
+        train, test = next(GroupShuffleSplit(1, test_size=self.test_size, random_state=self.seed).split(np.zeros(n), groups=groups))
+        yield Split(0, 0, train, test)
+
+    def __len__(self) -> int:
+        return 1

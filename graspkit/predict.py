@@ -9,6 +9,7 @@
     purpose: python predict.py EXPORT_DIR --image tool.jpg [--out DIR] [--json]
     shape3d: python predict.py EXPORT_DIR --mesh obj.ply | --rgbd capture.npz | --points cloud.ply [--out DIR] [--json]
     grasp2d: python predict.py EXPORT_DIR --image rgb.png [--depth d.png|d.npy] [--camera camera.json] [--top-k 5] [--out DIR]
+    grasp6d: python predict.py EXPORT_DIR --depth view.npz | --depth d.npy --camera camera.json [--top-k 5] [--out DIR]
 
 Many inputs in one process, JSON Lines out (one record per input, in input order; a bad item
 gives {"input": ..., "error": ...}, the rest go on, and the exit code is 1 if any failed):
@@ -16,7 +17,9 @@ gives {"input": ..., "error": ...}, the rest go on, and the exit code is 1 if an
     python predict.py EXPORT_DIR --images a.jpg b.jpg folder/ "shots/*.png"
     python predict.py EXPORT_DIR --rgbd a.npz b.npz | --mesh ... | --points ...
 
-A camera file is JSON: {"K": 3x3, "T_base_camera": 4x4, "table_depth": metres (optional)}.
+A camera file is JSON: {"K": 3x3, "T_base_camera": 4x4, "table_depth": metres (optional)};
+grasp6d's: {"K": 3x3, "T_world_camera": 4x4}, the world's z up from the table top, the 0.30 m
+workspace centred on its origin.
 With an RGB-D capture and no camera file, poses are in the camera frame (T = identity).
 The tasks and the inputs each accepts come from graspkit.registry; the work is done by the
 task's predictor (graspkit.load_export), which this command only wraps.
@@ -41,8 +44,10 @@ IMAGE_SUFFIXES = {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".npz"}
 def parse_args(argv=None, prog: str | None = None):
     p = OneLineArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("export_dir", help="an export folder written by train.py (…/export)")
-    src = p.add_mutually_exclusive_group(required=True)
+    src = p.add_mutually_exclusive_group()
     for kind, help_text in INPUT_KINDS.items():
+        if kind == "depth":  # also grasp2d's option beside --image: added below
+            continue
         owners = [t.name for t in tasks().values() if kind in t.inputs]
         src.add_argument(f"--{kind}", nargs="+" if kind in MULTI else None,
                          help=f"{' / '.join(owners)} task: {help_text}" + (" (one or more)" if kind in MULTI else ""))
@@ -51,8 +56,9 @@ def parse_args(argv=None, prog: str | None = None):
     src.add_argument("--images", nargs="+", help="image files, folders or globs (JSON Lines out)")
     p.add_argument("--sense", help="text task, --object: the WordNet sense to use, e.g. iron.n.04")
     p.add_argument("--camera", help="scene task: camera JSON (K, T_base_camera, table_depth) for robot-frame poses")
-    p.add_argument("--depth", help="grasp2d task, --image: its depth image (.png uint16 millimetres or .npy metres)")
-    p.add_argument("--top-k", type=int, default=None, help="grasp2d task: how many grasps to list (default: the export's)")
+    p.add_argument("--depth", help="grasp6d task: " + INPUT_KINDS["depth"] + "; grasp2d task, --image: its depth "
+                   "image (.png uint16 millimetres or .npy metres)")
+    p.add_argument("--top-k", type=int, default=None, help="grasp2d, grasp6d tasks: how many grasps to list (default: the export's)")
     p.add_argument("--out", help="write pictures (and maps) into this folder")
     p.add_argument("--json", action="store_true", help="print JSON")
     return p.parse_args(argv)
@@ -92,7 +98,12 @@ def inputs(args) -> tuple[str, list[str], bool]:
         value = getattr(args, flag)
         if value is not None:
             return kind, (expand_images(value) if flag == "images" else read_lines(value)), True
-    kind = next(k for k in INPUT_KINDS if getattr(args, k) is not None)
+    kind = next((k for k in INPUT_KINDS if k != "depth" and getattr(args, k) is not None), None)
+    if kind is None:
+        if args.depth is None:
+            raise GraspkitError("give an input: one of " + ", ".join(f"--{k}" for k in INPUT_KINDS)
+                                + ", --text-file, --objects-file or --images")
+        return "depth", [args.depth], False
     value = getattr(args, kind)
     if kind in MULTI:
         return kind, value, len(value) > 1
@@ -120,13 +131,16 @@ def main(argv=None, prog: str | None = None, emit=None):
                             f"{' or '.join(repr(t) for t in owners)} export")
     if args.sense and kind != "object":
         raise GraspkitError("--sense goes with --object")
-    for flag in ("depth", "top_k"):
-        if getattr(args, flag) is not None and "depth" not in spec.options:
-            raise GraspkitError(f"--{flag.replace('_', '-')} goes with a grasp2d export's --image, not a '{meta['task']}' export")
+    takes_depth = "depth" in spec.options or "depth" in spec.inputs
+    if args.top_k is not None and not takes_depth:
+        raise GraspkitError(f"--top-k goes with a grasp2d or grasp6d export, not a '{meta['task']}' export")
+    if kind != "depth" and args.depth is not None and "depth" not in spec.options:
+        raise GraspkitError(f"--depth goes with a grasp2d export's --image, not a '{meta['task']}' export")
     if args.top_k is not None and args.top_k < 1:
         raise GraspkitError("--top-k must be at least 1")
     predictor = spec.load_predictor(args.export_dir)
-    options = {"camera": args.camera, "sense": args.sense, "depth": args.depth, "top_k": args.top_k}
+    options = {"camera": args.camera, "sense": args.sense, "depth": None if kind == "depth" else args.depth,
+               "top_k": args.top_k}
 
     def stem(value: str, i: int) -> str:
         return Path(value).stem if kind not in ("text", "object") else f"input_{i}" if batch else "input"

@@ -31,6 +31,7 @@ INPUT_KINDS = {
     "mesh": "a mesh to capture (rendered views) and classify",
     "rgbd": "a real single-view RGB-D capture .npz (rgb, depth, K)",
     "points": "an object point cloud (.ply/.pcd/.xyz), z up",
+    "depth": "a depth view: .npz (depth metres, K, T_world_camera) or .npy/.png with --camera",
 }
 
 
@@ -100,7 +101,7 @@ def tasks() -> dict[str, TaskSpec]:
     return dict(sorted(found.items(), key=lambda kv: ORDER.index(kv[0]) if kv[0] in ORDER else len(ORDER)))
 
 
-ORDER = ("text", "purpose", "scene", "shape3d", "grasp2d")  # the README's order; other tasks follow
+ORDER = ("text", "purpose", "scene", "shape3d", "grasp2d", "grasp6d")  # the README's order; other tasks follow
 
 
 def get(name: str) -> TaskSpec:

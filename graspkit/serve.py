@@ -10,6 +10,8 @@ LitServe (Lightning's serving library).
                              grasp2d also "depth" (.npy metres / 16-bit .png mm) and "top_k"
                     shape3d: multipart form, field "rgbd" (.npz), "mesh" (.ply/.obj/.stl) or
                              "points" (.ply/.pcd/.xyz)
+                    grasp6d: multipart form, field "depth" (.npz with depth, K, T_world_camera;
+                             or .npy / .png with the field "camera")
 
 A malformed request (wrong content type, empty or oversized body, bad JSON, a truncated image,
 an input the export's task does not take) gets a 4xx with a one-line `detail`; the server
@@ -27,7 +29,8 @@ from graspkit.errors import GraspkitError
 
 JSON_KINDS = ("text", "object")
 FILE_SUFFIXES = {"image": (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".npz"), "rgbd": (".npz",),
-                 "mesh": (".ply", ".obj", ".stl", ".off"), "points": (".ply", ".pcd", ".xyz", ".xyzn", ".pts")}
+                 "mesh": (".ply", ".obj", ".stl", ".off"), "points": (".ply", ".pcd", ".xyz", ".xyzn", ".pts"),
+                 "depth": (".npz", ".npy", ".png")}
 CONTENT_SUFFIX = {"image/png": ".png", "image/jpeg": ".jpg", "application/x-npz": ".npz"}
 
 
@@ -140,7 +143,8 @@ class GraspkitAPI(ls.LitAPI):
         return kind, value, {"sense": sense}, None
 
     def _form(self, form):
-        kinds = [k for k in form.keys() if k in FILE_SUFFIXES or k in JSON_KINDS]
+        # "depth" is the input of a task that takes depth views (grasp6d), else grasp2d's option
+        kinds = [k for k in form.keys() if (k in FILE_SUFFIXES or k in JSON_KINDS) and (k != "depth" or k in self.inputs)]
         if len(kinds) != 1:
             raise HTTPException(400, f"give exactly one input field of {', '.join(self.inputs)} (got {sorted(form.keys())})")
         kind = kinds[0]
@@ -175,7 +179,7 @@ class GraspkitAPI(ls.LitAPI):
     def _grasp_options(self, form) -> dict:
         """grasp2d: an optional "depth" upload (.npy metres or 16-bit .png millimetres) and "top_k"."""
         options = {}
-        depth, top_k = form.get("depth"), form.get("top_k")
+        depth, top_k = (None if "depth" in self.inputs else form.get("depth")), form.get("top_k")
         if (depth is not None or top_k is not None) and "depth" not in self.options:
             raise HTTPException(400, f"'depth' and 'top_k' go with a grasp2d export, not a '{self.meta['task']}' export")
         if top_k is not None:

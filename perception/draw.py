@@ -109,3 +109,40 @@ def draw_grasps(rgb: np.ndarray, grasps: np.ndarray, truth: np.ndarray | None, p
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     cv2.imwrite(str(path), canvas)
     return Path(path)
+
+
+def draw_grasps_6d(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, grasps: list[dict], path: Path) -> Path:
+    """A depth view (near: warm, far: cool; no reading: black) with each 6-DoF grasp projected: its
+    two fingers, the palm line between them and the approach 5 cm back (best: green, others: orange)."""
+    import cv2
+
+    d = np.asarray(depth, np.float32)
+    ok = np.isfinite(d)
+    lo, hi = (np.percentile(d[ok], [2, 98]) if ok.any() else (0.0, 1.0))
+    norm = np.clip((hi - np.nan_to_num(d, nan=hi)) / max(hi - lo, 1e-6), 0, 1)
+    img = cv2.applyColorMap((255 * norm).astype(np.uint8), cv2.COLORMAP_TURBO)
+    img[~ok] = 0
+    T_cw = np.linalg.inv(np.asarray(T_world_camera, float))
+
+    def px(p):
+        q = T_cw[:3, :3] @ p + T_cw[:3, 3]
+        uv = (np.asarray(K, float) @ q)[:2] / max(q[2], 1e-6)
+        return tuple(int(round(v)) for v in uv)
+
+    for k, g in reversed(list(enumerate(grasps))):  # the best drawn last, on top
+        from scipy.spatial.transform import Rotation
+
+        w = g["world"]
+        R, c = Rotation.from_quat(w["quaternion_xyzw"]).as_matrix(), np.asarray(w["position_m"], float)
+        x, z = R[:, 0], R[:, 2]
+        half = max(float(g["width_m"]), 0.02) / 2
+        colour = (60, 220, 60) if k == 0 else (40, 150, 255)
+        thick = 3 if k == 0 else 1
+        for side in (-1, 1):
+            cv2.line(img, px(c + side * half * x - 0.025 * z), px(c + side * half * x + 0.029 * z), colour, thick)
+        cv2.line(img, px(c - half * x - 0.025 * z), px(c + half * x - 0.025 * z), colour, thick)
+        cv2.line(img, px(c - 0.025 * z), px(c - 0.075 * z), colour, thick)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), img)
+    return path

@@ -91,6 +91,49 @@ def read_mask(path: str | Path, shape: tuple[int, int] | None = None, what: str 
     return mask > 0
 
 
+def read_depth(source, shape: tuple[int, int] | None = None, name: str | None = None) -> np.ndarray:
+    """A depth image: a .npy file of float metres, a 16-bit PNG in millimetres, or an array of
+    metres (`name` says where it came from); 0, NaN and negative values are no reading. With
+    `shape`, it must have that size (its image's)."""
+    import cv2
+
+    if isinstance(source, np.ndarray):
+        path, depth = Path(name or "depth"), source
+        if not np.issubdtype(depth.dtype, np.number):
+            raise GraspkitError(f"{path}: depth must be numbers (metres), got {depth.dtype}")
+        depth = depth.astype(np.float32)
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise GraspkitError(f"depth image not found: {path}")
+        if path.suffix.lower() == ".npy":
+            try:
+                depth = np.load(path, allow_pickle=False)
+            except Exception as exc:
+                raise GraspkitError(f"{path} is not a readable .npy depth image ({type(exc).__name__})") from None
+            if not np.issubdtype(depth.dtype, np.number):
+                raise GraspkitError(f"{path}: depth must be numbers (metres), got {depth.dtype}")
+            depth = depth.astype(np.float32)
+        elif path.suffix.lower() == ".png":
+            raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+            if raw is None:
+                raise GraspkitError(f"{path} is not a readable PNG depth image")
+            if raw.dtype != np.uint16 or raw.ndim != 2:
+                raise GraspkitError(f"{path}: a PNG depth image must be 16-bit single-channel millimetres, got {raw.dtype} {raw.shape}")
+            depth = raw.astype(np.float32) / 1000.0
+        else:
+            raise GraspkitError(f"{path}: depth must be .npy (metres) or .png (uint16 millimetres)")
+    if depth.ndim != 2:
+        raise GraspkitError(f"{path}: a depth image is H x W, not shape {depth.shape}")
+    if shape is not None and depth.shape != tuple(shape):
+        raise GraspkitError(f"{path}: depth is {depth.shape}, the image is {tuple(shape)}")
+    depth = depth.copy()
+    depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
+    if np.isnan(depth).all():
+        raise GraspkitError(f"{path}: depth has no valid reading (all NaN, zero or negative)")
+    return depth
+
+
 def read_rgbd(path: str | Path) -> dict:
     """A capture .npz with `rgb` (HxWx3 uint8), `depth` (HxW float metres, NaN = no reading), `K` (3x3)."""
     path = Path(path)

@@ -3,9 +3,9 @@ and imports by a constant string (`importlib.import_module("pkg.mod")`, `__impor
 
     python scripts/import_graph.py [ROOT]        # edges, cycles, and arrows that point outward
 
-Layers, inner to outer: perception, evaluation | datamodules | sim | models, graspkit (plumbing),
-graspkit.tasks, CLIs (train.py, predict.py, export.py, simulate.py, the `graspkit` command
-graspkit/cli.py, scripts/, benchmarks/). An arrow may point only inward (to a lower layer or
+Layers, inner to outer: perception | evaluation, sim | datamodules (they read sim's physics labels) |
+models | graspkit (plumbing) | graspkit.tasks | CLIs (train.py, predict.py, export.py, simulate.py,
+the `graspkit` command graspkit/cli.py, scripts/, benchmarks/). An arrow may point only inward (to a lower layer or
 within the same package): nothing imports a CLI, scripts/ or benchmarks/ (they are not packaged).
 The registry finds the tasks by folder (a computed name), which is not an arrow. Exit code 1 when
 a cycle or an outward arrow exists. tests/test_layers.py runs it.
@@ -19,7 +19,8 @@ from collections import Counter, defaultdict
 from pathlib import Path
 
 PACKAGES = ("perception", "evaluation", "datamodules", "sim", "models", "graspkit")
-LAYER = {"perception": 0, "evaluation": 1, "datamodules": 1, "sim": 1, "models": 2, "graspkit": 3, "graspkit.tasks": 4, "cli": 5}
+LAYER = {"perception": 0, "evaluation": 1, "sim": 1, "datamodules": 2, "models": 3, "graspkit": 4, "graspkit.tasks": 5,
+         "cli": 6}
 
 
 CLI_MODULES = ("graspkit/cli.py", "graspkit/__main__.py")  # the `graspkit` command: a CLI inside the package

@@ -209,6 +209,30 @@ result = json.loads(predict(export, '--image', image, '--top-k', '3', '--out', t
 print(json.dumps(result, indent=1))
 display(Image(filename=str(tmp / 'pcd0123r_grasps.png'), width=480))"""),
     ],
+    "grasp6d": [
+        new_markdown_cell("# 6-DoF grasps: a volumetric grasp net on physics labels\n\nVGN's network on the TSDF of one "
+                          "depth view, trained on grasps executed in the physics benchmark (VGN's train sets); its "
+                          "held-out validation figures and its grasps drawn on a view.\n\nFull run: "
+                          "`python train.py experiment=paper_grasp6d` (labels first: `graspkit sim mode=labels6d`); "
+                          "success rates: `python simulate.py -m experiment=sim_vgn planner=logs/paper_grasp6d/export`."),
+        new_code_cell(SETUP + """
+from graspkit.notebook import paper_run
+RUN = paper_run('grasp6d', 'logs/paper_grasp6d',
+                ['experiment=paper_grasp6d', 'data.root=data/grasp6d/labels_smoke', 'data.cache_dir=.cache/grasp6d_tests',
+                 'task.protocol.test_size=0.34', 'trainer.max_epochs=2', 'logger=none'])
+m = json.loads((RUN / 'metrics.json').read_text())
+rows = [(k, f"{m[f'eval/{k}']:.3f}") for k in ('accuracy', 'precision', 'recall', 'ap')]
+display(Markdown("| held-out scenes: quality at the executed grasps | vgn (ours) |\\n|---|---|\\n"
+                 + "\\n".join(f"| {k} | {v} |" for k, v in rows)))"""),
+        new_markdown_cell("## Plan on a depth view\nThe export alone: the view's TSDF, the net's volumes, VGN's selection; "
+                          "each grasp's pose in the world and camera frames, drawn on the depth image (best in green)."),
+        new_code_cell("""import tempfile
+tmp = Path(tempfile.mkdtemp())
+result = json.loads(predict(RUN / 'export', '--depth', ROOT / 'data/grasp6d/examples/packed_train_0.npz', '--top-k', '5',
+                            '--out', tmp, '--json').stdout)
+print(json.dumps(result['grasps'][:2], indent=1), '\\nbest quality', result['best_quality'])
+display(Image(filename=str(tmp / 'packed_train_0_grasps.png'), width=560))"""),
+    ],
 }
 
 

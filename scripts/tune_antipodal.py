@@ -16,22 +16,7 @@ import yaml
 
 from graspkit import REPO_ROOT
 from graspkit.errors import GraspkitError, run_cli
-
-
-def protocol_config(name: str):
-    """The SimConfig simulate.py composes for `protocol=<name>` (Hydra's own composition)."""
-    from hydra import compose, initialize_config_dir
-    from hydra.errors import HydraException
-    from omegaconf import OmegaConf
-
-    from sim.config import SimConfig
-
-    try:
-        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
-            cfg = compose("simulate", overrides=[f"protocol={name}"])
-    except HydraException as exc:
-        raise GraspkitError(f"no protocol '{name}' ({' '.join(str(exc).split())[:160]})") from None
-    return SimConfig.from_dict(OmegaConf.to_container(cfg.sim, resolve=True))
+from graspkit.tasks.sim.settings import protocol_config  # noqa: F401  (tests/test_sim_vgn.py reads it here)
 
 
 def main(argv=None) -> None:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.tsdf import table_scale
 from sim.protocol import Grasp, SensorInput
 
 # the Panda hand in graspkit's grasp frame (origin the pad middle, x closing, z approach), metres
@@ -90,28 +91,6 @@ def hand_points(opening: float = 0.08, step: float = 0.0075, sweep: float = PREG
     return np.concatenate(parts)
 
 
-def table_scale(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray) -> float:
-    """The factor that puts the table back at z = 0: GIGA's dex noise scales the whole depth image
-    by one Gamma(1000, 0.001) draw (about 3 %, 2 cm at 0.6 m). Per reading, the scale at which it
-    would lie on the table plane; the table's readings are the sharpest peak of those (objects read
-    nearer, the background is absent). 1.0 where no peak is found."""
-    from perception.geometry import backproject
-
-    rays = backproject(np.ones_like(depth), K).reshape(-1, 3) @ T_world_camera[:3, :3].T
-    d = depth.reshape(-1)
-    ok = np.isfinite(d) & (rays[:, 2] < -1e-3)
-    if ok.sum() < 100:
-        return 1.0
-    s = -T_world_camera[2, 3] / (rays[ok, 2] * d[ok])
-    s = s[(s > 0.85) & (s < 1.15)]
-    if len(s) < 100:
-        return 1.0
-    hist, edges = np.histogram(s, bins=300, range=(0.85, 1.15))
-    k = int(np.argmax(hist))
-    near = s[(s >= edges[max(k - 2, 0)]) & (s <= edges[min(k + 3, len(edges) - 1)])]
-    return float(np.median(near))
-
-
 def _hand_corners(opening: float = 0.08, sweep: float = PREGRASP) -> np.ndarray:
     half = opening / 2
     boxes = [((half, half + FINGER_THICKNESS), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
@@ -148,21 +127,14 @@ class Observation3D:
             pcd.orient_normals_towards_camera_location(T[:3, 3])
         self.points = np.asarray(pcd.points)
         self.normals = np.asarray(pcd.normals) if pcd.has_normals() else np.zeros_like(self.points)
-        # the TSDF: the workspace cube from 5 cm under the table top
+        # the TSDF: the workspace cube from 5 cm under the table top (perception/tsdf.py)
+        from perception.tsdf import ORIGIN, integrate
+
         res = int(cfg.tsdf_resolution)
         self.voxel_size = cfg.workspace / res
-        self.origin = np.array([-half, -half, -0.05])
-        vol = o3d.pipelines.integration.UniformTSDFVolume(
-            length=cfg.workspace, resolution=res, sdf_trunc=4 * self.voxel_size,
-            color_type=o3d.pipelines.integration.TSDFVolumeColorType.NoColor, origin=self.origin.reshape(3, 1))
-        h, w = depth.shape
-        K = np.asarray(sensor.K, float)
-        rgbd = o3d.geometry.RGBDImage.create_from_color_and_depth(
-            o3d.geometry.Image(np.zeros((h, w, 3), np.uint8)), o3d.geometry.Image(np.nan_to_num(depth, nan=0.0)),
-            depth_scale=1.0, depth_trunc=2.0, convert_rgb_to_intensity=False)
-        vol.integrate(rgbd, o3d.camera.PinholeCameraIntrinsic(w, h, K[0, 0], K[1, 1], K[0, 2], K[1, 2]), np.linalg.inv(T))
-        grid = np.asarray(vol.extract_volume_tsdf()).reshape(res, res, res, 2)
-        self.occupied = (grid[..., 1] > 0) & (grid[..., 0] < 0)  # observed, behind a surface
+        self.origin = np.array([-half, -half, ORIGIN[2]])
+        tsdf, weight = integrate([(depth, sensor.K, T)], res, cfg.workspace, self.origin)
+        self.occupied = (weight > 0) & (tsdf < 0)  # observed, behind a surface
 
     def collides(self, T_world_grasp: np.ndarray, hand: np.ndarray) -> bool:
         corners = HAND_CORNERS @ T_world_grasp[:3, :3].T + T_world_grasp[:3, 3]

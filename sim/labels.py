@@ -260,18 +260,37 @@ def read_manifest(folder: Path) -> dict | None:
         raise GraspkitError(f"{path} is not valid JSON ({exc})") from None
 
 
-def _record(folder: Path, header: dict, name: str, entry: dict, grasps: list[dict]) -> None:
-    """Enter a written shard in the manifest (and its grasps in grasps.jsonl), under the lock."""
+def record_shard(folder: Path, header: dict, name: str, entry: dict, lines: list[dict],
+                 lines_file: str | None = "grasps.jsonl") -> None:
+    """Enter a written shard in the manifest (and its `lines` in `lines_file`), under the lock."""
     path = folder / MANIFEST
     with cache_lock(path):
         manifest = read_manifest(folder) or {**header, "shards": {}}
         if name in manifest["shards"]:
             return
-        with open(folder / "grasps.jsonl", "a") as fh:
-            fh.writelines(json.dumps({"shard": name, **g}) + "\n" for g in grasps)
+        if lines_file is not None:
+            with open(folder / lines_file, "a") as fh:
+                fh.writelines(json.dumps({"shard": name, **g}) + "\n" for g in lines)
         manifest["shards"][name] = entry
         with atomic_path(path) as tmp:
             tmp.write_text(json.dumps(manifest, indent=1) + "\n")
+
+
+def check_folder(folder: Path, header: dict, default_labels: dict) -> set[str]:
+    """The shard names `folder`'s manifest holds; a folder made with other settings than `header`
+    is refused (label settings added since it was made read as their defaults there)."""
+    manifest = read_manifest(folder)
+    if manifest is None:
+        return set()
+    mine = json.loads(json.dumps(header))
+    theirs = {k: manifest.get(k) for k in header}
+    if isinstance(theirs.get("labels"), dict):
+        theirs["labels"] = {**json.loads(json.dumps(default_labels)), **theirs["labels"]}
+    if theirs != mine:
+        diff = sorted(k for k in header if theirs.get(k) != mine[k])
+        raise GraspkitError(f"{folder} holds grasp labels made with other settings ({', '.join(diff)}); "
+                            "use another folder or the same settings")
+    return set(manifest.get("shards", {}))
 
 
 def _one_shard(folder: str, shard: int, mesh_dir: str, names: list[str], cfg_dict: dict, lc_dict: dict, seed: int,
@@ -295,7 +314,7 @@ def _one_shard(folder: str, shard: int, mesh_dir: str, names: list[str], cfg_dic
         causes[g["cause"]] = causes.get(g["cause"], 0) + 1
     entry = {"seeds": shard_seeds(shard, lc, seed), "scenes": len(scenes), "grasps": len(grasps),
              "successes": int(sum(g["success"] for g in grasps)), "causes": causes, "seconds": round(seconds, 1)}
-    _record(Path(folder), header, name, entry, grasps)
+    record_shard(Path(folder), header, name, entry, grasps)
     return entry
 
 
@@ -311,17 +330,7 @@ def generate(folder: Path, shards: range, mesh_dir: Path, names: list[str], cfg:
     folder.mkdir(parents=True, exist_ok=True)
     header = {"version": LABELS_VERSION, "seed": int(seed), "labels": asdict(lc), "sim": asdict(cfg),
               "top_down": asdict(top_down), "meshes": sorted(names)}
-    manifest = read_manifest(folder)
-    if manifest is not None:
-        mine = json.loads(json.dumps(header))
-        theirs = {k: manifest.get(k) for k in header}
-        if isinstance(theirs["labels"], dict):  # settings added since a folder was made have their defaults there
-            theirs["labels"] = {**json.loads(json.dumps(asdict(LabelConfig()))), **theirs["labels"]}
-        if theirs != mine:
-            diff = sorted(k for k in header if theirs.get(k) != mine[k])
-            raise GraspkitError(f"{folder} holds grasp labels made with other settings ({', '.join(diff)}); "
-                                "use another folder or the same settings")
-    done = set((manifest or {}).get("shards", {}))
+    done = check_folder(folder, header, asdict(LabelConfig()))
     todo = [s for s in shards if f"shard_{s:05d}.npz" not in done or not (folder / f"shard_{s:05d}.npz").is_file()]
     jobs = (delayed(_one_shard)(str(folder), s, str(mesh_dir), list(names), asdict(cfg), asdict(lc), seed,
                                 str(cache_dir), header, asdict(top_down)) for s in todo)

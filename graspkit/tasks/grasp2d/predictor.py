@@ -15,39 +15,7 @@ from graspkit.errors import GraspkitError
 from perception.draw import draw_grasps
 from perception.grasp2d import decode_grasps, grasps_through, invert_affine
 from perception.grasp_pose import CameraConfig, read_camera_file, robot_grasp
-
-
-def read_depth(path, shape: tuple[int, int]) -> np.ndarray:
-    """A depth image: .npy float metres, or a 16-bit PNG in millimetres; 0, NaN and negative
-    values are no reading. It must have the image's size."""
-    import cv2
-
-    path = Path(path)
-    if not path.is_file():
-        raise GraspkitError(f"depth image not found: {path}")
-    if path.suffix.lower() == ".npy":
-        try:
-            depth = np.load(path, allow_pickle=False)
-        except Exception as exc:
-            raise GraspkitError(f"{path} is not a readable .npy depth image ({type(exc).__name__})") from None
-        if not np.issubdtype(depth.dtype, np.number):
-            raise GraspkitError(f"{path}: depth must be numbers (metres), got {depth.dtype}")
-        depth = depth.astype(np.float32)
-    elif path.suffix.lower() == ".png":
-        raw = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if raw is None:
-            raise GraspkitError(f"{path} is not a readable PNG depth image")
-        if raw.dtype != np.uint16 or raw.ndim != 2:
-            raise GraspkitError(f"{path}: a PNG depth image must be 16-bit single-channel millimetres, got {raw.dtype} {raw.shape}")
-        depth = raw.astype(np.float32) / 1000.0
-    else:
-        raise GraspkitError(f"{path}: depth must be .npy (metres) or .png (uint16 millimetres)")
-    if depth.shape != tuple(shape):
-        raise GraspkitError(f"{path}: depth is {depth.shape}, the image is {tuple(shape)}")
-    depth[~np.isfinite(depth) | (depth <= 0)] = np.nan
-    if np.isnan(depth).all():
-        raise GraspkitError(f"{path}: depth has no valid reading (all NaN, zero or negative)")
-    return depth
+from perception.image_io import read_depth
 
 
 def depth_at(depth: np.ndarray | None, x: float, y: float, camera: CameraConfig, radius: int = 3) -> float:

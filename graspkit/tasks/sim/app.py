@@ -4,6 +4,7 @@
     graspkit sim planner=antipodal protocol=vgn scene=packed view=side rounds=20 seed=0
     graspkit sim -m experiment=sim_vgn                       (VGN's table; experiment=sim_grasp: the strict one)
     graspkit sim mode=labels labels.folder=logs/sim_labels labels.shards=30   (grasp labels from physics)
+    graspkit sim experiment=labels6d labels6d.shards=500                      (6-DoF labels, VGN's recipe)
 """
 
 from __future__ import annotations
@@ -45,6 +46,21 @@ def label_job(cfg, sim_cfg: SimConfig) -> float:
     return float(len(manifest["shards"]))
 
 
+def labels6d_job(cfg, sim_cfg: SimConfig) -> float:
+    """simulate.py mode=labels6d: one range of shards of a 6-DoF grasp-label folder (VGN's train sets)."""
+    from omegaconf import OmegaConf
+
+    from sim.labels6d import Labels6DConfig, generate, summary
+
+    lab = OmegaConf.to_container(cfg.labels6d, resolve=True)
+    lc = Labels6DConfig.from_dict(lab.get("settings"))
+    first, n = int(lab["first"]), int(lab["shards"])
+    manifest = generate(Path(lab["folder"]), range(first, first + n), sim_cfg, lc, int(lab.get("seed", 0)),
+                        int(lab.get("jobs", 2)))
+    print(json.dumps(summary(manifest)))
+    return float(len(manifest["shards"]))
+
+
 def make_planner(cfg, sim_cfg: SimConfig):
     """The job's planner: a name, a key of `planners`, an import path, an export folder, or a
     planner config with `_target_` (instantiated by Hydra); `view` overrides the one it works from."""
@@ -78,10 +94,13 @@ def job(cfg) -> float:
 
     section = OmegaConf.to_container(cfg.sim, resolve=True)
     sim_cfg = SimConfig.from_dict(section)
-    if cfg.get("mode", "benchmark") == "labels":
+    mode = cfg.get("mode", "benchmark")
+    if mode == "labels":
         return label_job(cfg, sim_cfg)
-    if cfg.get("mode", "benchmark") != "benchmark":
-        raise GraspkitError(f"mode must be benchmark or labels, not {cfg.mode!r}")
+    if mode == "labels6d":
+        return labels6d_job(cfg, sim_cfg)
+    if mode != "benchmark":
+        raise GraspkitError(f"mode must be benchmark, labels or labels6d, not {mode!r}")
     planner = make_planner(cfg, sim_cfg)
     assets, left_out = object_set(sim_cfg, str(cfg.scene), str(cfg.meshes), Path(cfg.meshes_dir), int(cfg.test_every))
     out = Path(cfg.paths.output_dir)

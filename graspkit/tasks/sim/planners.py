@@ -1,7 +1,7 @@
 """Grasp planners for the physics benchmark (sim/), behind `sim.protocol.Planner`: adapters over
-exports (scene, grasp2d) and two trivial baselines.
+exports (scene, grasp2d, grasp6d) and two trivial baselines.
 
-Every planner here is top-down: it picks a point and a closing direction in the image, and the
+Every planner here but grasp6d is top-down: it picks a point and a closing direction in the image, and the
 grasp approaches straight down (world -z) with the closing direction made horizontal, its depth
 set from the cloud under the fingers (`TopDown`). Every planner's grasps then pass one check on
 the depth cloud, as a robot's executor would: grasps whose open fingers or palm would land on
@@ -13,6 +13,8 @@ opening is recorded.
   another object come last, then the highest objects first.
 - grasp2d export (GG-CNN2, GR-ConvNet, grasp_unet): the net's best pixels, through the depth
   and K into 3D; the opening from the width map.
+- grasp6d export (the volumetric grasp net): 6-DoF, its grasps as the net ranks them (the one
+  planner here that is not top-down).
 - highest: the highest point of the cloud in the workspace, a random closing direction.
 - random: a random pixel on something above the table, a random closing direction.
 """
@@ -127,6 +129,34 @@ class Grasp2DPlanner:
         return self.top_down.keep_clear([g for g in grasps if g is not None], cloud)
 
 
+class Grasp6DPlanner:
+    """A grasp6d export (the volumetric grasp net): its grasps as they are, 6-DoF, best first; no
+    top-down projection and no collision check beyond the net's own (VGN's planner)."""
+
+    view = "side"
+
+    def __init__(self, export_dir: Path):
+        from graspkit.tasks.grasp6d.predictor import Grasp6DPredictor
+
+        self.predictor = Grasp6DPredictor(export_dir)
+        self.name = str(self.predictor.meta.get("model", "grasp6d"))
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        from scipy.spatial.transform import Rotation
+
+        try:
+            result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera)
+        except GraspkitError:  # nothing in the workspace: no grasp
+            return []
+        out = []
+        for g in result["grasps"]:
+            T = np.eye(4)
+            T[:3, :3] = Rotation.from_quat(g["world"]["quaternion_xyzw"]).as_matrix()
+            T[:3, 3] = g["world"]["position_m"]
+            out.append(Grasp(T, g["width_m"], g["score"]))
+        return out
+
+
 def import_planner(spec: str):
     """`package.module:Class` (or `package.module.Class`): any object meeting sim.protocol.Planner,
     made with no arguments. It gets a `name` (the spec) and a `view` (side) where it has none."""
@@ -181,5 +211,7 @@ def load_planner(spec: str, top_down: TopDown | None = None):
         return ScenePlanner(folder, top_down)
     if task == "grasp2d":
         return Grasp2DPlanner(folder, top_down)
-    raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: scene or grasp2d exports, "
+    if task == "grasp6d":
+        return Grasp6DPlanner(folder)
+    raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: scene, grasp2d or grasp6d exports, "
                         f"{', '.join(TRIVIAL)})")

@@ -38,3 +38,18 @@ def top_down(cfg: SimConfig):
     return TopDown(grasp_depth=t.grasp_depth, table_clearance=t.table_clearance, collision_check=t.collision_check,
                    finger_length=cfg.gripper.finger_length, max_opening=cfg.gripper.max_opening,
                    palm_above_tcp=cfg.gripper.tcp_offset - 0.05, workspace=cfg.world.workspace)
+
+
+def protocol_config(name: str, overrides: tuple = ()) -> SimConfig:
+    """The SimConfig simulate.py composes for `protocol=<name>` (Hydra's own composition; more
+    `overrides` of conf/simulate.yaml after it)."""
+    from hydra import compose, initialize_config_dir
+    from hydra.errors import HydraException
+    from omegaconf import OmegaConf
+
+    try:
+        with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
+            cfg = compose("simulate", overrides=[f"protocol={name}", *overrides])
+    except HydraException as exc:
+        raise GraspkitError(f"no protocol '{name}' ({' '.join(str(exc).split())[:160]})") from None
+    return SimConfig.from_dict(OmegaConf.to_container(cfg.sim, resolve=True))

@@ -1,0 +1,170 @@
+"""6-DoF grasps: the physics labels (sim/labels6d.py), the TSDF rebuilt from a record, the net's
+targets and augmentation, VGN's selection, and the export's bad inputs. The net's forward,
+backward, export and parity: tests/test_contract.py (model=vgn)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from perception.errors import GraspkitError
+from tests.helpers import ROOT, run_cli
+
+SMOKE = ROOT / "data" / "grasp6d" / "labels_smoke"
+EXAMPLE = ROOT / "data" / "grasp6d" / "examples" / "packed_train_0.npz"
+
+
+@pytest.fixture(scope="module")
+def sim_setup():
+    from graspkit.tasks.sim.settings import protocol_config
+    from sim.labels6d import Labels6DConfig, object_sets
+
+    lc = Labels6DConfig(scenes_per_shard=1, candidates=6, points=48)
+    return lc, protocol_config("vgn_checked"), object_sets()
+
+
+def test_labels_use_the_protocols_hand_rules(sim_setup):
+    lc, cfg, _ = sim_setup
+    assert cfg.protocol.name == "vgn_checked" and cfg.protocol.pregrasp_check == "real" and cfg.protocol.objects == "vgn"
+
+
+def test_a_shard_is_deterministic_per_seed_and_resumes(sim_setup, tmp_path):
+    from dataclasses import asdict
+
+    from sim.labels6d import generate, read_scenes
+
+    lc, cfg, _ = sim_setup
+    base = cfg
+    a = generate(tmp_path / "a", range(1), base, lc, seed=3, n_jobs=1, progress=False)
+    b = generate(tmp_path / "b", range(1), base, lc, seed=3, n_jobs=1, progress=False)
+    assert read_scenes(tmp_path / "a") == read_scenes(tmp_path / "b")
+    assert a["shards"]["shard_00000.npz"]["grasps"] == len(read_scenes(tmp_path / "a")[0]["grasps"]) > 0
+    first = (tmp_path / "a" / "shard_00000.npz").stat().st_mtime_ns
+    resumed = generate(tmp_path / "a", range(2), base, lc, seed=3, n_jobs=1, progress=False)
+    assert sorted(resumed["shards"]) == ["shard_00000.npz", "shard_00001.npz"]
+    assert (tmp_path / "a" / "shard_00000.npz").stat().st_mtime_ns == first  # kept, not redone
+    other = dict(asdict(lc), candidates=7)
+    from sim.labels6d import Labels6DConfig
+
+    with pytest.raises(GraspkitError, match="other settings"):
+        generate(tmp_path / "a", range(1), base, Labels6DConfig.from_dict(other), seed=3, n_jobs=1, progress=False)
+
+
+def test_the_tsdf_comes_back_from_a_record(sim_setup):
+    from sim.labels6d import label_scene, object_names, pack, scene_tsdf, unpack
+
+    lc, cfg, sets = sim_setup
+    record = label_scene(sets, cfg, lc, seed=5, grid_resolution=40)
+    names = object_names()
+    [again] = unpack(pack([record], names), names)  # through the shard file's arrays
+    assert again["seed"] == 5 and len(again["objects"]) == len(record["objects"]) >= 1
+    rebuilt = scene_tsdf(again, cfg, sets)
+    assert rebuilt.shape == (40, 40, 40) and (rebuilt > 0).sum() > 500
+    np.testing.assert_array_equal(rebuilt, record["_grid"])
+    for g, h in zip(record["grasps"], again["grasps"]):
+        np.testing.assert_allclose(h["T_world_grasp"], g["T_world_grasp"], atol=1e-6)
+        assert (g["success"], g["cause"], g["source"]) == (h["success"], h["cause"], h["source"])
+
+
+def test_targets_and_quarter_turns_agree():
+    from scipy.spatial.transform import Rotation
+
+    from perception.grasp6d import rotate_quarter, targets, voxel_centre, voxel_of
+    from sim.labels6d import read_scenes
+
+    scene = read_scenes(SMOKE)[0]
+    t = targets(scene["grasps"], "vgn")
+    assert len(t.label) == len(scene["grasps"]) and set(np.unique(t.label)) <= {0.0, 1.0}
+    # the two quaternions are one grasp: a half turn about its approach apart
+    R0, R1 = Rotation.from_quat(t.quats[:, 0]).as_matrix(), Rotation.from_quat(t.quats[:, 1]).as_matrix()
+    np.testing.assert_allclose(R1[:, :, 2], R0[:, :, 2], atol=1e-5)
+    np.testing.assert_allclose(R1[:, :, 0], -R0[:, :, 0], atol=1e-5)
+    grid = np.random.default_rng(0).random((40, 40, 40)).astype(np.float32)
+    turn = Rotation.from_rotvec([0, 0, np.pi / 2])
+    g1, t1 = rotate_quarter(grid, t, 1)
+    for i in range(len(t.label)):  # what the grid holds at a grasp's voxel moves with the grasp
+        assert g1[tuple(t1.idx[i])] == grid[tuple(t.idx[i])]
+    # and the voxel is where the turned grasp point lies (about the workspace centre, z up)
+    p = voxel_centre(t.idx)
+    np.testing.assert_array_equal(voxel_of(turn.apply(p)), t1.idx)
+    np.testing.assert_allclose((turn * Rotation.from_quat(t.quats[:, 0])).as_matrix(), Rotation.from_quat(t1.quats[:, 0]).as_matrix(), atol=1e-5)
+    g4, t4 = rotate_quarter(*rotate_quarter(grid, t, 3), 1)
+    np.testing.assert_array_equal(g4, grid)
+    np.testing.assert_array_equal(t4.idx, t.idx)
+
+
+def test_selection_keeps_peaks_above_the_threshold_best_first():
+    from perception.grasp6d import DecodeConfig, decode
+
+    grid = np.zeros((40, 40, 40), np.float32)
+    grid[:, :, :8] = 0.2  # inside the table (tsdf < 0): never a grasp
+    grid[:, :, 8:12] = 0.8  # free space just above its surface
+    quality = np.zeros((40, 40, 40), np.float32)
+    quality[10, 10, 9], quality[30, 30, 10], quality[11, 10, 9], quality[20, 20, 3] = 0.97, 0.99, 0.96, 1.0
+    rotation = np.zeros((4, 40, 40, 40), np.float32)
+    rotation[3] = 1.0
+    width = np.full((40, 40, 40), 4.0, np.float32)
+    cfg = DecodeConfig(sigma=0.01, threshold=0.9)
+    found = decode(grid, quality, rotation, width, cfg)
+    assert [g["voxel"] for g in found] == [[30, 30, 10], [10, 10, 9]]  # inside the table: no; NMS drops [11,10,9]
+    assert found[0]["score"] > found[1]["score"] and abs(found[0]["width"] - 0.03) < 1e-6
+    width[30, 30, 10] = 12.0  # wider than the hand opens: no grasp there
+    assert [g["voxel"] for g in decode(grid, quality, rotation, width, cfg)] == [[10, 10, 9]]
+
+
+@pytest.fixture(scope="module")
+def export(tmp_path_factory):
+    """A grasp6d export trained for one epoch on the smoke labels (train.py's own path)."""
+    from tests.helpers import compose_train
+    from graspkit import registry
+    from graspkit.training import train
+
+    out = tmp_path_factory.mktemp("grasp6d_run")
+    cfg = compose_train(out, "task=grasp6d", *registry.get("grasp6d").smoke, "trainer.max_epochs=1", "logger=none")
+    train(cfg)
+    return out / "export"
+
+
+def test_predict_gives_ranked_6dof_grasps_and_a_picture(export, tmp_path):
+    import graspkit
+
+    p = graspkit.load_export(export)
+    result = p.predict_input("depth", str(EXAMPLE), {"top_k": 3})
+    assert len(result["grasps"]) <= 3 and 0.0 <= result["best_quality"] <= 1.0
+    for g in result["grasps"]:
+        assert set(g) >= {"world", "camera", "score", "width_m"} and len(g["world"]["quaternion_xyzw"]) == 4
+    [path] = p.save(result, tmp_path, "view")
+    assert path.is_file() and path.stat().st_size > 1000
+
+
+def test_bad_views_are_one_line_errors(export, tmp_path):
+    import graspkit
+
+    p = graspkit.load_export(export)
+    with np.load(EXAMPLE) as z:
+        depth, K, T = z["depth"], z["K"], z["T_world_camera"]
+    np.savez(tmp_path / "cube.npz", depth=np.stack([depth, depth]), K=K, T_world_camera=T)
+    np.savez(tmp_path / "no_k.npz", depth=depth, T_world_camera=T)
+    away = T.copy()
+    away[:3, 3] += [5.0, 0.0, 0.0]  # the camera 5 m off: nothing of the workspace in view
+    np.savez(tmp_path / "away.npz", depth=depth, K=K, T_world_camera=away)
+    np.save(tmp_path / "d.npy", depth)
+    (tmp_path / "cam.json").write_text(json.dumps({"T_world_camera": T.tolist()}))
+    for value, options, message in ((tmp_path / "cube.npz", {}, "H x W"), (tmp_path / "no_k.npz", {}, "missing K"),
+                                    (tmp_path / "away.npz", {}, "empty TSDF"), (tmp_path / "d.npy", {}, "--camera"),
+                                    (tmp_path / "d.npy", {"camera": str(tmp_path / "cam.json")}, "needs K")):
+        with pytest.raises(GraspkitError, match=message):
+            p.predict_input("depth", str(value), options)
+
+
+@pytest.mark.slow
+def test_predict_cli_takes_a_depth_view(export, tmp_path):
+    with np.load(EXAMPLE) as z:
+        np.save(tmp_path / "d.npy", z["depth"])
+        (tmp_path / "camera.json").write_text(json.dumps({"K": z["K"].tolist(), "T_world_camera": z["T_world_camera"].tolist()}))
+    proc = run_cli("predict.py", str(export), "--depth", str(tmp_path / "d.npy"), "--camera", str(tmp_path / "camera.json"),
+                   "--json", "--out", str(tmp_path / "pics"))
+    assert proc.returncode == 0, proc.stderr
+    assert "grasps" in json.loads(proc.stdout) and list((tmp_path / "pics").glob("*.png"))
+    bad = run_cli("predict.py", str(export), "--image", str(ROOT / "data/cornell/01/pcd0101r.png"))
+    assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1 and "grasp6d" in bad.stderr
