@@ -48,7 +48,7 @@ labels:
   settings: {}  # sim.labels.LabelConfig fields, e.g. {candidates: 16}
   only: null  # a list of train meshes (null: all of them)
 labels6d:
-  folder: ${paths.log_dir}/labels6d
+  folder: ${paths.data_dir}/grasp6d/labels  # small records, committed (the TSDFs are rebuilt from them)
   first: 0
   shards: 10  # 4 scenes, about 190 executed grasps each
   jobs: 2  # joblib processes per job

@@ -168,3 +168,59 @@ def test_predict_cli_takes_a_depth_view(export, tmp_path):
     assert "grasps" in json.loads(proc.stdout) and list((tmp_path / "pics").glob("*.png"))
     bad = run_cli("predict.py", str(export), "--image", str(ROOT / "data/cornell/01/pcd0101r.png"))
     assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1 and "grasp6d" in bad.stderr
+
+
+@pytest.mark.slow
+def test_model_server_takes_a_depth_view(export):
+    """graspkit serve on a grasp6d export: a .npz view, or a .npy depth with its camera; bad ones as 4xx."""
+    import io
+
+    from graspkit.serve_client import LocalServer
+
+    view = EXAMPLE.read_bytes()
+    with np.load(EXAMPLE) as z:
+        buf = io.BytesIO()
+        np.save(buf, z["depth"])
+        camera = json.dumps({"K": z["K"].tolist(), "T_world_camera": z["T_world_camera"].tolist()})
+    with LocalServer(export) as s:
+        status, body = s.post_file("depth", "view.npz", view)
+        assert status == 200, body
+        assert "grasps" in body["result"]
+        status, again = s.post_file("depth", "depth.npy", buf.getvalue(), {"camera": camera})
+        assert status == 200 and again["result"]["best_quality"] == body["result"]["best_quality"]
+        bad = [s.post_file("depth", "depth.npy", buf.getvalue()), s.post_file("depth", "depth.txt", b"1 2"),
+               s.post_json({"text": "a mug"})]
+        assert [b[0] for b in bad] == [422, 415, 400], bad
+    assert s.returncode == 0 and "Traceback" not in s.log
+
+
+def test_the_benchmark_plans_with_a_grasp6d_export(export):
+    """simulate.py planner=EXPORT: the net's grasps as 6-DoF world poses from the protocol's side view."""
+    from graspkit.tasks.sim.planners import Grasp6DPlanner, load_planner
+    from graspkit.tasks.sim.settings import protocol_config
+    from sim.camera import camera_pose, render
+    from sim.labels6d import object_sets
+    from sim.protocol import SensorInput
+    from sim.vgn import DATA, VGNWorld
+
+    planner = load_planner(str(export))
+    assert isinstance(planner, Grasp6DPlanner) and planner.view == "side" and planner.name == "vgn"
+    cfg = protocol_config("vgn_checked")
+    world = VGNWorld(cfg, DATA / "setup")
+    try:
+        world.generate("packed", object_sets()["packed"], 3, 11)
+        rng = np.random.default_rng(0)
+        obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "side", rng), rng, noise="dex")
+    finally:
+        world.close()
+    from dataclasses import replace
+
+    # a one-epoch net: every peak, whatever its opening
+    planner.predictor.decode_cfg = replace(planner.predictor.decode_cfg, threshold=0.0, min_width=-1e9, max_width=1e9)
+    grasps = planner.plan(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), rng)
+    assert 1 <= len(grasps) <= planner.predictor.decode_cfg.max_grasps
+    for g in grasps:
+        R = g.T_world_grasp[:3, :3]
+        np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-4)
+        assert np.all(np.abs(g.T_world_grasp[:2, 3]) <= 0.15) and 0.0 <= g.width <= 0.08
+    assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
