@@ -31,6 +31,7 @@ def main(argv=None) -> None:
     p.add_argument("--export", help="a grasp6d export (default: an untrained VGN)")
     p.add_argument("--view", default=str(ROOT / "data" / "grasp6d" / "examples" / "packed_train_0.npz"))
     p.add_argument("--label-scenes", type=int, default=4, help="scenes labelled for the throughput (0: skip)")
+    p.add_argument("--train", action="store_true", help="also the training speed of VGN's net and the lighter variants")
     args = p.parse_args(argv)
     depth, K, T = read_view(args.view)
     rows = [("TSDF 40^3 from one 640x480 view", f"{per_call_ms(lambda: observation_grid(depth, K, T)):.1f} ms")]
@@ -59,6 +60,8 @@ def main(argv=None) -> None:
         if args.export:
             plan_ms = per_call_ms(lambda: pred.plan(depth, K, T))
             rows.append((f"plan in all ({Path(args.export).name}: {pred.meta.get('artifact')})", f"{plan_ms:.1f} ms"))
+    if args.train:
+        rows += training_rows()
     if args.label_scenes:
         from graspkit.tasks.sim.settings import protocol_config
         from perception.native import quiet_c_output
@@ -74,6 +77,32 @@ def main(argv=None) -> None:
         n = sum(len(r["grasps"]) for r in records)
         rows.append((f"physics labels, 1 process, {args.label_scenes} scenes ({n} grasps)", f"{n / seconds:.2f} grasps/s"))
     report(f"6-DoF grasps, torch threads {torch.get_num_threads()}", rows)
+
+
+def training_rows(batch: int = 16, grasps: int = 48) -> list[tuple[str, str]]:
+    """Training scenes / s (forward, VGN's losses, backward, AdamW step) on random grids and grasps."""
+    import torch
+
+    from models.vgn_net import VGNModule
+
+    rows = []
+    for kernels, head in (((3, 3, 5), 5), ((3, 3, 3), 3), ((3, 3, 3), 1)):
+        torch.manual_seed(0)
+        m = VGNModule(decoder_kernels=kernels, head_kernel=head)
+        opt = torch.optim.AdamW(m.parameters(), 1e-3)
+        n = batch * grasps
+        b = (torch.rand(batch, 1, 40, 40, 40), torch.arange(batch).repeat_interleave(grasps), torch.randint(0, 40, (n, 3)),
+             (torch.rand(n) > 0.5).float(), torch.nn.functional.normalize(torch.randn(n, 2, 4), dim=-1), torch.rand(n) * 8)
+
+        def step():
+            loss = m.losses(b)["loss"]
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+
+        ms = per_call_ms(step, n=3, warmup=1)
+        rows.append((f"training, decoder kernels {kernels}, heads {head}, batch {batch} scenes", f"{1000 * batch / ms:.1f} scenes/s"))
+    return rows
 
 
 if __name__ == "__main__":
