@@ -64,7 +64,7 @@ class ClutterScene:
 
 
 SURFACES = {"none": 0, "table": 1, "object": 2, "floor": 3, "structure": 4, "robot": 5}
-ROBOT_DISTRACTORS = ("gripper", "kuka", "franka")  # hang over the table; the rest stand beyond it
+ROBOT_DISTRACTORS = ("gripper", "hanging", "kuka", "franka")  # hang over the table; the rest stand beyond it
 
 
 def _rotation(yaw: float, lying: bool, rng) -> np.ndarray:
@@ -279,6 +279,8 @@ def distractor_meshes(kind: str, hx: float, hy: float, table_height: float, rng)
     if kind == "gripper":  # a gripper-like box hanging above the table's near edge
         x = rng.uniform(-hx * 0.6, hx * 0.6)
         return [_box((x - 0.04, -hy - 0.05, 0.12), (x + 0.04, -hy + 0.08, 0.30))]
+    if kind == "hanging":  # a two-finger gripper on its forearm, in from any table edge, 2-20 cm over the table
+        return hanging_gripper(hx, hy, rng)
     if kind == "shelf":  # shelves beyond the far edge, boards and sides, with things on them
         y0, depth, out = hy + 0.05, 0.3, []
         for z in (-0.05, 0.2, 0.45):
@@ -304,7 +306,39 @@ def distractor_meshes(kind: str, hx: float, hy: float, table_height: float, rng)
         return posed_arm(kind, (x, hy + 0.3, -0.2), -np.pi / 2 + rng.uniform(-0.5, 0.5), rng, reach=reach)
     from perception.errors import GraspkitError
 
-    raise GraspkitError(f"unknown distractor '{kind}' (none, wall, gripper, shelf, bin, kuka, franka)")
+    raise GraspkitError(f"unknown distractor '{kind}' (none, wall, gripper, hanging, shelf, bin, kuka, franka)")
+
+
+def hanging_gripper(hx: float, hy: float, rng, height: tuple = (0.02, 0.20), reach: tuple = (0.05, 0.20),
+                    forearm: float = 0.45):
+    """A parallel gripper (palm, two fingers pointing down) whose fingertips hang `height` over the
+    table, `reach` in from a random one of its four edges, on a forearm that leaves the table over
+    that edge (`forearm` m beyond it): what a robot's own hand looks like entering a capture."""
+    side = int(rng.integers(4))
+    along = rng.uniform(-0.6, 0.6)
+    tip = rng.uniform(*height)
+    into = rng.uniform(*reach)
+    # in the frame of the near edge (u along it, w into the table, w = 0 at the edge), then turned
+    half = (hx, hy) if side % 2 == 0 else (hy, hx)
+    u0, w0 = along * half[0], into
+    parts = [((u0 - 0.012, w0 - 0.04, tip), (u0 + 0.012, w0 - 0.03, tip + 0.045)),  # a finger
+             ((u0 - 0.012, w0 + 0.03, tip), (u0 + 0.012, w0 + 0.04, tip + 0.045)),  # the other
+             ((u0 - 0.03, w0 - 0.05, tip + 0.045), (u0 + 0.03, w0 + 0.05, tip + 0.11)),  # the palm
+             ((u0 - 0.035, -forearm, tip + 0.11), (u0 + 0.035, w0 + 0.035, tip + 0.18))]  # the forearm, off the edge
+    out = []
+    for lo, hi in parts:
+        v, f = _box(lo, hi)
+        u, w, z = v[:, 0].copy(), v[:, 1].copy(), v[:, 2].copy()
+        if side == 0:  # near edge (y = -hy)
+            x, y = u, w - hy
+        elif side == 1:  # right edge (x = hx)
+            x, y = hx - w, u
+        elif side == 2:  # far edge (y = hy)
+            x, y = -u, hy - w
+        else:  # left edge (x = -hx)
+            x, y = w - hx, -u
+        out.append((np.stack([x, y, z], 1).astype(np.float32), f))
+    return out
 
 
 def load_meshes(paths) -> dict:

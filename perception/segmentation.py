@@ -117,7 +117,8 @@ class DepthSegmenter:
       an object's footprint (its points dropped onto the plane, projected into the image) must
       lie `min_on_table` inside that polygon, so tall objects at the far edge stay and what
       stands beyond the edge goes; an object that touches the image border must stand on the
-      table (its lowest `contact_quantile` within `contact_height`); `roi` (a camera-frame box
+      table (its lowest `contact_quantile` within `contact_height`), and with `support_height`
+      every object must (grippers and arms hanging over the table are not objects); `roi` (a camera-frame box
       [[x0, y0, z0], [x1, y1, z1]] in metres) or `roi_mask` (a boolean image) restricts it further;
     - `split: watershed`: touching objects are cut apart by a watershed of the mask on an
       elevation map of depth steps, surface-normal creases and colour (Sobel) edges, seeded by
@@ -143,6 +144,9 @@ class DepthSegmenter:
     min_on_table: float = 0.5  # share of an object's pixels inside the table polygon
     contact_height: float = 0.03  # m: a border object's lowest pixels stand this close to the table
     contact_quantile: float = 0.05
+    support_height: float = 0.0  # m (0 = off): every object's lowest points (support_quantile) stand this close to the table ...
+    support_quantile: float = 0.01  # (a tall object seen from above shows little of its base)
+    support_free: float = 0.8  # ... unless less than this share of the ring around it is table (it may rest on, or hide behind, others)
     split: str = "none"  # none | watershed
     depth_step: float = 0.01  # m between neighbouring pixels: a boundary between objects
     crease_deg: float = 40.0  # normal change across 2 px: a boundary
@@ -289,11 +293,26 @@ class DepthSegmenter:
             at_border = (ys.start == 0 and mask[0].any()) or (ys.stop == rows and mask[-1].any()) or \
                 (xs.start == 0 and mask[:, 0].any()) or (xs.stop == cols and mask[:, -1].any())
             if not drop and at_border:  # at the border: must stand on the table
-                h = h[np.isfinite(h)]
-                drop = not h.size or np.quantile(h, self.contact_quantile) > self.contact_height
+                hh = h[np.isfinite(h)]
+                drop = not hh.size or np.quantile(hh, self.contact_quantile) > self.contact_height
+            if not drop and self.support_height > 0:  # hanging over free table: not an object (a gripper, an arm)
+                hh = h[np.isfinite(h)]
+                if not hh.size or np.quantile(hh, self.support_quantile) > self.support_height:
+                    drop = self._over_free_table(labels, k, height)
             if drop:
                 out[box][mask] = 0
         return out
+
+    def _over_free_table(self, labels: np.ndarray, k: int, height: np.ndarray, ring: int = 6) -> bool:
+        """Whether the ring of `ring` px around object k is mostly table (`support_free` of its
+        readings below min_height): nothing there it could rest on or be hidden behind."""
+        mask = labels == k
+        y0, y1, x0, x1 = _box(mask, ring + 1)
+        sub = mask[y0:y1, x0:x1]
+        around = cv2.dilate(sub.astype(np.uint8), _disk(ring)).astype(bool) & ~sub
+        h = height[y0:y1, x0:x1][around]
+        h = h[np.isfinite(h)]
+        return bool(h.size) and float(np.mean(h < self.min_height)) >= self.support_free
 
     def _split(self, mask: np.ndarray, points: np.ndarray, rgb: np.ndarray, stages: dict, K: np.ndarray,
                t: Stages) -> np.ndarray:

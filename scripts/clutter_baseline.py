@@ -5,7 +5,7 @@ cluttered tables (perception/clutter.py), averaged over scenes:
     python scripts/clutter_baseline.py 16 train-randomized "$B" "$B,contact_height=0.03"
 
 Arguments: the number of scenes (seeds 0..N-1), the meshes (train or test: perception.clutter.
-mesh_split; settings are chosen on train; `-randomized`: randomized renders with the training
+mesh_split; settings are chosen on train; `real`: the labelled real captures of rgbd_tabletop; `-randomized`: randomized renders with the training
 sensors and distractors of conf/task/scene.yaml's segmenter data, never the held-out ones),
 then one row per comma-separated list of DepthSegmenter settings ("" = the defaults), or
 `learned:FOLDER[,decode_key=value...]` for a trained segmenter (graspkit.tasks.scene.segmenter).
@@ -41,6 +41,8 @@ def settings(spec: str) -> dict:
 def main() -> None:
     n, which, specs = int(sys.argv[1]), sys.argv[2], sys.argv[3:] or [""]
     which, randomized = which.removesuffix("-randomized"), which.endswith("-randomized")
+    if which == "real":
+        return real(specs)
     meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
     meshes = {k: meshes[k] for k in mesh_split(meshes)[which]}
     cfg = ClutterConfig()
@@ -74,6 +76,26 @@ def main() -> None:
         print(f"{spec or '(defaults)'}: overlap F {a['overlap_f']:.3f} (P {a['overlap_p']:.3f}, R {a['overlap_r']:.3f}), "
               f"boundary F {a['boundary_f']:.3f}, IoU>=0.75 {a['iou75']:.3f}, spurious {a['spurious']:.2f}/scene; "
               f"{counts}; {ms:.0f} ms/scene")
+
+
+def real(specs: list[str]) -> None:
+    """The 10 labelled real captures of data/rgbd_tabletop (one object each): IoU of the best match, spurious objects."""
+    import glob
+
+    import numpy as np
+
+    from graspkit.tasks.scene.clutter import tabletop_scores
+    from perception.image_io import read_mask, read_rgbd
+
+    folder = ROOT / "data" / "rgbd_tabletop"
+    caps = [(read_rgbd(p), read_mask(folder / "masks" / f"{Path(p).stem}_mask.png")) for p in sorted(glob.glob(str(folder / "*.npz")))
+            if (folder / "masks" / f"{Path(p).stem}_mask.png").is_file()]
+    for spec in specs:
+        seg = DepthSegmenter(**settings(spec))
+        got = [tabletop_scores([i.mask for i in seg(c["rgb"], c["depth"], c["K"]).instances], m) for c, m in caps]
+        ious = np.array([g[0] for g in got])
+        print(f"{spec or '(defaults)'}: real captures {len(caps)}: mean IoU {ious.mean():.3f}, min {ious.min():.3f}, "
+              f"spurious {sum(g[1] for g in got)}")
 
 
 if __name__ == "__main__":

@@ -125,6 +125,7 @@ def export(tmp_path_factory):
     return out / "export"
 
 
+@pytest.mark.slow
 def test_predict_gives_ranked_6dof_grasps_and_a_picture(export, tmp_path):
     import graspkit
 
@@ -137,6 +138,7 @@ def test_predict_gives_ranked_6dof_grasps_and_a_picture(export, tmp_path):
     assert path.is_file() and path.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_bad_views_are_one_line_errors(export, tmp_path):
     import graspkit
 
@@ -194,6 +196,7 @@ def test_model_server_takes_a_depth_view(export):
     assert s.returncode == 0 and "Traceback" not in s.log
 
 
+@pytest.mark.slow
 def test_the_benchmark_plans_with_a_grasp6d_export(export):
     """simulate.py planner=EXPORT: the net's grasps as 6-DoF world poses from the protocol's side view."""
     from graspkit.tasks.sim.planners import Grasp6DPlanner, load_planner

@@ -327,3 +327,34 @@ def test_workspace_keeps_objects_on_the_table_and_drops_a_wall_beyond_it():
     off_table = lambda insts: sum((scene.labels[i.mask] > 0).mean() < 0.5 for i in insts)  # noqa: E731
     assert off_table(plain) >= 1 and off_table(found) == 0  # the wall
     assert s.spurious == 0 and s.overlap_f > 0.8
+
+
+def test_a_gripper_hanging_over_the_table_is_not_an_object(segmentation_cfg):
+    """A two-finger gripper on its forearm, in from the table's edge, its fingertips 5 cm over the
+    table beside a mug (perception.clutter.hanging_gripper), seen from overhead: the table's support
+    rule (support_height) drops it and keeps the mug; without the rule it is kept."""
+    from perception.clutter import hanging_gripper
+    from perception.render import load_mesh
+    from sim.camera import camera_pose, render
+    from sim.config import CameraConfig
+
+    mug = load_mesh(ROOT / "data" / "ycb_meshes" / "025_mug.ply")
+    v = np.asarray(mug.vertices, float)
+    v = v - [v[:, 0].mean(), v[:, 1].mean(), v[:, 2].min()] + [0.1, -0.08, 0.0]
+    posed = [(1, "025_mug", v, np.asarray(mug.triangles))]
+    # a short forearm: all of it in view (at the image border the border rule would drop it anyway)
+    arm = hanging_gripper(0.12, 0.12, np.random.default_rng(3), height=(0.05, 0.05), reach=(0.12, 0.12), forearm=0.02)
+    cam = CameraConfig()
+    T = camera_pose(cam, "overhead")
+    scene = render(posed, cam, T, np.random.default_rng(0), extra=arm, noise="none")
+    bare = render(posed, cam, T, np.random.default_rng(0), noise="none")
+    gripper = np.isfinite(scene.depth) & (np.nan_to_num(np.abs(scene.depth - bare.depth), nan=1.0) > 0.01) & (scene.labels == 0)
+    assert gripper.sum() > 2000  # it is in view
+    depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
+    kinds = {}
+    for name, cfg in (("with", depth_cfg), ("without", {**depth_cfg, "support_height": 0.0})):
+        found = DepthSegmenter(**cfg)(scene.rgb, scene.depth, scene.K).instances
+        kinds[name] = (sum((i.mask & gripper).sum() > 0.5 * i.mask.sum() for i in found),
+                       sum((scene.labels[i.mask] == 1).mean() > 0.5 for i in found))
+    assert depth_cfg["support_height"] > 0
+    assert kinds["with"] == (0, 1) and kinds["without"][0] >= 1 and kinds["without"][1] == 1, kinds
