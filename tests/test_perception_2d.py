@@ -331,8 +331,8 @@ def test_workspace_keeps_objects_on_the_table_and_drops_a_wall_beyond_it():
 
 def test_a_gripper_hanging_over_the_table_is_not_an_object(segmentation_cfg):
     """A two-finger gripper on its forearm, in from the table's edge, its fingertips 5 cm over the
-    table beside a mug (perception.clutter.hanging_gripper), seen from overhead: the table's support
-    rule (support_height) drops it and keeps the mug; without the rule it is kept."""
+    table beside a mug (perception.clutter.hanging_gripper): the table's support rule
+    (support_height 4 cm) drops it and keeps the mug; without the rule (the default) it is kept."""
     from perception.clutter import hanging_gripper
     from perception.render import load_mesh
     from sim.camera import camera_pose, render
@@ -352,9 +352,8 @@ def test_a_gripper_hanging_over_the_table_is_not_an_object(segmentation_cfg):
     assert gripper.sum() > 2000  # it is in view
     depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
     kinds = {}
-    for name, cfg in (("with", depth_cfg), ("without", {**depth_cfg, "support_height": 0.0})):
+    for name, cfg in (("with", {**depth_cfg, "support_height": 0.04}), ("without", depth_cfg)):
         found = DepthSegmenter(**cfg)(scene.rgb, scene.depth, scene.K).instances
         kinds[name] = (sum((i.mask & gripper).sum() > 0.5 * i.mask.sum() for i in found),
                        sum((scene.labels[i.mask] == 1).mean() > 0.5 for i in found))
-    assert depth_cfg["support_height"] > 0
     assert kinds["with"] == (0, 1) and kinds["without"][0] >= 1 and kinds["without"][1] == 1, kinds

@@ -38,8 +38,9 @@ runner:
       contact_height: 0.08
       contact_quantile: 0.05
       # every object stands on the table: its lowest points (support_quantile) within support_height
-      # of it, unless less than support_free of the ring around it is table (it rests on or hides behind others)
-      support_height: 0.04  # m (0 = off)
+      # of it, unless less than support_free of the ring around it is table (it rests on or hides behind others);
+      # off: seen from straight above, a box shows only its top (docs/experiments/scene.md)
+      support_height: 0.0  # m (0 = off)
       support_quantile: 0.01
       support_free: 0.8
       roi: null  # optional camera-frame box [[x0, y0, z0], [x1, y1, z1]] (m) objects must be in
