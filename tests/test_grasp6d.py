@@ -23,9 +23,21 @@ def sim_setup():
     return lc, protocol_config("vgn_checked"), object_sets()
 
 
-def test_labels_use_the_protocols_hand_rules(sim_setup):
-    lc, cfg, _ = sim_setup
-    assert cfg.protocol.name == "vgn_checked" and cfg.protocol.pregrasp_check == "real" and cfg.protocol.objects == "vgn"
+def test_the_label_experiment_composes_for_one_machine_and_slurm(sim_setup, tmp_path):
+    from hydra import compose, initialize_config_dir
+
+    import graspkit.config  # noqa: F401  (the config resolvers)
+    from sim.labels6d import generate
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("simulate", overrides=["experiment=labels6d"])
+        slurm = compose("simulate", overrides=["experiment=labels6d", "hydra/launcher=slurm"], return_hydra_config=True)
+    assert cfg.mode == "labels6d" and cfg.sim.protocol.name == "vgn_checked" and cfg.sim.protocol.pregrasp_check == "real"
+    assert cfg.labels6d.folder.endswith("data/grasp6d/labels") and "submitit" in slurm.hydra.launcher._target_
+    from sim.config import SimConfig
+
+    with pytest.raises(GraspkitError, match="VGN's world"):
+        generate(tmp_path / "strict", range(1), SimConfig(), sim_setup[0], progress=False)
 
 
 def test_a_shard_is_deterministic_per_seed_and_resumes(sim_setup, tmp_path):
