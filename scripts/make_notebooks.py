@@ -89,9 +89,9 @@ for png in sorted((tmp / 'maps').glob('*.png'))[:2]:
         new_markdown_cell("# Scene parsing for grasping\n\nBoVW (the paper's) and the crop CNN on the same balanced 70/30 splits, "
                           "their confusion matrices (the paper's Fig. 4), and a real RGB-D table scene parsed into objects "
                           "with grasp parameters (the paper's Fig. 8).\n\nFull experiment: "
-                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene_v6`."),
+                          "`python train.py -m experiment=paper_scene hydra.sweep.dir=logs/paper_scene`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('scene', 'logs/paper_scene_v6',
+SWEEP = paper_sweep('scene', 'logs/paper_scene',
                     ['experiment=paper_scene', 'data=caltech_objects', 'model=bovw_svm,crop_cnn', 'task.protocol.n_repeats=1',
                      'trainer.max_epochs=1', 'task.runner.clutter.scenes=2', 'task.runner.clutter.overlays=2',
                      'data.max_side=128', '++model.input_size=64'])
@@ -174,9 +174,9 @@ for png in sorted(tmp.glob('*.png')):
         new_markdown_cell("# Planar grasps on Cornell\n\nGG-CNN2, a GR-ConvNet-style net and our pretrained-encoder U-Net on "
                           "the same image-wise folds of Cornell folder 01, with the rectangle metric (angle within 30°, "
                           "IoU > 0.25); overlays of hits and misses; a prediction.\n\n"
-                          "Full experiment: `python train.py -m experiment=paper_grasp2d hydra.sweep.dir=logs/paper_grasp2d_v1`."),
+                          "Full experiment: `python train.py -m experiment=paper_grasp2d hydra.sweep.dir=logs/paper_grasp2d`."),
         new_code_cell(SETUP + """
-SWEEP = paper_sweep('grasp2d', 'logs/paper_grasp2d_v1',
+SWEEP = paper_sweep('grasp2d', 'logs/paper_grasp2d',
                     ['experiment=paper_grasp2d', 'data.max_images=8', 'data.crop=64', 'data.image_height=96',
                      'data.width_norm=32', 'task.protocol.n_splits=2', 'task.runner.overlays=2', 'trainer.max_epochs=1',
                      'logger=none'])
