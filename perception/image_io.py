@@ -134,16 +134,22 @@ def read_depth(source, shape: tuple[int, int] | None = None, name: str | None = 
     return depth
 
 
+def read_npz(path: str | Path, what: str = "capture") -> dict:
+    """Every array of an .npz file (no pickles), or a one-line error naming `what` it should be."""
+    path = Path(path)
+    if not path.is_file():
+        raise GraspkitError(f"{what} not found: {path}")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except Exception as exc:
+        raise GraspkitError(f"{path} is not a readable .npz {what} ({type(exc).__name__})") from None
+
+
 def read_rgbd(path: str | Path) -> dict:
     """A capture .npz with `rgb` (HxWx3 uint8), `depth` (HxW float metres, NaN = no reading), `K` (3x3)."""
     path = Path(path)
-    if not path.is_file():
-        raise GraspkitError(f"capture not found: {path}")
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except Exception as exc:
-        raise GraspkitError(f"{path} is not a readable .npz capture ({type(exc).__name__})") from None
+    arrays = read_npz(path, "capture")
     missing = [k for k in ("rgb", "depth", "K") if k not in arrays]
     if missing:
         raise GraspkitError(f"{path}: capture needs keys rgb, depth, K; missing {', '.join(missing)} (has {', '.join(sorted(arrays)) or 'none'})")

@@ -318,14 +318,9 @@ def read_scenes(folder: Path) -> list[dict]:
 
 
 def read_shard(path: Path, names: list[str]) -> list[dict]:
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except FileNotFoundError:
-        raise GraspkitError(f"{path} is in the manifest but missing") from None
-    except Exception as exc:
-        raise GraspkitError(f"{path} is not a readable label shard ({type(exc).__name__})") from None
-    return unpack(arrays, names)
+    from perception.image_io import read_npz
+
+    return unpack(read_npz(path, "label shard (in the manifest)"), names)
 
 
 def summary(manifest: dict) -> dict:

@@ -17,17 +17,11 @@ def read_view(path, camera_path=None) -> tuple[np.ndarray, np.ndarray, np.ndarra
     """(depth metres with NaN for no reading, K, T_world_camera) from a .npz view (depth, K,
     T_world_camera), or from a .npy / 16-bit .png depth image and a camera JSON file."""
     from perception.grasp_pose import read_camera_file
-    from perception.image_io import read_depth
+    from perception.image_io import read_depth, read_npz
 
     path = Path(path)
     if path.suffix.lower() == ".npz":
-        if not path.is_file():
-            raise GraspkitError(f"depth view not found: {path}")
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                arrays = {k: z[k] for k in z.files}
-        except Exception as exc:
-            raise GraspkitError(f"{path} is not a readable .npz view ({type(exc).__name__})") from None
+        arrays = read_npz(path, "depth view")
         missing = [k for k in ("depth", "K", "T_world_camera") if k not in arrays and not (k != "depth" and camera_path)]
         if missing:
             raise GraspkitError(f"{path}: a depth view needs depth, K and T_world_camera (or --camera); missing {', '.join(missing)}")
