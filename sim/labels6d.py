@@ -24,7 +24,6 @@ and `manifest.json`.
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
