@@ -24,6 +24,7 @@ and `manifest.json`.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -62,7 +63,9 @@ def shard_seeds(shard: int, lc: Labels6DConfig, seed: int) -> list[int]:
     return [int(seed) * 1_000_000 + shard * lc.scenes_per_shard + k for k in range(lc.scenes_per_shard)]
 
 
+@functools.lru_cache(maxsize=1)
 def object_sets() -> dict:
+    """VGN's pile and packed train sets (loaded once per process: 417 meshes; callers only read them)."""
     from sim.vgn import DATA, load_urdf_set
 
     return {kind: load_urdf_set(DATA / kind / "train") for kind in ("pile", "packed")}

@@ -19,7 +19,7 @@ def sim_setup():
     from graspkit.tasks.sim.settings import protocol_config
     from sim.labels6d import Labels6DConfig, object_sets
 
-    lc = Labels6DConfig(scenes_per_shard=1, candidates=6, points=48)
+    lc = Labels6DConfig(scenes_per_shard=1, candidates=6, points=48, max_objects=2)  # small scenes: quick to settle
     return lc, protocol_config("vgn_checked"), object_sets()
 
 
