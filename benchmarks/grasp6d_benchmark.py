@@ -43,7 +43,7 @@ def main(argv=None) -> None:
             cfg = pred.decode_cfg
         else:
             torch.manual_seed(0)
-            for kernels, head in (((3, 3, 3), 3),):  # the lighter variant's net alone, beside VGN's below
+            for kernels, head in (((3, 3, 3), 3), ((3, 3, 3), 1)):  # the lighter variants, beside VGN's below
                 sess = onnx_session_for(VGNNet(decoder_kernels=kernels, head_kernel=head).eval(),
                                         torch.from_numpy(grid[None, None]), "grids", ["quality", "rotation", "width"],
                                         Path(tmp))
