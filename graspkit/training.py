@@ -175,18 +175,22 @@ def fit_and_export(task, model: ModelSpec, dm, folder: Path, cfg: DictConfig) ->
     meta = {"task": task.name, "model": model.name, "settings": model_settings(cfg), **task.export_metadata(dm, cfg)}
     check = getattr(task, "check_fit", None)
     rejected = []
+    reused = getattr(task, "fitted_final", lambda: None)()  # a task may export a protocol split's fit instead
     with staged_dir(folder) as tmp:
         for attempt in range(FINAL_ATTEMPTS):
-            est = model.final(attempt).fit(X, y)
+            est = reused if reused is not None else model.final(attempt).fit(X, y)
             problem = check(est, X, y) if check is not None else None
             if problem is None:
                 break
             rejected.append({"seed": getattr(est, "seed", None), "problem": problem})
+            reused = None  # a degenerate split fit: refit as any other
             model.discard(est)
             logging.getLogger("graspkit").warning("final fit of %s (seed %s) is degenerate: %s; refitting with a new seed",
                                                   model.name, getattr(est, "seed", None), problem)
         else:
             raise GraspkitError(f"the final fit of {model.name} stayed degenerate over {FINAL_ATTEMPTS} seeds: {problem}")
+        if reused is not None:
+            meta["final_fit"] = {"refit": False, "trained_on": "the protocol's training split"}
         if rejected:
             meta["final_fit"] = {"seed": getattr(est, "seed", None), "rejected": rejected}
         input_name, output_names = task.export_io

@@ -3,7 +3,9 @@ decoding of its output volumes into ranked grasps (VGN's post-processing). Share
 datamodule, the task's runner, its predictor and the physics benchmark's planner.
 
 A grasp is graspkit's (sim/protocol.py `Grasp`): its frame's x is the closing direction, z the
-approach, the origin the middle of the finger pads. Its voxel is the TSDF voxel holding that point.
+approach, the origin the middle of the finger pads. Its voxel is the TSDF voxel holding VGN's TCP,
+`TCP_BACK` behind that point along the approach: in free space in front of the surface, where VGN's
+valid-voxel mask keeps it (the pads' middle lies inside the object for most grasps).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from perception.errors import GraspkitError
 from perception.tsdf import ORIGIN, WORKSPACE, table_scale, vgn_grid
 
 HALF_TURN = np.diag([-1.0, -1.0, 1.0])  # a half turn about the approach: the other finger order
+TCP_BACK = 0.0214  # m: VGN's TCP (6.2 cm from the flange) behind the pads' middle (8.34 cm); sim/vgn.py's constants
 SCALE_STRIDE = 4  # table_scale from every 4th pixel and row: under 1 ms instead of 25 (the same scale to 1e-8)
 
 
@@ -36,6 +39,12 @@ def observation_grid(depth, K, T_world_camera, resolution: int = 40) -> np.ndarr
 def voxel_of(points, resolution: int = 40) -> np.ndarray:
     """(N, 3) voxel indices holding world points (the TSDF's voxels: i covers origin + [i, i + 1) voxel)."""
     return np.floor((np.asarray(points, float) - ORIGIN) / (WORKSPACE / resolution)).astype(int)
+
+
+def net_point(T_world_grasp: np.ndarray) -> np.ndarray:
+    """(N, 3) the points whose voxels hold grasps (N, 4, 4): VGN's TCP, `TCP_BACK` back along the approach."""
+    T = np.asarray(T_world_grasp, float).reshape(-1, 4, 4)
+    return T[:, :3, 3] - TCP_BACK * T[:, :3, 2]
 
 
 def voxel_centre(idx, resolution: int = 40) -> np.ndarray:
@@ -69,7 +78,7 @@ def targets(grasps: list[dict], rule: str = "vgn", resolution: int = 40) -> Gras
         return GraspTargets(np.zeros((0, 3), int), np.zeros(0, np.float32), np.zeros((0, 2, 4), np.float32),
                             np.zeros(0, np.float32))
     T = np.array([g["T_world_grasp"] for g in grasps], float)
-    idx = voxel_of(T[:, :3, 3], resolution)
+    idx = voxel_of(net_point(T), resolution)
     inside = np.all((idx >= 0) & (idx < resolution), axis=1)
     label = np.array([g["success"] and (rule == "vgn" or g["lifted"]) for g in grasps], np.float32)
     width = np.array([g["width"] for g in grasps], np.float32) / (WORKSPACE / resolution)
@@ -134,7 +143,7 @@ def decode(grid: np.ndarray, quality: np.ndarray, rotation: np.ndarray, width: n
     for i in order:
         x, y, z = idx[i]
         R = Rotation.from_quat(rotation[:, x, y, z]).as_matrix()
-        out.append({"position": voxel_centre(idx[i], res), "rotation": R,
+        out.append({"position": voxel_centre(idx[i], res) + TCP_BACK * R[:, 2], "rotation": R,
                     "width": float(np.clip(width[x, y, z] * voxel, 0.0, 0.08)), "score": float(scores[i]),
                     "voxel": [int(x), int(y), int(z)]})
     return out

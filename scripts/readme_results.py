@@ -4,6 +4,8 @@
     python scripts/readme_results.py scene_clutter logs/scene_clutter_v1   (a single run's table)
     python scripts/readme_results.py shape3d docs/results/shape3d.json     (again, from the saved record)
     python scripts/readme_results.py int8 RUN [RUN ...]   (runs with evaluate_variants=[int8]: fp32 beside int8)
+    python scripts/readme_results.py sim_vgn logs/sim_vgn_net docs/results/sim_vgn.json
+                                  (a physics sweep's jobs joined with an earlier sweep's committed ones)
 replaces the block between <!-- results:text:start --> and <!-- results:text:end --> with the
 sweep's summary table (ours beside the paper's, from its summary.json), a line naming the
 command, and the task's comparison lines (its runner's `readme_comparisons`). Per-category
@@ -52,18 +54,20 @@ DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md",
         "grasp2d_pretraining": ROOT / "docs" / "experiments" / "grasp2d.md"}
 
 
-def single_run(name: str, run: Path, readme: Path | None = None) -> None:
+def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "") -> None:
     file, command = SINGLE_RUNS[name]
     readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
     if name == "sim_vgn":
         command = run_command(run, command)
+    if joined:
+        command += f"`, beside the earlier jobs of `{joined}"
     table = run / file
     if not table.is_file():
         sys.exit(f"error: {table} not found (run {command} first)")
     block = (f"<!-- results:{name}:start -->\n"
              f"Produced by `{command}` (written here by "
-             f"`python scripts/readme_results.py {name} logs/{run.name}`).\n\n"
+             f"`python scripts/readme_results.py {name} logs/{run.name}{' ' + joined.replace(', ', ' ') if joined else ''}`).\n\n"
              f"{table.read_text()}<!-- results:{name}:end -->")
     replace_block(name, block, readme)
     if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
@@ -103,8 +107,33 @@ ALSO_IN_README = {"grasp2d_pretraining"}
 TABLES = {"grasp2d_pretraining": ("grasp2d", "grasp2d_pretraining")}
 
 
-def main(task: str, sweep_dir: str) -> None:
+def join_sweeps(sweep: Path, earlier: list[str]) -> str:
+    """A physics sweep's jobs and those of earlier sweeps (their folders or committed summary.json
+    records), written as one summary into `sweep` (a job of the sweep replaces an earlier one of the
+    same planner, protocol, cell and seed); returns the earlier sweeps' commands, for the caption."""
+    from graspkit.tasks.sim.tables import collect, write_summary
+
+    key = lambda j: (j["planner"], j.get("protocol"), j.get("view"), j["scene"], j.get("seed"))  # noqa: E731
+    jobs = {key(j): j for j in collect(sweep)}
+    notes = []
+    for src in map(Path, earlier):
+        if not src.exists():
+            sys.exit(f"error: {src} not found (a sweep folder or its summary.json record)")
+        old = json.loads(src.read_text()) if src.suffix == ".json" else collect(src)
+        old = old["jobs"] if isinstance(old, dict) else old
+        jobs = {**{key(j): j for j in old}, **jobs}
+        notes.append(src.as_posix())
+    write_summary(sweep, list(jobs.values()))
+    return ", ".join(notes)
+
+
+def main(task: str, sweep_dir: str, *earlier: str) -> None:
     sweep = Path(sweep_dir)
+    if earlier:
+        if task != "sim_vgn" or sweep.suffix == ".json":
+            sys.exit("error: earlier sweeps join only a sim_vgn sweep folder (readme_results.py sim_vgn RUN RECORD ...)")
+        joined = join_sweeps(sweep, list(earlier))
+        return single_run(task, sweep, joined=joined)
     if task == "sim_vgn" and sweep.suffix == ".json":  # the README's line again from the committed record
         from graspkit.tasks.sim.vgn_table import vgn_headline
 
@@ -271,6 +300,6 @@ if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "int8":
         int8_table(sys.argv[2:])
         sys.exit(0)
-    if len(sys.argv) != 3:
-        sys.exit("usage: readme_results.py TASK SWEEP_DIR")
+    if len(sys.argv) < 3:
+        sys.exit("usage: readme_results.py TASK SWEEP_DIR [EARLIER_SWEEP ...]")
     main(*sys.argv[1:])

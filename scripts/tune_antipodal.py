@@ -3,6 +3,7 @@ removal under a protocol, with AntipodalConfig fields overridden, GSR / DR and f
 
     python scripts/tune_antipodal.py --scene pile --view side --rounds 12 --set table_scale=false
     python scripts/tune_antipodal.py --scene single --set margin=0.01        (strict, YCB train meshes)
+    python scripts/tune_antipodal.py --planner logs/paper_grasp6d/export     (any planner on the train rounds)
 
 Round r is scene 500000 + r (the benchmark's test rounds are seed * 100000 + r with seed < 5).
 """
@@ -31,6 +32,8 @@ def main(argv=None) -> None:
     p.add_argument("--protocol", default=None, help="default: vgn (single: strict)")
     p.add_argument("--rounds", type=int, default=12, help="rounds (single: poses per mesh)")
     p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", help="an AntipodalConfig field")
+    p.add_argument("--planner", default="antipodal", help="a planner key or export (simulate.py's planner=); "
+                   "--set applies to the antipodal sampler only")
     args = p.parse_args(argv)
     protocol = args.protocol or ("strict" if args.scene == "single" else "vgn")
     cfg = protocol_config(protocol)
@@ -40,7 +43,15 @@ def main(argv=None) -> None:
         if not sep or key not in AntipodalConfig.__dataclass_fields__:
             raise GraspkitError(f"--set takes an AntipodalConfig FIELD=VALUE, not '{item}'")
         fields[key] = yaml.safe_load(value)
-    planner = AntipodalPlanner(AntipodalConfig(**fields), view=args.view)
+    if args.planner == "antipodal":
+        planner = AntipodalPlanner(AntipodalConfig(**fields), view=args.view)
+    elif fields:
+        raise GraspkitError("--set takes AntipodalConfig fields: it needs --planner antipodal")
+    else:
+        from graspkit.tasks.sim.planners import load_planner
+
+        planner = load_planner(args.planner)
+        planner.view = args.view
     assets, _ = object_set(cfg, args.scene, "train", REPO_ROOT / "data" / "ycb_meshes")
     rec = Recorder(None)
     started = time.perf_counter()

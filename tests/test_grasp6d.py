@@ -105,6 +105,28 @@ def test_targets_and_quarter_turns_agree():
     np.testing.assert_array_equal(t4.idx, t.idx)
 
 
+def test_a_labelled_grasp_comes_back_from_its_voxel():
+    """targets put a grasp at VGN's TCP voxel (in front of the surface, where VGN's mask keeps it);
+    decode turns that voxel back into the grasp: the same pads' middle within a voxel."""
+    from perception.grasp6d import TCP_BACK, DecodeConfig, decode, targets, voxel_centre
+    from perception.tsdf import WORKSPACE
+    from sim.labels6d import read_scenes
+    from sim.vgn import FLANGE_TO_GRASP, FLANGE_TO_VGN_TCP
+
+    assert TCP_BACK == round(FLANGE_TO_GRASP - FLANGE_TO_VGN_TCP, 4)
+    grasp = next(g for g in read_scenes(SMOKE)[0]["grasps"] if g["success"])
+    T = np.asarray(grasp["T_world_grasp"])
+    t = targets([grasp])
+    np.testing.assert_allclose(voxel_centre(t.idx[0]), T[:3, 3] - TCP_BACK * T[:3, 2], atol=WORKSPACE / 40)
+    quality, width = np.zeros((40, 40, 40), np.float32), np.full((40, 40, 40), 4.0, np.float32)
+    rotation = np.zeros((4, 40, 40, 40), np.float32)
+    quality[tuple(t.idx[0])] = 1.0
+    rotation[(slice(None), *t.idx[0])] = t.quats[0, 0]
+    [found] = decode(np.full((40, 40, 40), 0.7, np.float32), quality, rotation, width, DecodeConfig(sigma=0.0, threshold=0.5))
+    np.testing.assert_allclose(found["rotation"], T[:3, :3], atol=1e-4)
+    assert np.linalg.norm(found["position"] - T[:3, 3]) <= np.sqrt(3) / 2 * WORKSPACE / 40
+
+
 def test_selection_keeps_peaks_above_the_threshold_best_first():
     from perception.grasp6d import DecodeConfig, decode
 
@@ -141,6 +163,8 @@ def export(tmp_path_factory):
 def test_predict_gives_ranked_6dof_grasps_and_a_picture(export, tmp_path):
     import graspkit
 
+    meta = json.loads((export / "model.json").read_text())
+    assert meta["final_fit"]["refit"] is False  # refit: false exports the validated net, no second training
     p = graspkit.load_export(export)
     result = p.predict_input("depth", str(EXAMPLE), {"top_k": 3})
     assert len(result["grasps"]) <= 3 and 0.0 <= result["best_quality"] <= 1.0
@@ -239,3 +263,53 @@ def test_the_benchmark_plans_with_a_grasp6d_export(export):
         np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-4)
         assert np.all(np.abs(g.T_world_grasp[:2, 3]) <= 0.15) and 0.0 <= g.width <= 0.08
     assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
+
+
+TRAINED = ROOT / "data" / "grasp6d" / "export"  # the trained net (python train.py experiment=paper_grasp6d)
+
+
+def _box_urdf(folder, size=(0.05, 0.06, 0.10), mass=0.1):
+    """A box object as VGN's are written: a URDF with its mesh (a box no label scene has)."""
+    hx, hy, hz = (s / 2 for s in size)
+    corners = [(x, y, z) for x in (-hx, hx) for y in (-hy, hy) for z in (-hz, hz)]
+    faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2),
+             (3, 4, 8), (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]
+    (folder / "box.obj").write_text("".join(f"v {x} {y} {z}\n" for x, y, z in corners)
+                                    + "".join(f"f {a} {b} {c}\n" for a, b, c in faces))
+    (folder / "test_box.urdf").write_text(
+        f'<?xml version="1.0"?><robot name="test_box"><link name="base_link">'
+        f'<contact><lateral_friction value="1.0"/></contact>'
+        f'<inertial><mass value="{mass}"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>'
+        f'<visual><geometry><mesh filename="box.obj"/></geometry></visual>'
+        f'<collision><geometry><box size="{size[0]} {size[1]} {size[2]}"/></geometry></collision>'
+        f'</link></robot>')
+    return size
+
+
+@pytest.mark.slow
+def test_the_trained_net_lifts_a_single_box(tmp_path):
+    """The trained export plans on one box standing on VGN's table (GIGA's side view); its best
+    grasp executes with VGN's hand and lifts the box (the lift check, not only VGN's rule)."""
+    from graspkit.tasks.sim.planners import load_planner
+    from graspkit.tasks.sim.settings import protocol_config
+    from sim.camera import camera_pose, render, view_noise
+    from sim.protocol import SensorInput
+    from sim.vgn import DATA, PandaHand, VGNWorld, load_urdf_set
+
+    size = _box_urdf(tmp_path)
+    [box] = load_urdf_set(tmp_path).values()
+    planner = load_planner(str(TRAINED))
+    cfg = protocol_config("vgn_checked")
+    world = VGNWorld(cfg, DATA / "setup")
+    try:
+        world.load(box, (0.01, -0.02, size[2] / 2 + 0.002), (0.0, 0.0, 0.38, 0.925), 1.0)
+        world.wait_for_rest()
+        rng = np.random.default_rng(3)
+        obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "side", rng), rng,
+                     table_half=0.5, noise=view_noise(cfg.camera, "side"))
+        grasps = planner.plan(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), rng)
+        assert grasps, "no grasp planned on a single box"
+        out = PandaHand(world, DATA / "panda" / "hand.urdf").execute(grasps[0].T_world_grasp, grasps[0].width)
+    finally:
+        world.close()
+    assert out.success and out.lift_check, out

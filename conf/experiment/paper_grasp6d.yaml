@@ -1,8 +1,16 @@
 # @package _global_
 # The volumetric grasp net on physics labels (python train.py experiment=paper_grasp6d), then its
 # success rates in the physics benchmark: python simulate.py -m experiment=sim_vgn planner=logs/paper_grasp6d/export
+# VGN's layer list with 3^3 decoder and head kernels: a plan in about 30 ms on 2 threads, where VGN's
+# 5^3 ones take about 76 ms (docs/experiments/grasp6d.md); model=vgn alone is VGN's kernels.
 defaults:
   - override /task: grasp6d
+
+model:
+  max_epochs: 12
+  module:
+    decoder_kernels: [3, 3, 3]
+    head_kernel: 3
 
 hydra:
   run:

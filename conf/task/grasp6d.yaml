@@ -3,6 +3,7 @@ name: grasp6d
 runner:
   _target_: graspkit.tasks.grasp6d.runner.Grasp6DTask
   threshold: 0.5  # a held-out grasp counts as predicted successful at this quality (the validation figures)
+  refit: false  # false: the export is the validated net (trained on the other 90 % of the scenes, as VGN's); true: a refit on every scene
   decode:  # the export's grasp selection (perception.grasp6d.DecodeConfig; VGN's post-processing)
     sigma: 1.0  # Gaussian smoothing of the quality volume (voxels)
     threshold: 0.9  # quality a listed grasp needs

@@ -43,12 +43,15 @@ class Grasp6DTask:
     nets_only = True  # volumetric nets (a 'module' config)
     export_io = ("grids", ("quality", "rotation", "width"))  # the ONNX graph's input and output names
 
-    def __init__(self, decode: dict | None = None, threshold: float = 0.5):
+    def __init__(self, decode: dict | None = None, threshold: float = 0.5, refit: bool = True):
         self.decode = DecodeConfig(**dict(decode or {}))
         self.threshold = float(threshold)
+        self.refit = bool(refit)
+        self._split_net = None  # the held-out split's fitted net (the export when refit is false)
 
     def cross_validate(self, model: ModelSpec, dm, protocol) -> list[SplitOutputs]:
         def predict_split(est, grids) -> dict:
+            self._split_net = est
             out = est.predict_outputs(grids)
             return {k: out[k].astype(np.float16) for k in ("quality", "rotation")}
 
@@ -79,6 +82,11 @@ class Grasp6DTask:
     # ------------------------------------------------------------------ export (graspkit.training.fit_and_export)
     def final_data(self, dm, cfg: DictConfig):
         return dm.inputs, dm.targets
+
+    def fitted_final(self):
+        """The export's net without a refit (refit: false): the held-out split's, as VGN exports
+        the net it validated. None (refit on every scene) after a resumed or re-exported run."""
+        return None if self.refit else self._split_net
 
     def export_metadata(self, dm, cfg: DictConfig) -> dict:
         from dataclasses import asdict
