@@ -84,6 +84,13 @@ class Grasp6DDataModule(L.LightningDataModule):
         digest = hashlib.sha1(f"{key}|{self.resolution}|{manifest['shards'][shard]['seeds']}".encode()).hexdigest()[:16]
         return Path(self.cache_dir) / f"{Path(shard).stem}_{digest}.npz"
 
+    def folders(self) -> list[Path]:
+        """The label folders (`root`: one folder or a list of them, their scenes in that order)."""
+        roots = [self.root] if isinstance(self.root, (str, Path)) else list(self.root)
+        if not roots:
+            raise GraspkitError("data.root names no label folder")
+        return [Path(r) for r in roots]
+
     def setup(self, stage: str | None = None) -> None:
         if self.scenes is not None:
             return
@@ -93,14 +100,21 @@ class Grasp6DDataModule(L.LightningDataModule):
         from sim.labels import read_manifest
         from sim.labels6d import read_scenes
 
-        folder = Path(self.root)
-        scenes = read_scenes(folder)
-        manifest = read_manifest(folder)
-        shards = sorted(manifest["shards"])
-        if self.max_scenes is not None:
-            per = manifest["labels"]["scenes_per_shard"]
-            shards = shards[: max(1, -(-int(self.max_scenes) // per))]
-        jobs = [delayed(_shard_grids)(str(folder), s, self.resolution, str(self._cache(s, manifest))) for s in shards]
+        by_seed, jobs, manifests = {}, [], []
+        for folder in self.folders():
+            scenes = read_scenes(folder)
+            manifest = read_manifest(folder)
+            manifests.append(manifest)
+            for sc in scenes:
+                if sc["seed"] in by_seed:
+                    raise GraspkitError(f"{folder}: scene seed {sc['seed']} is also in an earlier label folder "
+                                        "(label folders need distinct labels6d.seed)")
+                by_seed[sc["seed"]] = sc
+            shards = sorted(manifest["shards"])
+            jobs += [delayed(_shard_grids)(str(folder), sh, self.resolution, str(self._cache(sh, manifest))) for sh in shards]
+        if self.max_scenes is not None:  # whole shards, as few as hold the first max_scenes scenes
+            per = manifests[0]["labels"]["scenes_per_shard"]
+            jobs = jobs[: max(1, -(-int(self.max_scenes) // per))]
         files = list(tqdm(Parallel(n_jobs=self.jobs, return_as="generator")(jobs), total=len(jobs), unit="shard",
                           desc="TSDFs from the label records", disable=None))
         grids, seeds = [], []
@@ -108,7 +122,6 @@ class Grasp6DDataModule(L.LightningDataModule):
             with np.load(f) as z:
                 grids += list(z["grids"])
                 seeds += z["seeds"].tolist()
-        by_seed = {s["seed"]: s for s in scenes}
         if self.max_scenes is not None:
             grids, seeds = grids[: int(self.max_scenes)], seeds[: int(self.max_scenes)]
         self.scenes = [by_seed[s] for s in seeds]
@@ -118,8 +131,8 @@ class Grasp6DDataModule(L.LightningDataModule):
         self.targets[:] = [targets(s["grasps"], self.rule, self.resolution) for s in self.scenes]
         self.groups = np.array(seeds)
         if not len(self.inputs):
-            raise GraspkitError(f"{folder}: no labelled scenes")
-        self.manifest = manifest
+            raise GraspkitError(f"{', '.join(map(str, self.folders()))}: no labelled scenes")
+        self.manifests = manifests
 
     def encode(self, grids) -> torch.Tensor:
         return torch.from_numpy(np.stack([np.asarray(g, np.float32) for g in grids])[:, None])
@@ -146,4 +159,5 @@ class Grasp6DDataModule(L.LightningDataModule):
         grasps = int(sum(len(x.label) for x in t))
         return {"scenes": int(len(self.inputs)), "grasps": grasps,
                 "positive_share": round(float(sum(x.label.sum() for x in t)) / max(grasps, 1), 4),
-                "rule": self.rule, "labels_version": self.manifest.get("version")}
+                "rule": self.rule, "labels_version": self.manifests[0].get("version"),
+                "folders": [f.name for f in self.folders()]}

@@ -9,7 +9,8 @@ with dex noise, its azimuth drawn per scene, or the Edge protocol's random view 
 noise, drawn per scene); candidates from the antipodal
 sampler (sim/antipodal.py) at random surface points of that view's cloud: half the best
 collision-free ones, half drawn uniformly from every candidate (collisions and poor contacts
-included: the failures a net must learn to avoid); each executed by VGN's Panda hand from the
+included: the failures a net must learn to avoid) and moved along their approach by a random
+depth (`depth_jitter`, VGN's depth draw: grasps too shallow or too deep); each executed by VGN's Panda hand from the
 same settled state (PyBullet save / restore) and labelled with its cause.
 
 A record is what a label needs to be rebuilt, and nothing large (about 45 bytes a grasp): per scene
@@ -49,6 +50,9 @@ class Labels6DConfig:
     views: tuple = ("side", "edge")  # the protocols' views (with their noise), drawn per scene
     points: int = 96  # surface points the sampler draws per scene
     random_azimuth: bool = True  # the side view's azimuth drawn per scene (GIGA's test view is one of them)
+    # the uniform candidates moved along their approach by U(lo, hi) m (VGN draws a grasp's depth
+    # along the surface normal): failures too shallow or too deep, where the sampler puts none
+    depth_jitter: tuple = (0.0, 0.0)
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "Labels6DConfig":
@@ -177,7 +181,16 @@ def pick_candidates(cands: list, obs, sampler, lc: Labels6DConfig, rng) -> list:
     rest = [i for i in range(len(cands)) if i not in taken]
     k = min(lc.candidates - len(best), len(rest))
     uniform = [("uniform", cands[int(i)]) for i in rng.choice(rest, size=k, replace=False)] if k > 0 else []
+    lo, hi = (float(v) for v in lc.depth_jitter)
+    if hi > lo:
+        uniform = [(src, (score, _along_approach(T, rng.uniform(lo, hi)), width)) for src, (score, T, width) in uniform]
     return best + uniform
+
+
+def _along_approach(T: np.ndarray, d: float) -> np.ndarray:
+    out = np.array(T, float)
+    out[:3, 3] += d * out[:3, 2]
+    return out
 
 
 KINDS = ("pile", "packed")

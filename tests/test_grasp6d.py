@@ -78,6 +78,25 @@ def test_the_tsdf_comes_back_from_a_record(sim_setup):
         assert (g["success"], g["cause"], g["source"]) == (h["success"], h["cause"], h["source"])
 
 
+def test_the_depth_draw_moves_only_the_uniform_candidates_along_their_approach(sim_setup):
+    """depth_jitter (VGN's depth draw): the same scene and candidates, the uniform ones moved along
+    their own approach by a depth within the range, the sampler's best ones where they were."""
+    from dataclasses import replace
+
+    from sim.labels6d import label_scene
+
+    lc, cfg, sets = sim_setup
+    plain = label_scene(sets, cfg, lc, seed=5)["grasps"]
+    moved = label_scene(sets, cfg, replace(lc, depth_jitter=(-0.04, 0.02)), seed=5)["grasps"]
+    assert [g["source"] for g in plain] == [g["source"] for g in moved] and "uniform" in [g["source"] for g in plain]
+    for a, b in zip(plain, moved):
+        Ta, Tb = np.asarray(a["T_world_grasp"]), np.asarray(b["T_world_grasp"])
+        np.testing.assert_array_equal(Ta[:3, :3], Tb[:3, :3])
+        d = (Tb[:3, 3] - Ta[:3, 3]) @ Ta[:3, 2]
+        np.testing.assert_allclose(Tb[:3, 3], Ta[:3, 3] + d * Ta[:3, 2], atol=1e-9)
+        assert (d == 0.0) if a["source"] == "best" else (-0.04 <= d <= 0.02 and d != 0.0)
+
+
 def test_targets_and_quarter_turns_agree():
     from scipy.spatial.transform import Rotation
 
@@ -313,3 +332,15 @@ def test_the_trained_net_lifts_a_single_box(tmp_path):
     finally:
         world.close()
     assert out.success and out.lift_check, out
+
+
+def test_the_datamodule_reads_several_label_folders_with_distinct_scenes(tmp_path):
+    from datamodules.grasp6d import Grasp6DDataModule
+
+    one = Grasp6DDataModule(root=[str(SMOKE)], max_scenes=2, jobs=1, cache_dir=str(tmp_path))
+    one.setup()
+    assert len(one.inputs) == len(one.targets) == len(set(one.groups.tolist())) == 2
+    assert one.card()["folders"] == ["labels_smoke"]
+    twice = Grasp6DDataModule(root=[str(SMOKE), str(SMOKE)], jobs=1, cache_dir=str(tmp_path))
+    with pytest.raises(GraspkitError, match="also in an earlier label folder"):
+        twice.setup()

@@ -4,7 +4,9 @@ _target_: datamodules.grasp6d.Grasp6DDataModule
 task: grasp6d
 description: "6-DoF grasps labelled by physics on VGN's train sets (graspkit sim mode=labels6d)"
 name: labels6d
-root: ${paths.data_dir}/grasp6d/labels
+root:  # label folders, their scenes in this order (distinct scene seeds)
+  - ${paths.data_dir}/grasp6d/labels_pads
+  - ${paths.data_dir}/grasp6d/labels
 resolution: 40  # TSDF voxels per side of the 0.30 m workspace (VGN's 40)
 max_scenes: null  # the first this many scenes (null: all)
 rule: vgn  # a label's success: vgn (VGN's rule) | lifted (and the object 2 cm over the table)

@@ -7,3 +7,8 @@ defaults:
   - override /protocol: vgn_checked
 
 mode: labels6d
+
+labels6d:
+  seed: 1  # scene seeds from 1,000,000 (labels_pads, the first recipe's folder, holds seed 0's)
+  settings:
+    depth_jitter: [-0.04, 0.02]  # the uniform candidates moved along their approach by U(-4, 2) cm
