@@ -262,7 +262,7 @@ def test_the_benchmark_plans_with_a_grasp6d_export(export):
     from sim.vgn import DATA, VGNWorld
 
     planner = load_planner(str(export))
-    assert isinstance(planner, Grasp6DPlanner) and planner.view == "side" and planner.name == "vgn"
+    assert isinstance(planner, Grasp6DPlanner) and planner.view == "side" and planner.name == "vgn net, trained here"
     cfg = protocol_config("vgn_checked")
     world = VGNWorld(cfg, DATA / "setup")
     try:

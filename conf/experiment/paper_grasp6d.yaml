@@ -6,8 +6,10 @@
 defaults:
   - override /task: grasp6d
 
+data:
+  batch_size: 4  # scenes per step (about 190 executed grasps): 4x the steps of 16 for the same compute
 model:
-  max_epochs: 12
+  max_epochs: 8
   module:
     decoder_kernels: [3, 3, 3]
     head_kernel: 3

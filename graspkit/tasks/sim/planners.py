@@ -139,7 +139,7 @@ class Grasp6DPlanner:
         from graspkit.tasks.grasp6d.predictor import Grasp6DPredictor
 
         self.predictor = Grasp6DPredictor(export_dir)
-        self.name = str(self.predictor.meta.get("model", "grasp6d"))
+        self.name = f"{self.predictor.meta.get('model', 'grasp6d')} net, trained here"  # beside the published VGN row
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
         from scipy.spatial.transform import Rotation
