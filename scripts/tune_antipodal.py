@@ -3,7 +3,7 @@ removal under a protocol, with AntipodalConfig fields overridden, GSR / DR and f
 
     python scripts/tune_antipodal.py --scene pile --view side --rounds 12 --set table_scale=false
     python scripts/tune_antipodal.py --scene single --set margin=0.01        (strict, YCB train meshes)
-    python scripts/tune_antipodal.py --planner logs/paper_grasp6d/export     (any planner on the train rounds)
+    python scripts/tune_antipodal.py --planner logs/paper_grasp6d/export --set threshold=0.8   (a grasp6d export)
 
 Round r is scene 500000 + r (the benchmark's test rounds are seed * 100000 + r with seed < 5).
 """
@@ -23,7 +23,7 @@ from graspkit.tasks.sim.settings import protocol_config  # noqa: F401  (tests/te
 def main(argv=None) -> None:
     from graspkit.errors import OneLineArgumentParser
     from graspkit.tasks.sim.object_sets import object_set
-    from sim.antipodal import AntipodalConfig, AntipodalPlanner
+    from sim.antipodal import AntipodalPlanner
     from sim.protocol import Recorder, run_round, summarize
 
     p = OneLineArgumentParser(prog="tune_antipodal.py", description=__doc__.splitlines()[0])
@@ -31,27 +31,30 @@ def main(argv=None) -> None:
     p.add_argument("--view", default="side", choices=("side", "edge", "overhead"))
     p.add_argument("--protocol", default=None, help="default: vgn (single: strict)")
     p.add_argument("--rounds", type=int, default=12, help="rounds (single: poses per mesh)")
-    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE", help="an AntipodalConfig field")
-    p.add_argument("--planner", default="antipodal", help="a planner key or export (simulate.py's planner=); "
-                   "--set applies to the antipodal sampler only")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="a setting: an AntipodalConfig field, or a grasp6d export's DecodeConfig field")
+    p.add_argument("--planner", default="antipodal", help="antipodal, or an export folder (simulate.py's planner=)")
     args = p.parse_args(argv)
     protocol = args.protocol or ("strict" if args.scene == "single" else "vgn")
     cfg = protocol_config(protocol)
+    from dataclasses import replace
+
+    from graspkit.tasks.sim.planners import load_planner
+
+    planner = AntipodalPlanner(view=args.view) if args.planner == "antipodal" else load_planner(args.planner)
+    planner.view = args.view
+    settings = planner.cfg if args.planner == "antipodal" else getattr(getattr(planner, "predictor", None), "decode_cfg", None)
     fields = {}
     for item in args.set:
         key, sep, value = item.partition("=")
-        if not sep or key not in AntipodalConfig.__dataclass_fields__:
-            raise GraspkitError(f"--set takes an AntipodalConfig FIELD=VALUE, not '{item}'")
+        if settings is None or not sep or key not in type(settings).__dataclass_fields__:
+            known = "none" if settings is None else ", ".join(type(settings).__dataclass_fields__)
+            raise GraspkitError(f"--set takes a FIELD=VALUE of this planner's settings ({known}), not '{item}'")
         fields[key] = yaml.safe_load(value)
-    if args.planner == "antipodal":
-        planner = AntipodalPlanner(AntipodalConfig(**fields), view=args.view)
+    if fields and args.planner == "antipodal":
+        planner = AntipodalPlanner(replace(settings, **fields), view=args.view)
     elif fields:
-        raise GraspkitError("--set takes AntipodalConfig fields: it needs --planner antipodal")
-    else:
-        from graspkit.tasks.sim.planners import load_planner
-
-        planner = load_planner(args.planner)
-        planner.view = args.view
+        planner.predictor.decode_cfg = replace(settings, **fields)
     assets, _ = object_set(cfg, args.scene, "train", REPO_ROOT / "data" / "ycb_meshes")
     rec = Recorder(None)
     started = time.perf_counter()
