@@ -271,10 +271,11 @@ def test_the_benchmark_plans_with_a_grasp6d_export(export):
         obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, "side", rng), rng, noise="dex")
     finally:
         world.close()
-    from dataclasses import replace
-
-    # a one-epoch net: every peak, whatever its opening
-    planner.predictor.decode_cfg = replace(planner.predictor.decode_cfg, threshold=0.0, min_width=-1e9, max_width=1e9)
+    with pytest.raises(GraspkitError, match="unknown setting"):
+        planner.set_decode({"treshold": 0.5})
+    # a one-epoch net: every peak, whatever its opening (simulate.py decode={...})
+    planner.set_decode({"threshold": 0.0, "min_width": -1e9, "max_width": 1e9})
+    assert planner.name == "vgn net, trained here (max_width 1000000000.0, min_width -1000000000.0, threshold 0.0)"
     grasps = planner.plan(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), rng)
     assert 1 <= len(grasps) <= planner.predictor.decode_cfg.max_grasps
     for g in grasps:

@@ -79,6 +79,12 @@ def make_planner(cfg, sim_cfg: SimConfig):
         planner = check_planner(instantiate(spec), str(spec._target_))
     else:
         planner = load_planner(str(spec), top_down(sim_cfg))
+    if cfg.get("decode"):
+        if not hasattr(planner, "set_decode"):
+            raise GraspkitError(f"decode settings apply to a grasp6d export, not planner '{cfg.planner}'")
+        from omegaconf import OmegaConf
+
+        planner.set_decode(OmegaConf.to_container(cfg.decode))
     if cfg.get("view"):
         from sim.camera import VIEWS
 

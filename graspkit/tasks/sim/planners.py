@@ -141,6 +141,18 @@ class Grasp6DPlanner:
         self.predictor = Grasp6DPredictor(export_dir)
         self.name = f"{self.predictor.meta.get('model', 'grasp6d')} net, trained here"  # beside the published VGN row
 
+    def set_decode(self, fields: dict) -> None:
+        """Override the export's grasp selection (perception.grasp6d.DecodeConfig fields); the
+        planner's name says so, so the table keeps such rows apart."""
+        from dataclasses import fields as dc_fields, replace
+
+        known = [f.name for f in dc_fields(self.predictor.decode_cfg)]
+        unknown = sorted(set(fields) - set(known))
+        if unknown:
+            raise GraspkitError(f"decode: unknown setting(s) {unknown} (known: {', '.join(known)})")
+        self.predictor.decode_cfg = replace(self.predictor.decode_cfg, **fields)
+        self.name += " (" + ", ".join(f"{k} {v}" for k, v in sorted(fields.items())) + ")"
+
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
         from scipy.spatial.transform import Rotation
 
