@@ -54,7 +54,7 @@ DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md",
         "grasp2d_pretraining": ROOT / "docs" / "experiments" / "grasp2d.md"}
 
 
-def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "") -> None:
+def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "", sources: str = "") -> None:
     file, command = SINGLE_RUNS[name]
     readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
@@ -67,7 +67,7 @@ def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "
         sys.exit(f"error: {table} not found (run {command} first)")
     block = (f"<!-- results:{name}:start -->\n"
              f"Produced by `{command}` (written here by "
-             f"`python scripts/readme_results.py {name} logs/{run.name}{' ' + joined.replace(', ', ' ') if joined else ''}`).\n\n"
+             f"`python scripts/readme_results.py {name} logs/{run.name}{' ' + sources if sources else ''}`).\n\n"
              f"{table.read_text()}<!-- results:{name}:end -->")
     replace_block(name, block, readme)
     if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
@@ -122,9 +122,9 @@ def join_sweeps(sweep: Path, earlier: list[str]) -> str:
         old = json.loads(src.read_text()) if src.suffix == ".json" else collect(src)
         old = old["jobs"] if isinstance(old, dict) else old
         jobs = {**{key(j): j for j in old}, **jobs}
-        notes.append(src.as_posix())
+        notes.append(src.as_posix() if src.suffix == ".json" else run_command(src, src.as_posix()))
     write_summary(sweep, list(jobs.values()))
-    return ", ".join(notes)
+    return "`, `".join(notes)
 
 
 def main(task: str, sweep_dir: str, *earlier: str) -> None:
@@ -133,7 +133,7 @@ def main(task: str, sweep_dir: str, *earlier: str) -> None:
         if task != "sim_vgn" or sweep.suffix == ".json":
             sys.exit("error: earlier sweeps join only a sim_vgn sweep folder (readme_results.py sim_vgn RUN RECORD ...)")
         joined = join_sweeps(sweep, list(earlier))
-        return single_run(task, sweep, joined=joined)
+        return single_run(task, sweep, joined=joined, sources=" ".join(earlier))
     if task == "sim_vgn" and sweep.suffix == ".json":  # the README's line again from the committed record
         from graspkit.tasks.sim.vgn_table import vgn_headline
 

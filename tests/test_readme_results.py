@@ -193,3 +193,22 @@ def test_the_readme_is_a_guide_not_a_report():
     assert "<!-- results:" not in text and "/work/" not in text and "/home/" not in text
     for name in ("text", "purpose", "scene", "shape3d", "grasp2d", "sim_vgn"):
         assert f"<!-- headline:{name}:start -->" in text and f"<!-- headline:{name}:end -->" in text
+
+
+def test_a_physics_sweep_joins_an_earlier_record_its_jobs_replacing_the_same_cells(tmp_path):
+    from scripts.readme_results import join_sweeps
+
+    def job(planner, seed, gsr):
+        return {"planner": planner, "protocol": "vgn", "view": "side", "scene": "packed", "seed": seed, "gsr": gsr,
+                "dr": gsr, "attempts": 10, "successes": int(10 * gsr), "objects": 10, "rounds": 2, "causes": {}, "seconds": 6.0}
+
+    new = tmp_path / "sim_vgn_net"
+    for seed, gsr in ((0, 0.5), (1, 0.6)):
+        (new / f"{seed}").mkdir(parents=True)
+        (new / f"{seed}" / "metrics.json").write_text(json.dumps(job("net", seed, gsr)))
+    record = tmp_path / "sim_vgn.json"
+    record.write_text(json.dumps([job("antipodal", 0, 0.8), job("net", 0, 0.1)]))
+    assert join_sweeps(new, [str(record)]) == record.as_posix()
+    jobs = json.loads((new / "summary.json").read_text())
+    assert sorted((j["planner"], j["seed"], j["gsr"]) for j in jobs) == [("antipodal", 0, 0.8), ("net", 0, 0.5), ("net", 1, 0.6)]
+    assert "| net | vgn | 55.0 ± 5.0 |" in (new / "sim_readme.md").read_text()
