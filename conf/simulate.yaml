@@ -25,7 +25,7 @@ planners:
   grasp_unet_simpre: ${paths.log_dir}/sim_exports/grasp_unet_simpre/export  # RGB sim pre-training, then Cornell
   random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
   vgn: ${paths.data_dir}/grasp6d/export  # the volumetric grasp net, trained (python train.py experiment=paper_grasp6d; data/grasp6d/PROVENANCE.md)
-decode: {}  # a grasp6d export's grasp selection for this run (perception.grasp6d.DecodeConfig fields, e.g. {threshold: 0.8}); else its model.json's
+decode: {}  # a grasp6d export's grasp selection for this run (perception.grasp6d.DecodeConfig fields, e.g. +decode.threshold=0.8); else its model.json's
 scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
 rounds: 10  # rounds of clutter removal (pile, packed)
 objects: 5  # objects per round

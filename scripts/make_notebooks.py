@@ -213,7 +213,7 @@ display(Image(filename=str(tmp / 'pcd0123r_grasps.png'), width=480))"""),
         new_markdown_cell("# 6-DoF grasps: a volumetric grasp net on physics labels\n\nVGN's network on the TSDF of one "
                           "depth view, trained on grasps executed in the physics benchmark (VGN's train sets); its "
                           "held-out validation figures and its grasps drawn on a view.\n\nFull run: "
-                          "`python train.py experiment=paper_grasp6d` (labels first: `graspkit sim mode=labels6d`); "
+                          "`python train.py experiment=paper_grasp6d` (labels first: `graspkit sim experiment=labels6d`); "
                           "success rates: `python simulate.py -m experiment=sim_vgn planner=logs/paper_grasp6d/export`."),
         new_code_cell(SETUP + """
 from graspkit.notebook import paper_run

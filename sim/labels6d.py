@@ -326,7 +326,7 @@ def read_scenes(folder: Path) -> list[dict]:
     manifest = read_manifest(folder)
     if manifest is None:
         raise GraspkitError(f"{folder} holds no 6-DoF grasp labels (no manifest.json); make them with "
-                            "graspkit sim mode=labels6d labels6d.folder=...")
+                            "graspkit sim experiment=labels6d labels6d.folder=...")
     if manifest.get("kind") != "labels6d":
         raise GraspkitError(f"{folder} holds planar grasp labels (sim/labels.py), not 6-DoF ones")
     return [s for name in sorted(manifest["shards"]) for s in read_shard(folder / name, manifest["object_names"])]

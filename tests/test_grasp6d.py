@@ -273,7 +273,7 @@ def test_the_benchmark_plans_with_a_grasp6d_export(export):
         world.close()
     with pytest.raises(GraspkitError, match="unknown setting"):
         planner.set_decode({"treshold": 0.5})
-    # a one-epoch net: every peak, whatever its opening (simulate.py decode={...})
+    # a one-epoch net: every peak, whatever its opening (simulate.py +decode.threshold=...)
     planner.set_decode({"threshold": 0.0, "min_width": -1e9, "max_width": 1e9})
     assert planner.name == "vgn net, trained here (max_width 1000000000.0, min_width -1000000000.0, threshold 0.0)"
     grasps = planner.plan(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), rng)

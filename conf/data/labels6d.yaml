@@ -1,8 +1,8 @@
 # 6-DoF grasps labelled by physics on VGN's train object sets (VGN's recipe). Make them first:
-#   graspkit sim mode=labels6d labels6d.shards=500
+#   graspkit sim experiment=labels6d labels6d.shards=500
 _target_: datamodules.grasp6d.Grasp6DDataModule
 task: grasp6d
-description: "6-DoF grasps labelled by physics on VGN's train sets (graspkit sim mode=labels6d)"
+description: "6-DoF grasps labelled by physics on VGN's train sets (graspkit sim experiment=labels6d)"
 name: labels6d
 root:  # label folders, their scenes in this order (distinct scene seeds)
   - ${paths.data_dir}/grasp6d/labels_pads
