@@ -24,5 +24,6 @@ export:
 evaluate_variants: []
 # Continue a stopped run in its own folder: python train.py ... resume=true hydra.run.dir=DIR
 # (finished splits are read back, the split in training restarts from its last.ckpt).
+# A stopped sweep: python train.py -m ... resume=true hydra.sweep.dir=DIR; jobs it had not reached start fresh.
 resume: false
 split_checkpoint_every: 5  # epochs between a CV split's last.ckpt writes (what resume restarts from)

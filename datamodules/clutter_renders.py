@@ -76,7 +76,7 @@ class _Crops(Dataset):
 
 class ClutterRenderData(L.LightningDataModule):
     def __init__(self, meshes_dir: str, scenes: int = 480, val_scenes: int = 32, seed: int = 0, test_every: int = 4,
-                 sensors: tuple = ("calibrated", "structured_light"), distractors: tuple = ("wall", "gripper", "bin", "kuka"),
+                 sensors: tuple = ("calibrated", "structured_light"), distractors: tuple = ("wall", "gripper", "hanging", "bin", "kuka"),
                  plain_share: float = 0.25, inputs: str = "rgbd", stride: int = 2, crop: tuple = (192, 256),
                  batch_size: int = 8, n_jobs: int = 2, cache_dir: str = ".cache/clutter_renders", name: str = "clutter_renders"):
         super().__init__()

@@ -78,6 +78,12 @@ def train(cfg: DictConfig) -> float:
             shutil.rmtree(output_dir, ignore_errors=True)
 
 
+def is_multirun() -> bool:
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+    return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
+
+
 def check_resume(cfg: DictConfig) -> None:
     """resume=true in a folder with nothing saved is a mistyped or fresh hydra.run.dir: say so
     rather than silently start again from scratch."""
@@ -85,6 +91,10 @@ def check_resume(cfg: DictConfig) -> None:
         return
     run = Path(cfg.paths.output_dir)
     if not any(p.exists() for p in (run / "protocol_state", run / "checkpoints" / "last.ckpt")):
+        if is_multirun() and run.parent.is_dir() and any(run.parent.glob("*/protocol_state")):
+            # a stopped sweep resumed: the jobs it had not reached start from the beginning
+            print(f"resume=true: {run.name} had not started; training it from the start", flush=True)
+            return
         raise GraspkitError(f"resume=true but {run} holds no saved run (protocol_state/ or checkpoints/last.ckpt); "
                             "pass the stopped run's folder as hydra.run.dir=..., or drop resume=true")
 

@@ -41,13 +41,14 @@ class RandomizeConfig:
     placement is the scene seed's, whatever is randomized). Each range is (low, high)."""
 
     sensors: tuple = ("calibrated", "structured_light", "active_stereo")  # perception/sensors.py, one per scene
-    distractors: tuple = ("wall", "gripper", "shelf", "bin", "kuka", "franka")  # one or two per scene
+    distractors: tuple = ("wall", "gripper", "hanging", "shelf", "bin", "kuka", "franka")  # one or two per scene
     camera_height: tuple = (0.55, 1.0)  # m above the table top
     camera_tilt_deg: tuple = (0.0, 35.0)
     focal_px: tuple = (450.0, 620.0)
     table_colour: bool = True  # a random table colour and texture scale (else the wood)
     texture_scale: tuple = (10.0, 80.0)  # texture cells per metre
     light: bool = True  # a random light direction and ambient share (else a headlight)
+    banded: float = 0.3  # share of objects painted in 2-4 colour bands across their long axis (a labelled bottle)
 
 
 @dataclass
@@ -156,10 +157,31 @@ def add_mesh(scene, vertices, triangles) -> int:
     return int(scene.add_triangles(m))
 
 
+@dataclass
+class Bands:
+    """An object painted in colour bands: the band of a surface point is its offset from `origin`
+    along `axis`, in `width`s, modulo the number of colours."""
+
+    colours: np.ndarray  # k x 3 in [0, 1]
+    axis: np.ndarray  # unit vector (world)
+    origin: np.ndarray
+    width: float  # m
+
+
+def bands(vertices: np.ndarray, rng) -> Bands:
+    """2-4 colours in bands across the long axis of `vertices` (its first principal axis), each
+    band a fifth to a half of the object's length (a bottle's cap, label and base)."""
+    centre = vertices.mean(0)
+    axis = np.linalg.svd(vertices - centre, full_matrices=False)[2][0]
+    length = float(np.ptp((vertices - centre) @ axis))
+    k = int(rng.integers(2, 5))
+    return Bands(rng.uniform(0.1, 0.95, (k, 3)), axis, centre, max(length * rng.uniform(0.2, 0.5), 0.01))
+
+
 def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, height: int, palette: dict, rng,
               texture_scale: float, light=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray-cast one pinhole view: (RGB uint8 with Lambertian shading x the world-fixed texture x
-    each geometry's palette colour (one RGB, or k of them painted in patches), plus 2 grey levels of noise; z-depth, NaN where no hit;
+    each geometry's palette colour (one RGB, k of them painted in patches, or `Bands`), plus 2 grey levels of noise; z-depth, NaN where no hit;
     geometry id per pixel). Shading is a headlight, or with `light` = (unit direction towards
     the light, ambient share) a directional light."""
     import open3d as o3d
@@ -183,6 +205,11 @@ def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, heig
     tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], texture_scale, 1 + geom.ravel()[flat] % 7)
     colour = np.zeros(t.shape + (3,))
     for g, c in palette.items():
+        if isinstance(c, Bands):  # bands across the object's long axis, each `width` wide
+            on = valid & (geom == g)
+            band = np.floor((points[on] - c.origin) @ c.axis / c.width).astype(int) % len(c.colours)
+            colour[on] = np.asarray(c.colours, float)[band]
+            continue
         c = np.asarray(c, float)
         if c.ndim == 1:
             colour[geom == g] = c
@@ -239,6 +266,11 @@ def render_clutter(meshes: dict, cfg: ClutterConfig = ClutterConfig(), seed: int
     palette = {table: (0.75, 0.55, 0.35), floor: (0.35, 0.35, 0.38), **{d: (0.6, 0.6, 0.62) for d in distractors}}
     palette.update({i: tuple(rng.uniform(0.15, 0.95, 3)) for i in ids})
     texture, light = cap.texture_scale, None
+    if rr is not None and rr.banded > 0:  # from the scene's third stream: everything else as without bands
+        paint = np.random.default_rng([seed, 3])
+        for i, (_, v, _) in zip(ids, objects):
+            if paint.random() < rr.banded:
+                palette[i] = bands(v, paint)
     if rr is not None:
         if rr.table_colour:
             palette[table] = tuple(rnd.uniform(0.1, 0.95, 3))

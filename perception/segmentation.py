@@ -137,6 +137,7 @@ class DepthSegmenter:
     keep_stages: bool = False
     fill_holes: int = 0  # px (0 = off)
     ransac_stride: int = 1  # fit the plane to every n-th pixel of each row and column
+    nearest_plane: float = 0.0  # a parallel plane max_height or more nearer the camera with this share of the plane's inliers is the table (0 = off)
     workspace: bool = False
     roi: list | None = None  # box [[x0, y0, z0], [x1, y1, z1]] (m) objects' centres must lie in
     roi_frame: list | None = None  # 4x4 camera-to-box-frame transform (None: the box is in the camera frame)
@@ -147,6 +148,9 @@ class DepthSegmenter:
     support_height: float = 0.0  # m (0 = off): every object's lowest points (support_quantile) stand this close to the table ...
     support_quantile: float = 0.01  # (a tall object seen from above shows little of its base)
     support_free: float = 0.8  # ... unless less than this share of the ring around it is table (it may rest on, or hide behind, others)
+    crossing_height: float = 0.0  # m (0 = off): an object whose footprint crosses the table's outline (more than
+    crossing_share: float = 0.05  # this share of it outside) must have its lowest points this close to the table
+    support_view_deg: float = 0.0  # ... or its farthest point is seen nearer straight down than this (no sides seen there)
     split: str = "none"  # none | watershed
     depth_step: float = 0.01  # m between neighbouring pixels: a boundary between objects
     crease_deg: float = 40.0  # normal change across 2 px: a boundary
@@ -171,7 +175,6 @@ class DepthSegmenter:
     def __call__(self, rgb: np.ndarray, depth: np.ndarray | None = None, K: np.ndarray | None = None) -> Segmentation:
         if depth is None or K is None:
             raise GraspkitError("segmentation variant 'depth' needs a depth image and intrinsics (an RGB-D .npz capture)")
-        from perception.cloud_segmentation import SegmentationConfig, table_plane
         from perception.geometry import backproject
 
         t = Stages()
@@ -180,11 +183,7 @@ class DepthSegmenter:
                 depth = fill_depth(depth, self.fill_holes)
         with t("plane fit"):
             points = backproject(depth, K)  # HxWx3, NaN where no reading
-            valid = np.isfinite(points[..., 2])
-            s = max(1, int(self.ransac_stride))
-            sample = points[::s, ::s][valid[::s, ::s]]
-            plane = table_plane(sample, SegmentationConfig(plane_distance=self.plane_distance,
-                                                           plane_iterations=self.ransac_iterations, seed=self.seed))
+            plane = self.table(points)
             height = heights(points, plane)
         with t("object mask"):
             with np.errstate(invalid="ignore"):
@@ -221,22 +220,43 @@ class DepthSegmenter:
     def restrict(self, labels: np.ndarray, depth: np.ndarray, K: np.ndarray) -> np.ndarray:
         """Another segmenter's label image through this one's workspace rules (the table
         footprint and border tests, then the roi), on its own plane fit of `depth`."""
-        from perception.cloud_segmentation import SegmentationConfig, table_plane
         from perception.geometry import backproject
 
         filled = fill_depth(depth, self.fill_holes) if self.fill_holes else depth
         points = backproject(filled, K)
-        valid = np.isfinite(points[..., 2])
-        s = max(1, int(self.ransac_stride))
-        plane = table_plane(points[::s, ::s][valid[::s, ::s]],
-                            SegmentationConfig(plane_distance=self.plane_distance, plane_iterations=self.ransac_iterations,
-                                               seed=self.seed))
+        plane = self.table(points)
         height = heights(points, plane)
         if self.workspace:
             labels = self._on_table(labels, points, height, plane, K, {})
         if self.roi is not None or self.roi_mask is not None:
             labels = self._in_roi(labels, points)
         return labels
+
+    def table(self, points: np.ndarray) -> np.ndarray:
+        """The table plane of HxWx3 camera-frame points (NaN where no reading): RANSAC on every
+        ransac_stride-th pixel; with `nearest_plane`, a plane parallel to it, more than max_height
+        nearer the camera and with at least that share of its inliers is the table instead (seen from
+        high up, the floor around a table can be the largest plane in view; a plane nearer than
+        max_height, a forearm's or a box's top, is something on the table)."""
+        from perception.cloud_segmentation import SegmentationConfig, table_plane
+
+        valid = np.isfinite(points[..., 2])
+        s = max(1, int(self.ransac_stride))
+        sample = points[::s, ::s][valid[::s, ::s]]
+        cfg = SegmentationConfig(plane_distance=self.plane_distance, plane_iterations=self.ransac_iterations, seed=self.seed)
+        plane = table_plane(sample, cfg)
+        for _ in range(2 if self.nearest_plane > 0 else 0):  # a table on a floor, a shelf board above it at most
+            h = sample @ plane[:3] + plane[3]
+            count = int((np.abs(h) < self.plane_distance).sum())
+            above = sample[h > self.max_height]
+            if len(above) < max(self.nearest_plane * count, 3):
+                break
+            nearer = table_plane(above, cfg)
+            share = int((np.abs(above @ nearer[:3] + nearer[3]) < self.plane_distance).sum()) / max(count, 1)
+            if share < self.nearest_plane or abs(float(nearer[:3] @ plane[:3])) < np.cos(np.radians(15)):
+                break
+            plane = nearer
+        return plane
 
     def _in_roi(self, labels: np.ndarray, points: np.ndarray) -> np.ndarray:
         out = labels.copy()
@@ -295,13 +315,31 @@ class DepthSegmenter:
             if not drop and at_border:  # at the border: must stand on the table
                 hh = h[np.isfinite(h)]
                 drop = not hh.size or np.quantile(hh, self.contact_quantile) > self.contact_height
+            if not drop and self.crossing_height > 0 and inside < 1 - self.crossing_share:
+                # across the table's outline: what overhangs the edge rests on the table, an arm that
+                # comes in over the edge does not
+                hh = h[np.isfinite(h)]
+                drop = not hh.size or np.quantile(hh, self.support_quantile) > self.crossing_height
             if not drop and self.support_height > 0:  # hanging over free table: not an object (a gripper, an arm)
                 hh = h[np.isfinite(h)]
-                if not hh.size or np.quantile(hh, self.support_quantile) > self.support_height:
+                low = float(np.quantile(hh, self.support_quantile)) if hh.size else np.inf
+                if low > self.support_height and self._sides_visible(foot, plane):
                     drop = self._over_free_table(labels, k, height)
             if drop:
                 out[box][mask] = 0
         return out
+
+    def _sides_visible(self, foot: np.ndarray, plane: np.ndarray) -> bool:
+        """Whether the camera would see this part's sides if it stood on the table: its footprint's
+        farthest point from the camera's nadir is seen support_view_deg or more from straight down.
+        Nearer the nadir a standing box shows only its top (its sides are too steep for a depth
+        sensor), whose lowest point is its height, so there the support rule cannot tell it from a
+        part hanging over the table, and does not judge."""
+        if not len(foot):
+            return True
+        camera = float(plane[3])  # the camera's height above the table (the plane's normal points to it)
+        r = float(np.linalg.norm(foot + camera * plane[:3], axis=1).max())  # from the nadir, -camera * normal
+        return np.degrees(np.arctan2(r, camera)) >= self.support_view_deg
 
     def _over_free_table(self, labels: np.ndarray, k: int, height: np.ndarray, ring: int = 6) -> bool:
         """Whether the ring of `ring` px around object k is mostly table (`support_free` of its

@@ -332,7 +332,9 @@ def test_workspace_keeps_objects_on_the_table_and_drops_a_wall_beyond_it():
 def test_a_gripper_hanging_over_the_table_is_not_an_object(segmentation_cfg):
     """A two-finger gripper on its forearm, in from the table's edge, its fingertips 5 cm over the
     table beside a mug (perception.clutter.hanging_gripper): the table's support rule
-    (support_height 4 cm) drops it and keeps the mug; without the rule (the default) it is kept."""
+    (support_height 4 cm, judging everywhere) drops it and keeps the mug; without the rule (the
+    default) it is kept, and so it is with the config's support_view_deg: it hangs almost straight
+    below the camera, where a box standing on the table would look the same."""
     from perception.clutter import hanging_gripper
     from perception.render import load_mesh
     from sim.camera import camera_pose, render
@@ -352,8 +354,119 @@ def test_a_gripper_hanging_over_the_table_is_not_an_object(segmentation_cfg):
     assert gripper.sum() > 2000  # it is in view
     depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
     kinds = {}
-    for name, cfg in (("with", {**depth_cfg, "support_height": 0.04}), ("without", depth_cfg)):
+    for name, cfg in (("with", {**depth_cfg, "support_height": 0.04, "support_view_deg": 0.0}), ("without", depth_cfg),
+                      ("below the camera", {**depth_cfg, "support_height": 0.04})):
         found = DepthSegmenter(**cfg)(scene.rgb, scene.depth, scene.K).instances
         kinds[name] = (sum((i.mask & gripper).sum() > 0.5 * i.mask.sum() for i in found),
                        sum((scene.labels[i.mask] == 1).mean() > 0.5 for i in found))
     assert kinds["with"] == (0, 1) and kinds["without"][0] >= 1 and kinds["without"][1] == 1, kinds
+    assert kinds["below the camera"] == kinds["without"], kinds
+
+
+def test_a_banded_bottle_lying_on_the_table_is_one_segment(segmentation_cfg):
+    """A mustard bottle lying on the table, painted in colour bands across its length (a cap, a
+    label, a base): one segment with the config's settings, which split on geometry only; with colour
+    edges in the watershed (colour_weight 1) the bands cut it apart."""
+    from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, render_clutter
+
+    meshes = load_meshes([ROOT / "data" / "ycb_meshes" / "006_mustard_bottle.ply"])
+    rr = RandomizeConfig(sensors=("calibrated",), distractors=(), banded=1.0, camera_tilt_deg=(0.0, 20.0))
+    scene = render_clutter(meshes, ClutterConfig(min_objects=1, max_objects=1, lying=1.0, touching=0.0, edge=0.0,
+                                                 distractor="none", randomize=rr), seed=2)
+    bottle = scene.labels == 1
+    colours = np.unique(scene.rgb[bottle].astype(int) // 64, axis=0)
+    assert bottle.sum() > 3000 and len(colours) > 2  # in view, and more than one colour
+    depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
+    found = DepthSegmenter(**depth_cfg)(scene.rgb, scene.depth, scene.K).instances
+    assert len(found) == 1 and (found[0].mask & bottle).sum() / (found[0].mask | bottle).sum() > 0.9
+    by_colour = DepthSegmenter(**{**depth_cfg, "colour_weight": 1.0})(scene.rgb, scene.depth, scene.K).instances
+    assert len(by_colour) > 1
+
+
+def test_an_object_beyond_the_table_edge_is_not_an_object(segmentation_cfg):
+    """A mug on a shelf board level with the table top, 5 cm beyond its edge: the table's footprint
+    test drops it (its footprint lies outside the hull of the table's inliers), and keeps the mug on
+    the table; without the table tests both are kept."""
+    from perception.clutter import _box
+    from perception.render import load_mesh
+    from sim.camera import camera_pose, render
+    from sim.config import CameraConfig
+
+    mug = load_mesh(ROOT / "data" / "ycb_meshes" / "025_mug.ply")
+    v0 = np.asarray(mug.vertices, float)
+    v0 = v0 - [v0[:, 0].mean(), v0[:, 1].mean(), v0[:, 2].min()]
+    tri = np.asarray(mug.triangles)
+    posed = [(1, "025_mug", v0 + [0.0, -0.1, 0.0], tri)]
+    half = 0.15
+    board = _box((-0.3, half + 0.05, -0.02), (0.3, half + 0.35, 0.0))
+    beyond = ((v0 + [0.05, half + 0.12, 0.0]).astype(np.float32), tri.astype(np.int32))
+    cam = CameraConfig()
+    scene = render(posed, cam, camera_pose(cam, "overhead"), np.random.default_rng(0), table_half=half,
+                   extra=[board, beyond], noise="none")
+    bare = render(posed, cam, camera_pose(cam, "overhead"), np.random.default_rng(0), table_half=half,
+                  extra=[board], noise="none")
+    other = np.nan_to_num(np.abs(scene.depth - bare.depth), nan=1.0) > 0.01
+    assert other.sum() > 1000  # the mug beyond the edge is in view
+    depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
+    counts = {}
+    for name, cfg in (("tests", depth_cfg), ("none", {**depth_cfg, "workspace": False})):
+        found = DepthSegmenter(**cfg)(scene.rgb, scene.depth, scene.K).instances
+        counts[name] = (sum((i.mask & other).sum() > 0.5 * i.mask.sum() for i in found),
+                        sum((scene.labels[i.mask] == 1).mean() > 0.5 for i in found))
+    assert counts["tests"] == (0, 1) and counts["none"] == (1, 1), counts
+
+
+def _mug(offset=(0.0, 0.0)):
+    from perception.render import load_mesh
+
+    mug = load_mesh(ROOT / "data" / "ycb_meshes" / "025_mug.ply")
+    v = np.asarray(mug.vertices, float)
+    v = v - [v[:, 0].mean(), v[:, 1].mean(), v[:, 2].min()] + [offset[0], offset[1], 0.0]
+    return [(1, "025_mug", v, np.asarray(mug.triangles))]
+
+
+def test_a_gripper_over_the_table_edge_is_not_an_object(segmentation_cfg):
+    """A gripper on its forearm, in over the table's edge (not at the image border), its fingertips
+    5 cm over the table: its footprint crosses the table's outline and nothing of it rests on the
+    table, so the config's crossing rule drops it; the mug stays. Without the rule it is kept."""
+    from perception.clutter import hanging_gripper
+    from sim.camera import camera_pose, render
+    from sim.config import CameraConfig
+
+    half = 0.12
+    arm = hanging_gripper(half, half, np.random.default_rng(0), height=(0.05, 0.05), reach=(0.06, 0.06), forearm=0.03)
+    cam = CameraConfig()
+    T = camera_pose(cam, "overhead")
+    posed = _mug((-0.03, 0.02))
+    scene = render(posed, cam, T, np.random.default_rng(0), table_half=half, extra=arm, noise="none")
+    bare = render(posed, cam, T, np.random.default_rng(0), table_half=half, noise="none")
+    gripper = np.isfinite(scene.depth) & (np.nan_to_num(np.abs(scene.depth - bare.depth), nan=1.0) > 0.01) & (scene.labels == 0)
+    assert gripper.sum() > 2000 and not (gripper[0].any() or gripper[-1].any() or gripper[:, 0].any() or gripper[:, -1].any())
+    depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
+    kinds = {}
+    for name, cfg in (("rule", depth_cfg), ("without", {**depth_cfg, "crossing_height": 0.0})):
+        found = DepthSegmenter(**cfg)(scene.rgb, scene.depth, scene.K).instances
+        kinds[name] = (sum((i.mask & gripper).sum() > 0.5 * i.mask.sum() for i in found),
+                       sum((scene.labels[i.mask] == 1).mean() > 0.5 for i in found))
+    assert kinds["rule"] == (0, 1) and kinds["without"][0] >= 1 and kinds["without"][1] == 1, kinds
+
+
+def test_the_table_is_the_nearest_large_plane_not_the_floor(segmentation_cfg):
+    """A small table over a floor that fills most of the view from above: RANSAC alone fits the
+    floor (the table and the mug on it are then 0.7 m up, beyond max_height, and nothing is found);
+    the config's nearest_plane takes the table, and the mug is found."""
+    from perception.clutter import _box
+    from sim.camera import camera_pose, render
+    from sim.config import CameraConfig
+
+    cam = CameraConfig()
+    floor = _box((-3, -3, -0.72), (3, 3, -0.7))
+    scene = render(_mug(), cam, camera_pose(cam, "overhead"), np.random.default_rng(0), table_half=0.16,
+                   extra=[floor], noise="none")
+    table_px = (scene.labels == 0) & (np.abs(scene.depth - np.nanmin(scene.depth[scene.labels == 0])) < 0.05)
+    assert (scene.labels == 0).sum() > 2 * table_px.sum()  # the floor is the larger plane
+    depth_cfg = {**segmentation_cfg["depth"], "seed": 0}
+    mug = scene.labels == 1
+    for share, expect in ((0.0, 0), (depth_cfg["nearest_plane"], 1)):
+        found = DepthSegmenter(**{**depth_cfg, "nearest_plane": share})(scene.rgb, scene.depth, scene.K).instances
+        assert sum((i.mask & mug).sum() > 0.8 * mug.sum() for i in found) == expect, share

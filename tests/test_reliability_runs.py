@@ -105,3 +105,23 @@ def test_every_checkpoint_load_is_weights_only():
     for path in (ROOT / "train.py", ROOT / "predict.py", ROOT / "export.py"):
         assert "pickle" not in path.read_text()
     assert calls  # the resume path is among them
+
+
+def test_a_resumed_sweep_starts_the_jobs_it_had_not_reached(tmp_path, monkeypatch):
+    """resume=true: in a sweep folder where other jobs saved their splits, a job with nothing saved
+    starts from the beginning; a single run (or a sweep folder with nothing saved) is an error."""
+    from omegaconf import OmegaConf
+
+    from graspkit import training
+    from graspkit.errors import GraspkitError
+
+    job = tmp_path / "2_crop_cnn"
+    cfg = OmegaConf.create({"resume": True, "paths": {"output_dir": str(job)}})
+    monkeypatch.setattr(training, "is_multirun", lambda: True)
+    with pytest.raises(GraspkitError, match="holds no saved run"):
+        training.check_resume(cfg)  # nothing saved anywhere in the sweep: a mistyped folder
+    (tmp_path / "0_bovw_svm" / "protocol_state").mkdir(parents=True)
+    training.check_resume(cfg)
+    monkeypatch.setattr(training, "is_multirun", lambda: False)
+    with pytest.raises(GraspkitError, match="holds no saved run"):
+        training.check_resume(cfg)

@@ -415,10 +415,11 @@ def test_exported_segmenter_matches_its_checkpoint_and_predicts(bovw_run):
     module = InstanceSegModule(**ckpt["hyper_parameters"]).eval()
     module.load_state_dict(ckpt["state_dict"])
     c = read_rgbd(MUG)
-    x = pad_to(encode(c["rgb"], c["depth"], c["K"], "rgbd", 2))[None]
+    segmenter = load_segmenter(folder)
+    x = pad_to(encode(c["rgb"], c["depth"], c["K"], segmenter.inputs, segmenter.stride))[None]
     with torch.no_grad():
         eager = module(torch.from_numpy(x)).numpy()
-    onnx = load_segmenter(folder).run(x)
+    onnx = segmenter.run(x)
     np.testing.assert_allclose(onnx, eager, atol=1e-4)
     predictor = ScenePredictor(out / "export")
     predictor.segmentation = {**predictor.segmentation, "variant": "learned"}

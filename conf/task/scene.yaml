@@ -31,25 +31,33 @@ runner:
       min_area_fraction: 0.0
       max_objects: 20
       seed: ${seed}
+      # a plane parallel to RANSAC's and nearer the camera, with this share of its inliers, is the
+      # table (seen from high up, the floor around a table can be the largest plane in view)
+      nearest_plane: 0.3
       # the table: only objects whose footprint lies min_on_table inside its polygon, and at the
       # image border only objects whose lowest visible points are within contact_height of it
       workspace: true
       min_on_table: 0.5
       contact_height: 0.08
       contact_quantile: 0.05
+      # an object whose footprint crosses the table's outline (crossing_share of it outside) rests
+      # on the table there: its lowest points within crossing_height (an arm over the edge does not)
+      crossing_height: 0.04  # m (0 = off)
+      crossing_share: 0.05
       # every object stands on the table: its lowest points (support_quantile) within support_height
       # of it, unless less than support_free of the ring around it is table (it rests on or hides behind others);
-      # off: seen from straight above, a box shows only its top (docs/experiments/scene.md)
+      # off: a ball hides its contact, and a depth sensor loses steep sides (docs/experiments/scene.md)
       support_height: 0.0  # m (0 = off)
       support_quantile: 0.01
       support_free: 0.8
+      support_view_deg: 20.0  # ... and judges only parts seen this far from straight down (nearer, no sides are seen)
       roi: null  # optional camera-frame box [[x0, y0, z0], [x1, y1, z1]] (m) objects must be in
-      # touching objects: watershed on depth steps, normal creases and colour edges (none: one
-      # object per connected component), then parts joined across convex edges and enclosed parts
+      # touching objects: watershed on depth steps and normal creases (none: one object per
+      # connected component), then parts joined across convex edges and enclosed parts
       split: watershed
       depth_step: 0.02  # m across 2 px
       crease_deg: 90.0
-      colour_weight: 1.0
+      colour_weight: 0.0  # weight of colour edges in the watershed (0: a labelled bottle is one object)
       seed_erosion: 4
       convex: 0.4
       enclosed: 0.35
@@ -79,9 +87,9 @@ runner:
         seed: ${seed}
         # what the renders draw from; the held-out sensors and distractors (clutter.heldout) never appear
         sensors: [calibrated, structured_light]
-        distractors: [wall, gripper, bin, kuka]
+        distractors: [wall, gripper, hanging, bin, kuka]
         plain_share: 0.25  # share of scenes from the calibrated renderer without randomization
-        inputs: rgbd  # rgbd: depth channels + RGB; depth: depth channels only
+        inputs: depth  # depth: the depth channels only (what transfers across rigs); rgbd: and RGB
         stride: 2  # the net sees the capture at half resolution
         crop: [160, 224]
         batch_size: 8
@@ -115,7 +123,7 @@ runner:
     heldout_scenes: 0
     heldout:
       sensors: [active_stereo]  # RealSense-like; training renders use calibrated and structured_light
-      distractors: [franka, shelf]  # training renders use wall, gripper, bin and kuka
+      distractors: [franka, shelf]  # training renders use wall, gripper, hanging, bin and kuka
       flat_long: 0.3  # a third of the objects flat or long (cutlery, marker, hammer), lying against another
   # the gripper's fingers in the image, for the collision flag of each grasp
   gripper:
