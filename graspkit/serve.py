@@ -21,6 +21,7 @@ loop fails every request of a batch when one of them is bad.
 
 
 import json
+import logging
 import os
 import tempfile
 from pathlib import Path
@@ -102,6 +103,18 @@ async def _reply(send, status: int, detail: str):
 
 import litserve as ls  # noqa: E402  (this module is imported only to serve)
 from fastapi import HTTPException, Request  # noqa: E402
+
+
+class _ShutdownRace(logging.Filter):
+    """Drops LitServe's "Monitoring worker crashed" traceback when its worker monitor finds the
+    process manager already gone (a broken pipe at Ctrl-C or SIGTERM): a clean stop, not a crash."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        gone = (BrokenPipeError, ConnectionError, EOFError)
+        return not (record.exc_info and isinstance(record.exc_info[1], gone) and "Monitoring" in record.getMessage())
+
+
+logging.getLogger("litserve.server").addFilter(_ShutdownRace())
 
 
 class GraspkitAPI(ls.LitAPI):

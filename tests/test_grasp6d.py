@@ -348,3 +348,25 @@ def test_the_datamodule_reads_several_label_folders_with_distinct_scenes(tmp_pat
     twice = Grasp6DDataModule(root=[str(SMOKE), str(SMOKE)], jobs=1, cache_dir=str(tmp_path))
     with pytest.raises(GraspkitError, match="also in an earlier label folder"):
         twice.setup()
+
+
+def test_the_servers_stop_race_is_no_traceback_and_a_real_crash_is():
+    """LitServe's worker monitor finding its process manager gone at Ctrl-C (a broken pipe) is a
+    clean stop, so its traceback is dropped; any other crash of the monitor is still logged."""
+    import logging
+
+    import graspkit.serve  # noqa: F401  (installs the filter)
+
+    log = logging.getLogger("litserve.server")
+
+    def record(exc):
+        try:
+            raise exc
+        except Exception:
+            import sys
+
+            return logging.LogRecord("litserve.server", logging.ERROR, __file__, 1, "Monitoring worker crashed", None,
+                                     sys.exc_info())
+
+    assert not all(f.filter(record(BrokenPipeError(32, "Broken pipe"))) for f in log.filters)
+    assert all(f.filter(record(ValueError("a real bug"))) for f in log.filters)
