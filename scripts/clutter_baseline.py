@@ -9,6 +9,10 @@ mesh_split; settings are chosen on train; `real`: the labelled real captures of 
 sensors and distractors of conf/task/scene.yaml's segmenter data, never the held-out ones),
 then one row per comma-separated list of DepthSegmenter settings ("" = the defaults), or
 `learned:FOLDER[,decode_key=value...]` for a trained segmenter (graspkit.tasks.scene.segmenter).
+`--list` after the rows prints, per scene with a failure, what the table plane fitted, the objects
+missed (best IoU < 0.5) and the robot and off-table parts kept:
+
+    python scripts/clutter_baseline.py 48 train-randomized "$B" --list
 """
 
 from __future__ import annotations
@@ -39,7 +43,10 @@ def settings(spec: str) -> dict:
 
 
 def main() -> None:
-    n, which, specs = int(sys.argv[1]), sys.argv[2], sys.argv[3:] or [""]
+    args = sys.argv[1:]
+    listing = "--list" in args
+    args = [a for a in args if a != "--list"]
+    n, which, specs = int(args[0]), args[1], args[2:] or [""]
     which, randomized = which.removesuffix("-randomized"), which.endswith("-randomized")
     if which == "real":
         return real(specs)
@@ -76,6 +83,55 @@ def main() -> None:
         print(f"{spec or '(defaults)'}: overlap F {a['overlap_f']:.3f} (P {a['overlap_p']:.3f}, R {a['overlap_r']:.3f}), "
               f"boundary F {a['boundary_f']:.3f}, IoU>=0.75 {a['iou75']:.3f}, spurious {a['spurious']:.2f}/scene; "
               f"{counts}; {ms:.0f} ms/scene")
+        if listing:
+            rules = seg if isinstance(seg, DepthSegmenter) else DepthSegmenter(seed=0)  # a learned one: the default plane fit
+            for seed, (m, sc) in enumerate(zip(masks, scenes)):
+                line = explain(rules, m, sc)
+                if line:
+                    print(f"  seed {seed}: {line}")
+
+
+def explain(rules: DepthSegmenter, masks: list, sc) -> str:
+    """What went wrong in one scene ("" if nothing): the surface the table plane was fitted to
+    (the render's per-pixel kind under most of the plane's inliers), the true objects without a
+    prediction at IoU >= 0.5, and the predictions that are mostly robot or mostly beyond the table."""
+    import numpy as np
+
+    from perception.clutter import SURFACES
+    from perception.geometry import backproject
+    from perception.segmentation import fill_depth
+    from perception.table_rules import heights
+
+    names = {v: k for k, v in SURFACES.items()}
+    depth = fill_depth(sc.depth, rules.fill_holes) if rules.fill_holes else sc.depth  # as the segmenter fits it
+    points = backproject(depth, sc.K)
+    height = heights(points, rules.table(points))
+    with np.errstate(invalid="ignore"):
+        inliers = np.abs(height) < rules.plane_distance
+    fitted = names[int(np.argmax(np.bincount(sc.surface[inliers], minlength=len(SURFACES))))]
+    out = [] if fitted == "table" else [f"plane fitted to the {fitted}"]
+    missed = []
+    for k, name in enumerate(sc.objects, start=1):
+        t = sc.labels == k
+        if not t.any():
+            continue
+        best = max((float((m & t).sum() / (m | t).sum()) for m in masks), default=0.0)
+        if best < 0.5:
+            missed.append(f"{name} ({best:.2f})")
+    if missed:
+        out.append("missed " + ", ".join(missed))
+    for kind, surfaces in (("robot", ("robot",)), ("off-table", ("structure", "floor"))):
+        kept = []
+        for m in masks:
+            share = sum(int((sc.surface[m] == SURFACES[s]).sum()) for s in surfaces) / m.sum()
+            if share > 0.5:
+                h = height[m][np.isfinite(height[m])]
+                up = f", {100 * np.quantile(h, 0.01):.0f}-{100 * np.median(h):.0f} cm up" if h.size else ""
+                border = m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any()
+                kept.append(f"{int(m.sum())} px{up}{', at the border' if border else ''}")
+        if kept:
+            out.append(f"{kind} kept: " + "; ".join(kept))
+    return "; ".join(out)
 
 
 def real(specs: list[str]) -> None:

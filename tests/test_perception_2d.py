@@ -470,3 +470,26 @@ def test_the_table_is_the_nearest_large_plane_not_the_floor(segmentation_cfg):
     for share, expect in ((0.0, 0), (depth_cfg["nearest_plane"], 1)):
         found = DepthSegmenter(**{**depth_cfg, "nearest_plane": share})(scene.rgb, scene.depth, scene.K).instances
         assert sum((i.mask & mug).sum() > 0.8 * mug.sum() for i in found) == expect, share
+
+
+def test_the_clutter_listing_names_a_floor_fit(segmentation_cfg):
+    """scripts/clutter_baseline.py --list on randomized train render 15 (a camera high over a small
+    table): without nearest_plane the segmenter's plane is the floor around the table and every
+    object is missed, and the listing says so; with the config's rule it names neither."""
+    import yaml
+
+    from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, mesh_split, render_clutter
+    from scripts.clutter_baseline import explain
+
+    meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
+    meshes = {k: meshes[k] for k in mesh_split(meshes)["train"]}
+    data = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["learned"]["data"]
+    cfg = ClutterConfig(randomize=RandomizeConfig(sensors=tuple(data["sensors"]), distractors=tuple(data["distractors"])))
+    scene = render_clutter(meshes, cfg, seed=15)
+    lines = {}
+    for share in (0.0, segmentation_cfg["depth"]["nearest_plane"]):
+        seg = DepthSegmenter(**{**segmentation_cfg["depth"], "seed": 0, "nearest_plane": share})
+        lines[share] = explain(seg, [i.mask for i in seg(scene.rgb, scene.depth, scene.K).instances], scene)
+    floor, table = lines.values()
+    assert floor.startswith("plane fitted to the floor") and floor.count("(0.00)") >= 5, floor
+    assert "plane fitted" not in table and table.count("(0.00)") <= 1, table

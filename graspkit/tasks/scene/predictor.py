@@ -3,6 +3,7 @@ properties and compute the grasp (and, with a camera, the gripper pose in the ro
 
 from __future__ import annotations
 
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,10 @@ from perception.grasp_pose import CameraConfig, object_depth, planar_grasp, read
 from perception.regionprops import region_props
 from perception.segmentation import DepthSegmenter, EdgeSegmenter, crop
 from perception.stages import Stages
+from perception.table_rules import TableRules
+
+
+TABLE_RULES = [f.name for f in fields(TableRules)]  # the depth section's settings the learned segmenter's objects go through
 
 
 def make_segmenter(settings: dict, has_depth: bool, base: Path | None = None):
@@ -37,9 +42,7 @@ def make_segmenter(settings: dict, has_depth: bool, base: Path | None = None):
         segmenter = load_segmenter(trained_segmenter(learned), learned.get("decode"))
         # the depth section's table workspace tests (learned.workspace) and roi restrict its objects too
         depth = settings.get("depth", {})
-        rules = {k: depth[k] for k in ("fill_holes", "plane_distance", "ransac_iterations", "ransac_stride", "seed",
-                                       "min_on_table", "contact_height", "contact_quantile", "roi", "roi_frame", "roi_mask")
-                 if k in depth}
+        rules = {k: depth[k] for k in [*TABLE_RULES, "fill_holes"] if k in depth}
         rules["workspace"] = bool(learned.get("workspace", True))
         if rules["workspace"] or rules.get("roi") is not None or rules.get("roi_mask") is not None:
             segmenter.region = DepthSegmenter(**rules).restrict
