@@ -23,7 +23,7 @@ from datamodules.sampling import shuffled_loader
 from perception.cache import cached_file
 from perception.errors import GraspkitError
 
-DATA_VERSION = 1  # bump when the renders or their encoding change
+DATA_VERSION = 2  # bump when the renders or their encoding change (a trained segmenter's cache key holds it)
 
 
 def _render_one(mesh_dir: str, names: tuple, seed: int, randomize: dict | None, inputs: str, stride: int):

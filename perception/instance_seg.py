@@ -44,20 +44,18 @@ def _check(rgb: np.ndarray | None, depth: np.ndarray, K: np.ndarray) -> None:
         raise GraspkitError("depth has no valid reading (all NaN)")
 
 
-def table_height(depth: np.ndarray, K: np.ndarray, stride: int = 4, seed: int = 0) -> np.ndarray:
-    """Per-pixel height above the RANSAC table plane (m), NaN where depth is NaN."""
-    from perception.cloud_segmentation import SegmentationConfig, table_plane
+def table_height(depth: np.ndarray, K: np.ndarray, stride: int = 4, seed: int = 0, nearest_plane: float = 0.3) -> np.ndarray:
+    """Per-pixel height above the table plane (m), NaN where depth is NaN: the rule pipeline's
+    plane choice (perception.table_rules; RANSAC on every `stride`-th pixel, and the nearest large
+    parallel plane rather than the floor around a small table)."""
     from perception.geometry import backproject
+    from perception.table_rules import TableRules, heights
 
     points = backproject(depth, K)
-    valid = np.isfinite(points[..., 2])
-    sample = points[::stride, ::stride][valid[::stride, ::stride]]
-    if len(sample) < 3:
+    if np.isfinite(points[::stride, ::stride, 2]).sum() < 3:
         raise GraspkitError("too few depth readings to fit the table plane")
-    plane = table_plane(sample, SegmentationConfig(plane_distance=0.008, plane_iterations=300, seed=seed))
-    height = np.full(depth.shape, np.nan, np.float32)
-    height[valid] = points[valid] @ plane[:3] + plane[3]
-    return height
+    rules = TableRules(plane_distance=0.008, ransac_iterations=300, ransac_stride=stride, seed=seed, nearest_plane=nearest_plane)
+    return heights(points, rules.table(points))
 
 
 def encode(rgb: np.ndarray | None, depth: np.ndarray, K: np.ndarray, inputs: str = "rgbd", stride: int = 2) -> np.ndarray:

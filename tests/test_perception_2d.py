@@ -470,6 +470,12 @@ def test_the_table_is_the_nearest_large_plane_not_the_floor(segmentation_cfg):
     for share, expect in ((0.0, 0), (depth_cfg["nearest_plane"], 1)):
         found = DepthSegmenter(**{**depth_cfg, "nearest_plane": share})(scene.rgb, scene.depth, scene.K).instances
         assert sum((i.mask & mug).sum() > 0.8 * mug.sum() for i in found) == expect, share
+    # the learned segmenter's input heights come from the same plane choice
+    from perception.instance_seg import table_height
+
+    for share, at in ((0.0, 0.7), (depth_cfg["nearest_plane"], 0.0)):
+        h = table_height(scene.depth, scene.K, nearest_plane=share)
+        assert abs(float(np.nanmedian(h[table_px])) - at) < 0.02, share
 
 
 def test_the_clutter_listing_names_a_floor_fit(segmentation_cfg):

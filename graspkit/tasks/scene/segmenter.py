@@ -25,7 +25,10 @@ TRAINING_KEYS = ("module", "data", "max_epochs", "seed")
 
 
 def _key(learned: dict) -> str:
-    return hashlib.sha1(json.dumps({k: learned.get(k) for k in TRAINING_KEYS}, sort_keys=True, default=str)
+    from datamodules.clutter_renders import DATA_VERSION
+
+    key = {**{k: learned.get(k) for k in TRAINING_KEYS}, "data_version": DATA_VERSION}  # renders or encoding changed: train anew
+    return hashlib.sha1(json.dumps(key, sort_keys=True, default=str)
                         .encode()).hexdigest()[:16]
 
 
