@@ -48,10 +48,14 @@ class ModelSpec:
     is_net = False  # a LightningModule: the datamodule builds its training set; ONNX export
     transductive = False  # its fit also sees the test inputs (never their labels): embedding look-ups
 
+    states: list = dataclasses.field(default_factory=list)  # the protocol states handed out (their resumed time)
+
     def protocol_state(self, key: str = "cv") -> ProtocolState | None:
         if self.state_dir is None:
             return None
-        return ProtocolState(self.state_dir / f"{key}{self.suffix}", self.resume, self.writer, variants=self.variants)
+        state = ProtocolState(self.state_dir / f"{key}{self.suffix}", self.resume, self.writer, variants=self.variants)
+        self.states.append(state)
+        return state
 
     def variant_predictions(self, variant: str) -> "ModelSpec":
         """The same model whose protocol reads back its splits' predictions as `variant` (nothing is trained)."""

@@ -9,6 +9,7 @@ Lightning estimator checkpoints the split it trains (its `checkpoint_dir` parame
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -62,6 +63,7 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
     if saved is not None:  # resume: this split finished before the run was stopped
         saved.pop("test", None)
         return SplitOutputs(split, saved)
+    started = time.perf_counter()
     est = make_estimator(k)
     if state is not None and "checkpoint_dir" in (est.get_params(deep=False) if hasattr(est, "get_params") else {}):
         est.set_params(checkpoint_dir=state.checkpoint_dir(k), curve_dir=state.curve_dir(k))  # a net: resumable splits
@@ -72,9 +74,9 @@ def _run_split(k, split, make_estimator, X, y, predict_split, transductive_input
     outputs = _predict(est, X, split, predict_split, predict_train)
     for name, twin in (state.variants if state is not None else {}).items():  # saved first: a saved split has its twins
         with est.variant(name, X[split.train]):
-            twin.save(k, test=split.test, **_predict(est, X, split, predict_split, predict_train))
-    if state is not None:
-        state.save(k, test=split.test, **outputs)
+            twin.save(k, test=split.test, seconds=0.0, **_predict(est, X, split, predict_split, predict_train))
+    if state is not None:  # with its time, so a resumed run's protocol time counts the splits it read back
+        state.save(k, test=split.test, seconds=time.perf_counter() - started, **outputs)
     return SplitOutputs(split, outputs)
 
 

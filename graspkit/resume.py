@@ -35,6 +35,8 @@ class ProtocolState:
         if writer and not resume and self.folder.exists():
             shutil.rmtree(self.folder)  # a fresh run never mixes in another run's splits
         self.completed = self._scan() if resume else {}
+        self.resumed_seconds = 0.0  # the saved splits' own fit-and-predict times, as they are read back
+        self.untimed = 0  # saved splits from before their time was kept
 
     def _scan(self) -> dict[int, Path]:
         done = {}
@@ -55,6 +57,10 @@ class ProtocolState:
             arrays = {key: z[key] for key in z.files}
         if test is not None and not np.array_equal(arrays.get("test"), np.asarray(test)):
             return None
+        if "seconds" in arrays:
+            self.resumed_seconds += float(arrays.pop("seconds"))
+        else:
+            self.untimed += 1
         return arrays
 
     def checkpoint_dir(self, k: int) -> Path:

@@ -123,9 +123,11 @@ def _train(cfg: DictConfig, output_dir: Path, rank: int) -> float:
         figures = task.evaluate(again, datamodule, output_dir / variant, model.name)
         metrics.update({f"{variant}/{k}": v for k, v in figures.items()})
     # Wall times go to timing.json: metrics.json is the same for two runs with one seed.
-    seconds = time.perf_counter() - started
+    # a resumed run: the splits it read back count with their own times (saved splits from
+    # before those were kept: the stopped run's timing.json, if it finished)
+    seconds = time.perf_counter() - started + sum(s.resumed_seconds for s in model.states)
     previous = output_dir / "timing.json"
-    if cfg.get("resume", False) and previous.is_file():  # a finished run resumed: its splits' time counts
+    if any(s.untimed for s in model.states) and previous.is_file():
         seconds += float(json.loads(previous.read_text()).get("time/cv_seconds", 0.0))
     timing = {"time/cv_seconds": round(seconds, 3)}
     name = cfg.get("optimized_metric")

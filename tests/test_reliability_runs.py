@@ -55,7 +55,22 @@ def test_run_killed_mid_training_resumes_to_the_same_metrics(uninterrupted, tmp_
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     assert _metrics(tmp_path) == _metrics(uninterrupted)
     np.testing.assert_array_equal(np.load(tmp_path / "cv_predictions.npy"), np.load(uninterrupted / "cv_predictions.npy"))
-    assert "time/cv_seconds" in json.loads((tmp_path / "timing.json").read_text())
+    # the protocol time counts the split the killed run finished, as that split took it
+    with np.load(tmp_path / "protocol_state" / "cv" / "split_000.npz") as z:
+        first = float(z["seconds"])
+    assert 0 < first <= json.loads((tmp_path / "timing.json").read_text())["time/cv_seconds"]
+
+
+def test_a_resumed_protocol_counts_the_time_of_the_splits_it_reads_back(tmp_path):
+    from graspkit.resume import ProtocolState
+
+    test = np.arange(3)
+    ProtocolState(tmp_path, resume=False).save(0, test=test, seconds=2.5, pred=np.ones(3))
+    np.savez(tmp_path / "split_001.npz", test=test, pred=np.zeros(3))  # saved before split times were kept
+    state = ProtocolState(tmp_path, resume=True)
+    assert sorted(state.load(0, test)) == ["pred", "test"]
+    assert state.load(1, test) is not None
+    assert state.resumed_seconds == 2.5 and state.untimed == 1
 
 
 @pytest.mark.slow
