@@ -2,9 +2,9 @@
 (perception/clutter.py with its RandomizeConfig; the sensor models and distractor kinds held out
 for evaluation are not drawn here). Each scene is encoded once (perception/instance_seg.py:
 the same input predict builds) and cached under `cache_dir` by its settings, so a second run
-with the same settings renders nothing. Training samples are random crops with random flips
-(the offsets' signs flip with them); validation scenes (other seeds, the same train meshes)
-are whole images."""
+with the same settings renders nothing. Training samples are random crops (`crop: null`: the
+whole images) with random flips (the offsets' signs flip with them); validation scenes (other
+seeds, the same train meshes) are whole images."""
 
 from __future__ import annotations
 
@@ -77,11 +77,12 @@ class _Crops(Dataset):
 class ClutterRenderData(L.LightningDataModule):
     def __init__(self, meshes_dir: str, scenes: int = 480, val_scenes: int = 32, seed: int = 0, test_every: int = 4,
                  sensors: tuple = ("calibrated", "structured_light"), distractors: tuple = ("wall", "gripper", "hanging", "bin", "kuka"),
-                 plain_share: float = 0.25, inputs: str = "rgbd", stride: int = 2, crop: tuple = (192, 256),
+                 plain_share: float = 0.25, inputs: str = "rgbd", stride: int = 2, crop: tuple | None = (192, 256),
                  batch_size: int = 8, n_jobs: int = 2, cache_dir: str = ".cache/clutter_renders", name: str = "clutter_renders"):
         super().__init__()
         self.meshes_dir, self.scenes, self.val_scenes, self.seed = str(meshes_dir), int(scenes), int(val_scenes), int(seed)
-        self.test_every, self.inputs, self.stride, self.crop = int(test_every), inputs, int(stride), tuple(crop)
+        self.test_every, self.inputs, self.stride = int(test_every), inputs, int(stride)
+        self.crop = tuple(crop) if crop else None  # None: whole images
         self.plain_share, self.batch_size, self.n_jobs, self.name = float(plain_share), int(batch_size), int(n_jobs), name
         self.cache_dir = Path(cache_dir)
         from perception.clutter import RandomizeConfig
@@ -142,9 +143,10 @@ class ClutterRenderData(L.LightningDataModule):
         val_seeds = [self.seed * 100_000 + 90_000 + k for k in range(self.val_scenes)]
         self.train_x, self.train_y = self._cached("train", train_seeds, [bool(b) for b in rng.random(self.scenes) < self.plain_share])
         self.val_x, self.val_y = self._cached("val", val_seeds, [k % 4 == 0 for k in range(self.val_scenes)])
-        if self.train_x.shape[2] < self.crop[0] or self.train_x.shape[3] < self.crop[1]:
-            raise GraspkitError(f"segmenter crop {self.crop} is larger than the encoded renders {self.train_x.shape[2:]}")
-        self._train = _Crops(self.train_x, self.train_y, self.crop, self.seed)
+        crop = self.crop or tuple(self.train_x.shape[2:])
+        if self.train_x.shape[2] < crop[0] or self.train_x.shape[3] < crop[1]:
+            raise GraspkitError(f"segmenter crop {crop} is larger than the encoded renders {self.train_x.shape[2:]}")
+        self._train = _Crops(self.train_x, self.train_y, crop, self.seed)
 
     def train_dataloader(self):
         return shuffled_loader(self._train, self.batch_size, self.seed)

@@ -148,5 +148,11 @@ def test_renders_are_cached_by_their_settings(tmp_path, monkeypatch):
         ClutterRenderData(**{**kw, "seed": 1}).setup()
     x, y = first._train[0]
     assert x.shape == (6, 64, 64) and y.shape == (4, 64, 64)
+    whole = ClutterRenderData(**{**kw, "crop": None})  # whole images, from the same cache
+    whole.setup()
+    x, y = whole._train[1]
+    assert x.shape == (6, 240, 320) and y.shape == (4, 240, 320)
+    image = whole.train_x[1][0].astype(np.float32)  # the height channel, flipped or not: the whole image
+    assert any(np.array_equal(x[0].numpy(), image[::r, ::c]) for r in (1, -1) for c in (1, -1))
     with pytest.raises(GraspkitError, match="unknown"):
         ClutterRenderData(**{**kw, "distractors": ("wall", "robot")}).setup()
