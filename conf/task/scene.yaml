@@ -69,7 +69,7 @@ runner:
       workspace: true  # its objects also pass the depth section's table tests (footprint, border)
       cache_dir: ${paths.root_dir}/.cache/segmenter
       seed: ${seed}
-      max_epochs: 20
+      max_epochs: 25  # with the 2,000 whole images below at stride 4: about 1 h on 2 threads (docs/experiments/scene.md)
       progress: true
       module:
         _target_: models.instance_seg.InstanceSegModule
@@ -82,7 +82,7 @@ runner:
       data:
         _target_: datamodules.clutter_renders.ClutterRenderData
         meshes_dir: ${paths.data_dir}/ycb_meshes
-        scenes: 480  # randomized renders of the train meshes
+        scenes: 2000  # randomized renders of the train meshes
         val_scenes: 32
         seed: ${seed}
         # what the renders draw from; the held-out sensors and distractors (clutter.heldout) never appear
@@ -90,8 +90,8 @@ runner:
         distractors: [wall, gripper, hanging, bin, kuka]
         plain_share: 0.25  # share of scenes from the calibrated renderer without randomization
         inputs: depth  # depth: the depth channels only (what transfers across rigs); rgbd: and RGB
-        stride: 2  # the net sees the capture at half resolution
-        crop: [160, 224]
+        stride: 4  # the net sees the capture at a quarter of its resolution (160 x 120 of 640 x 480)
+        crop: null  # whole images (random flips); [h, w]: random crops of that size
         batch_size: 8
         n_jobs: 2
         cache_dir: ${paths.root_dir}/.cache/clutter_renders
