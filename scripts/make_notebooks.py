@@ -114,7 +114,7 @@ for capture in ['red_mug', 'blue_mug', 'green_bowl']:
     found = json.loads(predict(export, '--image', ROOT / f'data/rgbd_tabletop/{capture}.npz', '--out', tmp / capture, '--json').stdout)
     print(capture, [(o['label'], round(o['score'], 2)) for o in found])"""),
         new_markdown_cell("""## Cluttered tables
-The depth rules as configured (table workspace, touching objects split at depth steps, creases and colour edges) and the learned segmenter on rendered tables of held-out YCB meshes (calibrated and with held-out sensors and distractors), scored with the UOIS metrics and failure counts; every real `rgbd_tabletop` capture; and open-set rejection of classes the crop classifier never saw.
+The depth rules as configured (table workspace, touching objects split at depth steps and normal creases, whatever their colours) and the learned segmenter on rendered tables of held-out YCB meshes (calibrated and with held-out sensors and distractors), scored with the UOIS metrics and failure counts; every real `rgbd_tabletop` capture; and open-set rejection of classes the crop classifier never saw.
 
 Full experiment: `python train.py experiment=scene_clutter hydra.run.dir=logs/scene_clutter_v3`."""),
         new_code_cell("""import os
