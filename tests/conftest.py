@@ -54,3 +54,17 @@ def pytest_report_header(config):
     from graspkit.environment import reference_line
 
     return reference_line()
+
+
+@pytest.fixture(scope="module")
+def segmentation_cfg():
+    """The scene task's segmentation section, as the composed config gives it."""
+    import graspkit.config  # noqa: F401  (resolvers: the learned segmenter's cache paths)
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    from tests.helpers import ROOT
+
+    with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
+        cfg = compose("train", overrides=["task=scene"])
+    return OmegaConf.to_container(cfg.task.runner.segmentation, resolve=True)
