@@ -29,10 +29,14 @@ def main() -> None:
     from graspkit.environment import matmul_gflops
     from perception.instance_seg import INPUTS
 
-    if len(sys.argv) not in (3, 4):
-        sys.exit("usage: segmenter_training_speed.py SCENES STRIDE [CROP_H,CROP_W]")
-    scenes, stride = int(sys.argv[1]), int(sys.argv[2])
-    crop = [int(v) for v in sys.argv[3].split(",")] if len(sys.argv) == 4 else None
+    usage = "usage: segmenter_training_speed.py SCENES STRIDE [CROP_H,CROP_W] (whole numbers)"
+    try:
+        scenes, stride = int(sys.argv[1]), int(sys.argv[2])
+        crop = [int(v) for v in sys.argv[3].split(",")] if len(sys.argv) == 4 else None
+    except (IndexError, ValueError):
+        sys.exit(usage)
+    if len(sys.argv) > 4 or scenes < 1 or stride < 1 or (crop is not None and len(crop) != 2):
+        sys.exit(usage)
     learned = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["learned"]
     with tempfile.TemporaryDirectory() as cache:
         data = {**learned["data"], "meshes_dir": str(ROOT / "data" / "ycb_meshes"), "seed": 0, "scenes": scenes,

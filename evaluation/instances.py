@@ -105,6 +105,27 @@ def average(scores: list[InstanceScores]) -> dict:
 FAILURES = ("robot_kept", "off_table_kept", "splits", "merges", "missed_flat")
 
 
+def kept_kind(mask: np.ndarray, surface: np.ndarray, surfaces: dict | None = None) -> str | None:
+    """"robot" if most of a predicted object is robot (a hanging gripper or arm), "off_table" if
+    most of it is what stands beyond the table or the floor, else None. `surface` is the render's
+    per-pixel kind (perception.clutter.SURFACES)."""
+    from perception.clutter import SURFACES
+
+    s = surfaces or SURFACES
+    area = int(mask.sum())
+    kinds = np.bincount(surface[mask], minlength=max(s.values()) + 1)
+    if kinds[s["robot"]] > area / 2:
+        return "robot"
+    if kinds[s["structure"]] + kinds[s["floor"]] > area / 2:
+        return "off_table"
+    return None
+
+
+def best_iou(masks: list[np.ndarray], true: np.ndarray) -> float:
+    """The IoU of the prediction that best matches one true object (0 without predictions)."""
+    return max((float((m & true).sum() / (m | true).sum()) for m in masks), default=0.0)
+
+
 def failures(pred, labels: np.ndarray, surface: np.ndarray, heights: list[float], flat: float = 0.015,
              surfaces: dict | None = None) -> dict:
     """Counts of one scene's failure kinds (the clutter issue's list): predicted objects that
@@ -123,12 +144,9 @@ def failures(pred, labels: np.ndarray, surface: np.ndarray, heights: list[float]
     out = dict.fromkeys(FAILURES, 0)
     inter = np.array([[int((m & t).sum()) for t in true] for m in masks]).reshape(len(masks), len(true))
     for i, m in enumerate(masks):
-        area = int(m.sum())
-        kinds = np.bincount(surface[m], minlength=max(s.values()) + 1)
-        if kinds[s["robot"]] > area / 2:
-            out["robot_kept"] += 1
-        elif kinds[s["structure"]] + kinds[s["floor"]] > area / 2:
-            out["off_table_kept"] += 1
+        kind = kept_kind(m, surface, s)
+        if kind is not None:
+            out[f"{kind}_kept"] += 1
         if len(true) and (inter[i] >= 0.25 * np.array([t.sum() for t in true])).sum() >= 2:
             out["merges"] += 1
     for j, (k, t) in enumerate(zip(ids, true)):
@@ -136,6 +154,5 @@ def failures(pred, labels: np.ndarray, surface: np.ndarray, heights: list[float]
         parts = [i for i, m in enumerate(masks) if inter[i, j] > 0.5 * m.sum() and inter[i, j] >= 0.1 * size]
         out["splits"] += int(len(parts) >= 2)
         if heights is not None and heights[k - 1] < flat:
-            best = max((inter[i, j] / ((masks[i] | t).sum()) for i in range(len(masks))), default=0.0)
-            out["missed_flat"] += int(best < 0.5)
+            out["missed_flat"] += int(best_iou(masks, t) < 0.5)
     return out

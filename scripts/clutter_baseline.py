@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from evaluation.instances import FAILURES, average, failures, score  # noqa: E402
+from evaluation.instances import FAILURES, average, best_iou, failures, kept_kind, score  # noqa: E402
 from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, mesh_split, render_clutter  # noqa: E402
 from perception.segmentation import DepthSegmenter  # noqa: E402
 
@@ -110,27 +110,19 @@ def explain(rules: DepthSegmenter, masks: list, sc) -> str:
         inliers = np.abs(height) < rules.plane_distance
     fitted = names[int(np.argmax(np.bincount(sc.surface[inliers], minlength=len(SURFACES))))]
     out = [] if fitted == "table" else [f"plane fitted to the {fitted}"]
-    missed = []
-    for k, name in enumerate(sc.objects, start=1):
-        t = sc.labels == k
-        if not t.any():
-            continue
-        best = max((float((m & t).sum() / (m | t).sum()) for m in masks), default=0.0)
-        if best < 0.5:
-            missed.append(f"{name} ({best:.2f})")
+    missed = [f"{name} ({best_iou(masks, sc.labels == k):.2f})" for k, name in enumerate(sc.objects, start=1)
+              if (sc.labels == k).any() and best_iou(masks, sc.labels == k) < 0.5]
     if missed:
         out.append("missed " + ", ".join(missed))
-    for kind, surfaces in (("robot", ("robot",)), ("off-table", ("structure", "floor"))):
+    for kind, label in (("robot", "robot"), ("off_table", "off-table")):
         kept = []
-        for m in masks:
-            share = sum(int((sc.surface[m] == SURFACES[s]).sum()) for s in surfaces) / m.sum()
-            if share > 0.5:
-                h = height[m][np.isfinite(height[m])]
-                up = f", {100 * np.quantile(h, 0.01):.0f}-{100 * np.median(h):.0f} cm up" if h.size else ""
-                border = m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any()
-                kept.append(f"{int(m.sum())} px{up}{', at the border' if border else ''}")
+        for m in (m for m in masks if kept_kind(m, sc.surface) == kind):
+            h = height[m][np.isfinite(height[m])]
+            up = f", {100 * np.quantile(h, 0.01):.0f}-{100 * np.median(h):.0f} cm up" if h.size else ""
+            border = m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any()
+            kept.append(f"{int(m.sum())} px{up}{', at the border' if border else ''}")
         if kept:
-            out.append(f"{kind} kept: " + "; ".join(kept))
+            out.append(f"{label} kept: " + "; ".join(kept))
     return "; ".join(out)
 
 
