@@ -8,7 +8,8 @@ Arguments: the number of scenes (seeds 0..N-1), the meshes (train or test: perce
 mesh_split; settings are chosen on train; `real`: the labelled real captures of rgbd_tabletop; `-randomized`: randomized renders with the training
 sensors and distractors of conf/task/scene.yaml's segmenter data, never the held-out ones),
 then one row per comma-separated list of DepthSegmenter settings ("" = the defaults), or
-`learned:FOLDER[,decode_key=value...]` for a trained segmenter (graspkit.tasks.scene.segmenter).
+`learned:FOLDER[,decode_key=value...][,rules=True]` for a trained segmenter (graspkit.tasks.scene.segmenter;
+rules=True: its objects through the configured table tests, as the scene task runs it).
 `--list` after the rows prints, per scene with a failure, what the table plane fitted, the objects
 missed (best IoU < 0.5) and the robot and off-table parts kept:
 
@@ -24,6 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+from graspkit.errors import GraspkitError, run_cli  # noqa: E402
 from evaluation.instances import FAILURES, average, best_iou, failures, kept_kind, score  # noqa: E402
 from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, mesh_split, render_clutter  # noqa: E402
 from perception.segmentation import DepthSegmenter  # noqa: E402
@@ -32,20 +34,50 @@ from perception.segmentation import DepthSegmenter  # noqa: E402
 def settings(spec: str) -> dict:
     out = {}
     for item in filter(None, spec.split(",")):
-        key, value = item.split("=")
+        key, eq, value = item.partition("=")
+        if not eq or not key:
+            raise GraspkitError(f"setting {item!r} is not key=value")
         if value in ("True", "False", "true", "false"):
             out[key] = value in ("True", "true")
         elif key == "split":
             out[key] = value
         else:
-            out[key] = int(value) if value.isdigit() else float(value)
+            try:
+                out[key] = int(value) if value.isdigit() else float(value)
+            except ValueError:
+                raise GraspkitError(f"setting {key}={value!r} is not a number") from None
     return out
+
+
+def segmenter(spec: str):
+    """A DepthSegmenter with `spec`'s settings, or for `learned:FOLDER[,key=value...]` the trained
+    segmenter with those decode settings (`rules=True`: its objects through the configured depth
+    section's table tests, as the scene task runs it)."""
+    if not spec.startswith("learned:"):
+        try:
+            return DepthSegmenter(**settings(spec))
+        except TypeError as exc:
+            raise GraspkitError(f"bad DepthSegmenter setting in {spec!r} ({exc})") from None
+    from graspkit.tasks.scene.segmenter import load_segmenter
+
+    folder, _, rest = spec.removeprefix("learned:").partition(",")
+    extra = settings(rest)
+    rules = extra.pop("rules", None)
+    seg = load_segmenter(Path(folder), extra)
+    if rules:
+        import yaml
+
+        depth = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["depth"]
+        seg.region = DepthSegmenter(**{**depth, "seed": 0}).restrict
+    return seg
 
 
 def main() -> None:
     args = sys.argv[1:]
     listing = "--list" in args
     args = [a for a in args if a != "--list"]
+    if len(args) < 2 or not args[0].isdigit() or args[1].removesuffix("-randomized") not in ("train", "test", "real"):
+        raise GraspkitError("usage: clutter_baseline.py N {train,test,real}[-randomized] [SETTINGS ...] [--list]")
     n, which, specs = int(args[0]), args[1], args[2:] or [""]
     which, randomized = which.removesuffix("-randomized"), which.endswith("-randomized")
     if which == "real":
@@ -60,20 +92,7 @@ def main() -> None:
         cfg = ClutterConfig(randomize=RandomizeConfig(sensors=tuple(data["sensors"]), distractors=tuple(data["distractors"])))
     scenes = [render_clutter(meshes, cfg, seed=s) for s in range(n)]
     for spec in specs:
-        if spec.startswith("learned:"):
-            from graspkit.tasks.scene.segmenter import load_segmenter
-
-            folder, _, rest = spec.removeprefix("learned:").partition(",")
-            extra = settings(rest)
-            rules = extra.pop("rules", None)  # rules=True: through the depth rules' workspace tests (base settings B)
-            seg = load_segmenter(Path(folder), extra)
-            if rules:
-                import yaml
-
-                depth = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["depth"]
-                seg.region = DepthSegmenter(**{**depth, "seed": 0}).restrict
-        else:
-            seg = DepthSegmenter(**settings(spec))
+        seg = segmenter(spec)
         t = time.perf_counter()
         masks = [[i.mask for i in seg(sc.rgb, sc.depth, sc.K).instances] for sc in scenes]
         ms = 1000 * (time.perf_counter() - t) / n
@@ -139,7 +158,7 @@ def real(specs: list[str]) -> None:
     caps = [(read_rgbd(p), read_mask(folder / "masks" / f"{Path(p).stem}_mask.png")) for p in sorted(glob.glob(str(folder / "*.npz")))
             if (folder / "masks" / f"{Path(p).stem}_mask.png").is_file()]
     for spec in specs:
-        seg = DepthSegmenter(**settings(spec))
+        seg = segmenter(spec)
         got = [tabletop_scores([i.mask for i in seg(c["rgb"], c["depth"], c["K"]).instances], m) for c, m in caps]
         ious = np.array([g[0] for g in got])
         print(f"{spec or '(defaults)'}: real captures {len(caps)}: mean IoU {ious.mean():.3f}, min {ious.min():.3f}, "
@@ -147,4 +166,4 @@ def real(specs: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_cli(main)

@@ -69,7 +69,7 @@ runner:
       workspace: true  # its objects also pass the depth section's table tests (footprint, border)
       cache_dir: ${paths.root_dir}/.cache/segmenter
       seed: ${seed}
-      max_epochs: 25  # with the 2,000 whole images below at stride 4: about 1 h on 2 threads (docs/experiments/scene.md)
+      max_epochs: 15  # with the 2,000 whole images below at stride 4: about 35 min on 2 threads (docs/experiments/scene.md)
       progress: true
       module:
         _target_: models.instance_seg.InstanceSegModule
