@@ -3,6 +3,7 @@ graspkit.export and graspkit.quantize both use)."""
 
 from __future__ import annotations
 
+import os
 import warnings
 from pathlib import Path
 
@@ -38,6 +39,9 @@ def onnx_session(folder: Path, artifact: str):
     try:
         options = ort.SessionOptions()
         options.log_severity_level = 3
+        threads = os.environ.get("OMP_NUM_THREADS", "")
+        if threads.isdigit() and int(threads) > 0:  # ONNX Runtime's own pool ignores it (default: one per core)
+            options.intra_op_num_threads = int(threads)
         return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
     except Exception as exc:
         raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None

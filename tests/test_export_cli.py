@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from tests.helpers import assert_one_line_error, compose_train, one_line_error_in_process, run_cli
+from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TEXT = "a round fruit with a thick peel"
 
@@ -101,3 +101,14 @@ def test_bad_runs_and_checkpoints(cnn_run, crop_run, tmp_path):
     one_line_error_in_process(export.main, foreign, "--out", out)
 
     assert not out.exists() and not list(tmp_path.glob("**/deploy.partial"))
+
+
+@pytest.mark.parametrize("threads, expected", [("1", 1), ("3", 3), ("", 0)])
+def test_an_onnx_session_runs_on_omp_num_threads(monkeypatch, threads, expected):
+    """ONNX Runtime sizes its pool by the cores, not OMP_NUM_THREADS: the exports' sessions take
+    the thread count the benchmarks and a robot's launcher set (unset: ONNX Runtime's default, 0)."""
+    from graspkit.export import onnx_session
+
+    monkeypatch.setenv("OMP_NUM_THREADS", threads)
+    session = onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx")
+    assert session.get_session_options().intra_op_num_threads == expected
