@@ -15,7 +15,8 @@ from tqdm.auto import tqdm
 from evaluation.instances import average, score
 from graspkit.errors import GraspkitError
 
-GOALS = {"overlap_f": 0.90, "iou75": 0.85, "spurious": 0.5, "ms": 100}  # the issues' goals (spurious, ms: at most)
+GOALS = {"overlap_f": 0.90, "iou75": 0.85, "spurious": 0.3, "ms": 100,  # the issues' goals (spurious, ms: at most)
+         "real_mean": 0.92, "real_min": 0.80}  # the labelled real captures: mean and every capture's IoU, none spurious
 NAMES = {"depth": "rules (depth)", "learned": "learned (U-Net)", "edge": "the paper's edges"}
 SETS = {"calibrated": "calibrated renders", "heldout": "held-out sensors and distractors"}
 
@@ -262,6 +263,8 @@ def write_table(metrics: dict, path: Path) -> None:
                          f"| {m(seg, 'tabletop', 'spurious'):.0f} in all | | | |")
     lines.append(f"| goal | held-out renders | ≥ {GOALS['overlap_f']} | ≥ {GOALS['iou75']} | ≤ {GOALS['spurious']} | 0 / 0 "
                  f"| | learned ≤ {GOALS['ms']} |")
+    lines.append(f"| goal | the labelled real captures, IoU mean (min) | ≥ {GOALS['real_mean']} (≥ {GOALS['real_min']}) | | "
+                 f"0 in all | | | |")
     if "eval/open_set_acc" in metrics:
         lines += ["", f"Open set: accuracy {metrics['eval/open_set_acc']:.3f} (balanced {metrics['eval/open_set_balanced_acc']:.3f})."]
     path.write_text("\n".join(lines) + "\n")
