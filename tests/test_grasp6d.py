@@ -307,9 +307,10 @@ def _box_urdf(folder, size=(0.05, 0.06, 0.10), mass=0.1):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the committed 8-epoch net's one grasp on the box closes 1 cm under its top "
-                   "and comes away empty (docs/experiments/grasp6d.md); a net that lifts it turns this into a failure "
-                   "that asks for the marker's removal")
+@pytest.mark.xfail(strict=True, reason="the committed net's best grasp on the box comes from above, 5 mm under its "
+                   "top, opened 6.9 cm across the turned 5 x 6 cm box: a finger touches it on the way down and the hand "
+                   "closes on nothing (docs/experiments/grasp6d.md); a net that lifts it turns this into a failure that "
+                   "asks for the marker's removal")
 def test_the_trained_net_lifts_a_single_box(tmp_path):
     """The trained export plans on one box standing on VGN's table (GIGA's side view); its best
     grasp executes with VGN's hand and lifts the box (the lift check, not only VGN's rule)."""
