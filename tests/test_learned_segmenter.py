@@ -156,3 +156,25 @@ def test_renders_are_cached_by_their_settings(tmp_path, monkeypatch):
     assert any(np.array_equal(x[0].numpy(), image[::r, ::c]) for r in (1, -1) for c in (1, -1))
     with pytest.raises(GraspkitError, match="unknown"):
         ClutterRenderData(**{**kw, "distractors": ("wall", "robot")}).setup()
+
+
+def test_train_segmenter_script_reports_a_trained_folder_and_refuses_bad_input_in_one_line(tmp_path):
+    """scripts/train_segmenter.py: a configured trained folder is reported with its validation
+    figures (nothing is trained); a folder without a segmenter and a mistyped override are one line."""
+    import json
+
+    from scripts.train_segmenter import main
+    from tests.helpers import one_line_error_in_process, run_in_process
+
+    key = "task.runner.segmentation.learned.path"
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert "holds no trained segmenter" in one_line_error_in_process(main, f"{key}={empty}")
+    assert "error: " in one_line_error_in_process(main, "task.runner.segmentation.learned.no_such_key=1")
+    trained = tmp_path / "trained"
+    trained.mkdir()
+    (trained / "segmenter.onnx").write_bytes(b"")
+    (trained / "segmenter.json").write_text(json.dumps({"validation": {"val/fg_iou": 0.847}}))
+    proc = run_in_process(main, f"{key}={trained}")
+    assert proc.returncode == 0, proc.stderr
+    assert str(trained) in proc.stdout and '"val/fg_iou": 0.847' in proc.stdout
