@@ -11,7 +11,8 @@ then one row per comma-separated list of DepthSegmenter settings ("" = the defau
 `learned:FOLDER[,decode_key=value...][,rules=True]` for a trained segmenter (graspkit.tasks.scene.segmenter;
 rules=True: its objects through the configured table tests, as the scene task runs it).
 `--list` after the rows prints, per scene with a failure, what the table plane fitted, the objects
-missed (best IoU < 0.5) and the robot and off-table parts kept:
+missed (best IoU < 0.5) and the robot and off-table parts kept (with `real`: per capture the objects
+found, their sizes and the IoU):
 
     python scripts/clutter_baseline.py 48 train-randomized "$B" --list
 """
@@ -58,18 +59,16 @@ def segmenter(spec: str):
             return DepthSegmenter(**settings(spec))
         except TypeError as exc:
             raise GraspkitError(f"bad DepthSegmenter setting in {spec!r} ({exc})") from None
-    from graspkit.tasks.scene.segmenter import load_segmenter
+    import yaml
+
+    from graspkit.tasks.scene.predictor import make_segmenter
 
     folder, _, rest = spec.removeprefix("learned:").partition(",")
-    extra = settings(rest)
-    rules = extra.pop("rules", None)
-    seg = load_segmenter(Path(folder), extra)
-    if rules:
-        import yaml
-
-        depth = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["depth"]
-        seg.region = DepthSegmenter(**{**depth, "seed": 0}).restrict
-    return seg
+    decode = settings(rest)
+    rules = bool(decode.pop("rules", False))
+    depth = yaml.safe_load((ROOT / "conf" / "task" / "scene.yaml").read_text())["runner"]["segmentation"]["depth"]
+    learned = {"path": folder, "decode": decode, "workspace": rules}
+    return make_segmenter({"variant": "learned", "learned": learned, "depth": {**depth, "seed": 0}}, True)
 
 
 def main() -> None:
@@ -81,7 +80,7 @@ def main() -> None:
     n, which, specs = int(args[0]), args[1], args[2:] or [""]
     which, randomized = which.removesuffix("-randomized"), which.endswith("-randomized")
     if which == "real":
-        return real(specs)
+        return real(specs, listing)
     meshes = load_meshes(sorted((ROOT / "data" / "ycb_meshes").glob("*.ply")))
     meshes = {k: meshes[k] for k in mesh_split(meshes)[which]}
     cfg = ClutterConfig()
@@ -145,8 +144,9 @@ def explain(rules: DepthSegmenter, masks: list, sc) -> str:
     return "; ".join(out)
 
 
-def real(specs: list[str]) -> None:
-    """The 10 labelled real captures of data/rgbd_tabletop (one object each): IoU of the best match, spurious objects."""
+def real(specs: list[str], listing: bool = False) -> None:
+    """The 10 labelled real captures of data/rgbd_tabletop (one object each): IoU of the best match,
+    spurious objects; with `listing`, per capture the objects found, their sizes and the IoU."""
     import glob
 
     import numpy as np
@@ -155,14 +155,19 @@ def real(specs: list[str]) -> None:
     from perception.image_io import read_mask, read_rgbd
 
     folder = ROOT / "data" / "rgbd_tabletop"
-    caps = [(read_rgbd(p), read_mask(folder / "masks" / f"{Path(p).stem}_mask.png")) for p in sorted(glob.glob(str(folder / "*.npz")))
-            if (folder / "masks" / f"{Path(p).stem}_mask.png").is_file()]
+    caps = [(Path(p).stem, read_rgbd(p), read_mask(folder / "masks" / f"{Path(p).stem}_mask.png"))
+            for p in sorted(glob.glob(str(folder / "*.npz"))) if (folder / "masks" / f"{Path(p).stem}_mask.png").is_file()]
     for spec in specs:
         seg = segmenter(spec)
-        got = [tabletop_scores([i.mask for i in seg(c["rgb"], c["depth"], c["K"]).instances], m) for c, m in caps]
+        found = [[i.mask for i in seg(c["rgb"], c["depth"], c["K"]).instances] for _, c, _ in caps]
+        got = [tabletop_scores(masks, m) for masks, (_, _, m) in zip(found, caps)]
         ious = np.array([g[0] for g in got])
         print(f"{spec or '(defaults)'}: real captures {len(caps)}: mean IoU {ious.mean():.3f}, min {ious.min():.3f}, "
               f"spurious {sum(g[1] for g in got)}")
+        if listing:
+            for (name, _, m), masks, (iou, spurious) in zip(caps, found, got):
+                sizes = ", ".join(str(int(k.sum())) for k in masks)
+                print(f"  {name}: {len(masks)} found ({sizes} px; labelled {int(m.sum())} px), IoU {iou:.3f}, spurious {spurious}")
 
 
 if __name__ == "__main__":
