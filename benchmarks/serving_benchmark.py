@@ -154,12 +154,12 @@ def onnx_rates(export: Path, seconds: float = 3.0) -> dict:
     import numpy as np
     import onnxruntime as ort
 
+    from graspkit.onnx_io import session_options
+
     meta = json.loads((export / "model.json").read_text())
     if meta.get("format") != "onnx":
         return {}
-    options = ort.SessionOptions()
-    options.log_severity_level = 3
-    session = ort.InferenceSession(str(export / meta["artifact"]), options, providers=["CPUExecutionProvider"])
+    session = ort.InferenceSession(str(export / meta["artifact"]), session_options(), providers=["CPUExecutionProvider"])
     spec = session.get_inputs()[0]
     if "float" not in spec.type:
         return {}

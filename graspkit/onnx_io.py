@@ -30,6 +30,23 @@ def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, ou
     return ONNX_FILE
 
 
+def session_options():
+    """ONNX Runtime session options for graspkit's sessions: OMP_NUM_THREADS intra-op threads
+    (ONNX Runtime's own pool ignores it; default one per core), and no spin-waiting between runs.
+    A spinning pool holds its cores after each run, against the numpy stages and the server's
+    HTTP process: a scene request on 2 threads, 115-132 ms without, 151-197 ms with
+    (docs/experiments/serving.md)."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.log_severity_level = 3
+    threads = os.environ.get("OMP_NUM_THREADS", "")
+    if threads.isdigit() and int(threads) > 0:
+        options.intra_op_num_threads = int(threads)
+    options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    return options
+
+
 def onnx_session(folder: Path, artifact: str):
     import onnxruntime as ort
 
@@ -37,11 +54,6 @@ def onnx_session(folder: Path, artifact: str):
     if not path.is_file():
         raise GraspkitError(f"export is missing {artifact}")
     try:
-        options = ort.SessionOptions()
-        options.log_severity_level = 3
-        threads = os.environ.get("OMP_NUM_THREADS", "")
-        if threads.isdigit() and int(threads) > 0:  # ONNX Runtime's own pool ignores it (default: one per core)
-            options.intra_op_num_threads = int(threads)
-        return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+        return ort.InferenceSession(str(path), session_options(), providers=["CPUExecutionProvider"])
     except Exception as exc:
         raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None

@@ -141,9 +141,9 @@ class OnnxModule:
     def __init__(self, path: Path):
         import onnxruntime as ort
 
-        options = ort.SessionOptions()
-        options.log_severity_level = 3
-        self.session = ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
+        from graspkit.onnx_io import session_options
+
+        self.session = ort.InferenceSession(str(path), session_options(), providers=["CPUExecutionProvider"])
         self.input = self.session.get_inputs()[0].name
 
     def eval(self):

@@ -104,11 +104,13 @@ def test_bad_runs_and_checkpoints(cnn_run, crop_run, tmp_path):
 
 
 @pytest.mark.parametrize("threads, expected", [("1", 1), ("3", 3), ("", 0)])
-def test_an_onnx_session_runs_on_omp_num_threads(monkeypatch, threads, expected):
+def test_an_onnx_session_runs_on_omp_num_threads_and_does_not_spin(monkeypatch, threads, expected):
     """ONNX Runtime sizes its pool by the cores, not OMP_NUM_THREADS: the exports' sessions take
-    the thread count the benchmarks and a robot's launcher set (unset: ONNX Runtime's default, 0)."""
+    the thread count the benchmarks and a robot's launcher set (unset: ONNX Runtime's default, 0),
+    and their threads sleep between runs instead of holding the cores the rest of a request needs."""
     from graspkit.export import onnx_session
 
     monkeypatch.setenv("OMP_NUM_THREADS", threads)
-    session = onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx")
-    assert session.get_session_options().intra_op_num_threads == expected
+    options = onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx").get_session_options()
+    assert options.intra_op_num_threads == expected
+    assert options.get_session_config_entry("session.intra_op.allow_spinning") == "0"

@@ -219,7 +219,7 @@ def test_nearest_pixel_fill_and_growth_match_the_exact_edt_on_a_real_capture():
 
     rng = np.random.default_rng(0)
     labels = ndimage.label(ndimage.binary_opening(rng.random((120, 160)) < 0.3, iterations=1))[0]
-    for distance in (1, 4, 9):
+    for distance in (1, 2.5, 4, 9):
         mine, theirs = expand_labels(labels, distance), skimage_expand(labels, distance)
         np.testing.assert_array_equal(mine > 0, theirs > 0)
         assert (mine == labels)[labels > 0].all()
