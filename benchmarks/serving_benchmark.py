@@ -5,7 +5,8 @@ against one server (requests/s and p95) and the server's peak memory (the sum of
 peak RSS, VmHWM). For the nets, the same figures of the export with `export.quantize=int8`, and
 the ONNX model alone: inputs/s at batch 1 and 8, fp32 and int8 (what batching could gain).
 
-    python benchmarks/serving_benchmark.py [--requests 30] [--cold 5] [--clients 8] [--readme]
+    python benchmarks/serving_benchmark.py [--requests 30] [--cold 5] [--clients 8] [--tasks scene ...]
+                                           [--readme | --overrides KEY=VALUE ...]
 
 Each task's default deep model (text: its default, tf-idf SVM) is exported from a tiny run
 into logs/benchmarks/exports/<task> (and <task>_int8; kept for the next run): latency depends
@@ -34,21 +35,24 @@ TOOL = ROOT / "data" / "caltech101_subset" / "wrench"
 # task -> (model, train overrides beyond the task's smoke ones, input kind, input, goal ms for a warm request)
 TASKS = {
     "text": ("text_svm", [], "text", "a small hand tool with a blade", 20),
-    "scene": ("crop_cnn", ["trainer.max_epochs=1"], "image", str(CAPTURE), 150),
+    "scene": ("crop_cnn", ["trainer.max_epochs=1"], "image", str(CAPTURE), 100),
     "purpose": ("heatmap_cnn", ["trainer.max_epochs=1"], "image", None, 50),
     "shape3d": ("pointnet", ["trainer.max_epochs=1"], "rgbd", str(CAPTURE), 300),
 }
 
 
-def export_for(task: str, int8: bool = False) -> Path:
+def export_for(task: str, int8: bool = False, overrides: tuple[str, ...] = ()) -> Path:
+    import hashlib
+
     from graspkit import registry
 
-    folder = EXPORTS / (f"{task}_int8" if int8 else task)
+    tag = "_" + hashlib.sha1(" ".join(overrides).encode()).hexdigest()[:8] if overrides else ""
+    folder = EXPORTS / (f"{task}_int8{tag}" if int8 else f"{task}{tag}")
     if (folder / "export" / "model.json").is_file():
         return folder / "export"
     model, extra, *_ = TASKS[task]
     smoke = [o for o in registry.get(task).smoke if not o.startswith("data.n_points")]  # PointNet at its own size
-    cmd = [sys.executable, "train.py", f"task={task}", f"model={model}", *smoke, *extra, "logger=none",
+    cmd = [sys.executable, "train.py", f"task={task}", f"model={model}", *smoke, *extra, *overrides, "logger=none",
            f"hydra.run.dir={folder}", f"export.quantize={'int8' if int8 else 'fp32'}"]
     print("exporting:", " ".join(cmd[1:]), flush=True)
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
@@ -182,15 +186,22 @@ def main() -> None:
     ap.add_argument("--clients", type=int, default=8, help="concurrent clients of one server")
     ap.add_argument("--tasks", nargs="+", default=list(TASKS))
     ap.add_argument("--readme", action="store_true")
+    ap.add_argument("--overrides", nargs="+", default=[], metavar="KEY=VALUE",
+                    help="train.py overrides for every export (e.g. model.module.tta_flip=false): what a setting costs")
     args = ap.parse_args()
+    if args.readme and args.overrides:
+        ap.error("--readme writes the default exports' table: give --overrides without it")
+    unknown = sorted(set(args.tasks) - set(TASKS))
+    if unknown:
+        ap.error(f"unknown task(s) {', '.join(unknown)} (one of {', '.join(TASKS)})")
     rows, rates = [], []
     for task in args.tasks:
         model, _, kind, value, goal = TASKS[task]
         value = value or str(sorted(TOOL.glob("*.jpg"))[0])
-        fp32 = export_for(task)
+        fp32 = export_for(task, overrides=tuple(args.overrides))
         variants = [("fp32", fp32)]
         if json.loads((fp32 / "model.json").read_text()).get("format") == "onnx":
-            variants.append(("int8", export_for(task, int8=True)))
+            variants.append(("int8", export_for(task, int8=True, overrides=tuple(args.overrides))))
         for precision, export in variants:
             cold = percentiles(cold_cli(export, kind, value, args.cold))
             api = percentiles(warm_api(export, kind, value, args.requests))
@@ -207,7 +218,8 @@ def main() -> None:
                 rates.append((task, model, precision, r))
                 print(f"  ONNX model alone: {r[1]:.1f} inputs/s at batch 1, {r[8]:.1f} at batch 8", flush=True)
     threads = os.environ.get("OMP_NUM_THREADS", "all")
-    head = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py --readme`; "
+    flags = "--overrides " + " ".join(args.overrides) if args.overrides else "--readme"
+    head = [f"Latency, p50 / p95 ms (`OMP_NUM_THREADS={threads} python benchmarks/serving_benchmark.py {flags}`; "
             f"{args.cold} cold, {args.requests} warm calls; {args.clients} clients × {args.requests} requests at once; "
             f"the server's peak RSS, all its processes; {reference_line()}):", "",
             f"| task | model | weights | input | cold CLI | warm API | warm server | {args.clients} clients: req/s, p95 | "

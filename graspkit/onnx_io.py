@@ -32,10 +32,9 @@ def save_onnx(module, example: "torch.Tensor", folder: Path, input_name: str, ou
 
 def session_options():
     """ONNX Runtime session options for graspkit's sessions: OMP_NUM_THREADS intra-op threads
-    (ONNX Runtime's own pool ignores it; default one per core), and no spin-waiting between runs.
-    A spinning pool holds its cores after each run, against the numpy stages and the server's
-    HTTP process: a scene request on 2 threads, 115-132 ms without, 151-197 ms with
-    (docs/experiments/serving.md)."""
+    (ONNX Runtime's own pool ignores it; default one per core), and threads that sleep between
+    runs unless GRASPKIT_ORT_SPIN=1. A spinning pool holds its cores after each run, against the
+    numpy stages and the server's HTTP process (a scene request on 2 threads: serving.md)."""
     import onnxruntime as ort
 
     options = ort.SessionOptions()
@@ -43,7 +42,10 @@ def session_options():
     threads = os.environ.get("OMP_NUM_THREADS", "")
     if threads.isdigit() and int(threads) > 0:
         options.intra_op_num_threads = int(threads)
-    options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    spin = os.environ.get("GRASPKIT_ORT_SPIN", "0")
+    if spin not in ("0", "1"):
+        raise GraspkitError(f"GRASPKIT_ORT_SPIN must be 0 or 1, not {spin!r}")
+    options.add_session_config_entry("session.intra_op.allow_spinning", spin)
     return options
 
 
@@ -53,7 +55,8 @@ def onnx_session(folder: Path, artifact: str):
     path = Path(folder) / artifact
     if not path.is_file():
         raise GraspkitError(f"export is missing {artifact}")
+    options = session_options()
     try:
-        return ort.InferenceSession(str(path), session_options(), providers=["CPUExecutionProvider"])
+        return ort.InferenceSession(str(path), options, providers=["CPUExecutionProvider"])
     except Exception as exc:
         raise GraspkitError(f"{path} is not a valid ONNX model ({' '.join(str(exc).split())[:160]})") from None

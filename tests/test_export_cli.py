@@ -6,6 +6,8 @@ import shutil
 
 import pytest
 
+from graspkit.errors import GraspkitError
+
 from tests.helpers import ROOT, assert_one_line_error, compose_train, one_line_error_in_process, run_cli
 
 TEXT = "a round fruit with a thick peel"
@@ -114,3 +116,14 @@ def test_an_onnx_session_runs_on_omp_num_threads_and_does_not_spin(monkeypatch, 
     options = onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx").get_session_options()
     assert options.intra_op_num_threads == expected
     assert options.get_session_config_entry("session.intra_op.allow_spinning") == "0"
+
+
+def test_onnx_threads_spin_only_when_asked(monkeypatch):
+    from graspkit.export import onnx_session
+
+    monkeypatch.setenv("GRASPKIT_ORT_SPIN", "1")
+    options = onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx").get_session_options()
+    assert options.get_session_config_entry("session.intra_op.allow_spinning") == "1"
+    monkeypatch.setenv("GRASPKIT_ORT_SPIN", "yes")
+    with pytest.raises(GraspkitError, match="GRASPKIT_ORT_SPIN must be 0 or 1, not 'yes'"):
+        onnx_session(ROOT / "data" / "grasp6d" / "export", "model.onnx")
