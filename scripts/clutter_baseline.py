@@ -11,8 +11,9 @@ then one row per comma-separated list of DepthSegmenter settings ("" = the defau
 `learned:FOLDER[,decode_key=value...][,rules=True]` for a trained segmenter (graspkit.tasks.scene.segmenter;
 rules=True: its objects through the configured table tests, as the scene task runs it).
 `--list` after the rows prints, per scene with a failure, what the table plane fitted, the objects
-missed (best IoU < 0.5) and the robot and off-table parts kept (with `real`: per capture the objects
-found, their sizes and the IoU):
+missed (best IoU < 0.5), the robot and off-table parts kept, and the predictions that are a piece of
+an object (under IoU 0.5 with it: the share of it they hold, their heights) (with `real`: per capture
+the objects found, their sizes and the IoU):
 
     python scripts/clutter_baseline.py 48 train-randomized "$B" --list
 """
@@ -141,6 +142,16 @@ def explain(rules: DepthSegmenter, masks: list, sc) -> str:
             kept.append(f"{int(m.sum())} px{up}{', at the border' if border else ''}")
         if kept:
             out.append(f"{label} kept: " + "; ".join(kept))
+    pieces = []  # object pixels in a prediction that matches no object at IoU >= 0.5: a piece of one
+    for m in (m for m in masks if kept_kind(m, sc.surface) is None and best_iou([m], sc.labels > 0) > 0):
+        overlap = [int((m & (sc.labels == k)).sum()) for k in range(1, len(sc.objects) + 1)]
+        k = int(np.argmax(overlap)) + 1
+        if best_iou([m], sc.labels == k) < 0.5:
+            h = height[m][np.isfinite(height[m])]
+            up = f", {100 * np.quantile(h, 0.01):.0f}-{100 * np.median(h):.0f} cm up" if h.size else ""
+            pieces.append(f"{overlap[k - 1] / (sc.labels == k).sum():.2f} of {sc.objects[k - 1]}{up}")
+    if pieces:
+        out.append("pieces: " + "; ".join(pieces))
     return "; ".join(out)
 
 

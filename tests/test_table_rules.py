@@ -180,7 +180,8 @@ def test_the_table_is_the_nearest_large_plane_not_the_floor(segmentation_cfg):
 def test_the_clutter_listing_names_a_floor_fit(segmentation_cfg):
     """scripts/clutter_baseline.py --list on randomized train render 15 (a camera high over a small
     table): without nearest_plane the segmenter's plane is the floor around the table and every
-    object is missed, and the listing says so; with the config's rule it names neither."""
+    object is missed, and the listing says so; with the config's rule it names neither, and it names
+    the piece of the spoon lying flat (under 2 cm) that is all the segmenter found of it."""
     import yaml
 
     from perception.clutter import ClutterConfig, RandomizeConfig, load_meshes, mesh_split, render_clutter
@@ -198,3 +199,4 @@ def test_the_clutter_listing_names_a_floor_fit(segmentation_cfg):
     floor, table = lines.values()
     assert floor.startswith("plane fitted to the floor") and floor.count("(0.00)") >= 5, floor
     assert "plane fitted" not in table and table.count("(0.00)") <= 1, table
+    assert "missed 031_spoon" in table and " of 031_spoon, " in table.partition("pieces: ")[2], table
