@@ -274,6 +274,9 @@ def serve(export_dir: str, host: str = "127.0.0.1", port: int = 8000, max_mb: fl
     from graspkit.registry import get
 
     meta = read_meta(export_dir)  # a bad export fails here, before any worker starts
+    from graspkit.onnx_io import session_options
+
+    session_options()  # a bad GRASPKIT_ORT_SPIN fails here too, not in a worker
     _stoppable()
     spec = get(meta["task"])
     metadata = {"task": meta["task"], "model": meta.get("model"), "inputs": list(spec.inputs),

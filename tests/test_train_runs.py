@@ -249,11 +249,13 @@ def test_graspkit_predict_from_another_folder(svm_run, tmp_path):
 
 
 @pytest.mark.slow
-def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path):
+def test_serve_bad_arguments_are_one_line_errors(svm_run, tmp_path, monkeypatch):
     out, _ = svm_run
     assert_one_line_error(run_cli("-m", "graspkit", "serve", tmp_path / "missing"))  # as a real process
     one_line_error_in_process(graspkit_main, "serve", out / "export", "--port", "70000")
     one_line_error_in_process(graspkit_main, "serve")
+    monkeypatch.setenv("GRASPKIT_ORT_SPIN", "yes")  # before any worker starts
+    assert "GRASPKIT_ORT_SPIN must be 0 or 1" in one_line_error_in_process(graspkit_main, "serve", out / "export")
 
 
 @pytest.mark.slow
