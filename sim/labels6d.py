@@ -53,6 +53,10 @@ class Labels6DConfig:
     # the uniform candidates moved along their approach by U(lo, hi) m (VGN draws a grasp's depth
     # along the surface normal): failures too shallow or too deep, where the sampler puts none
     depth_jitter: tuple = (0.0, 0.0)
+    # antipodal: sim/antipodal.py's candidates (approach along the normal); cone: perception.grasp_candidates'
+    # (approaches in a cone around it), with `near_share` of the grasps near-misses around the best ones
+    sampler: str = "antipodal"
+    near_share: float = 0.0  # cone sampler: share of the executed grasps that are the best ones moved a little
 
     @classmethod
     def from_dict(cls, d: dict | None) -> "Labels6DConfig":
@@ -60,7 +64,13 @@ class Labels6DConfig:
         unknown = sorted(set(d) - set(cls.__dataclass_fields__))
         if unknown:
             raise GraspkitError(f"unknown labels6d setting(s) {unknown} (known: {', '.join(cls.__dataclass_fields__)})")
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        out = cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        if out.sampler not in ("antipodal", "cone"):
+            raise GraspkitError(f"labels6d sampler must be antipodal or cone, not {out.sampler!r}")
+        bad = sorted(set(out.kinds) - set(KINDS))
+        if bad:
+            raise GraspkitError(f"unknown labels6d scene kind(s) {bad} (known: {', '.join(KINDS)})")
+        return out
 
 
 def shard_seeds(shard: int, lc: Labels6DConfig, seed: int) -> list[int]:
@@ -97,11 +107,11 @@ def render_view(posed: list, cfg: SimConfig, view: str, noise_seed: list[int]):
 
 def posed_from_record(scene: dict, sets: dict) -> list:
     """(uid, name, world vertices, triangles) of a scene record's objects (World.posed_meshes' form)."""
-    assets = sets[scene["kind"]]
+    assets = sets[OBJECT_SET[scene["kind"]]]
     out = []
     for k, o in enumerate(scene["objects"]):
         if o["name"] not in assets:
-            raise GraspkitError(f"scene {scene['seed']}: object {o['name']!r} is not in VGN's {scene['kind']}/train set")
+            raise GraspkitError(f"scene {scene['seed']}: object {o['name']!r} is not in VGN's {OBJECT_SET[scene['kind']]}/train set")
         a = assets[o["name"]]
         T = np.asarray(o["T_world_mesh"], float)
         out.append((k + 1, a.name, (a.vertices * float(o["scale"])) @ T[:3, :3].T + T[:3, 3], a.triangles))
@@ -130,20 +140,29 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
     n = int(min(rng.poisson(lc.poisson) + 1, lc.max_objects))
     view = str(lc.views[int(rng.integers(len(lc.views)))])
     noise_seed = [int(seed), 23]
+    if kind in SINGLE:  # one object, placed as packed scenes place theirs (upright, at rest)
+        n = 1
+        if kind == "single_true":  # at the mesh's own size
+            from dataclasses import replace
+
+            cfg = replace(cfg, protocol=replace(cfg.protocol, packed_scale=(1.0, 1.0)))
     world, hand = _world(cfg)
     timings = {}
     try:
         t0 = time.perf_counter()
-        info = world.generate(kind, sets[kind], n, seed)
+        info = world.generate("pile" if kind == "pile" else "packed", sets[OBJECT_SET[kind]], n, seed)
         objects = [{"name": b.name, "scale": float(b.scale), "T_world_mesh": _pose_list(world.pose(uid))}
                    for uid, b in world.bodies.items()]
         t1 = time.perf_counter()
         obs = render_view(world.posed_meshes(), cfg, view, noise_seed)
-        sampler = AntipodalPlanner(AntipodalConfig(points=lc.points, checked=10 ** 9, keep=10 ** 9))
-        o3d_obs = Observation3D(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), sampler.cfg)
         grid = None if grid_resolution is None else observation_grid(obs.depth, obs.K, obs.T_world_camera, grid_resolution)
-        cands = sampler.candidates(o3d_obs, rng)
-        chosen = pick_candidates(cands, o3d_obs, sampler, lc, rng)
+        if lc.sampler == "cone":
+            chosen = pick_cone(obs, lc, rng)
+        else:
+            sampler = AntipodalPlanner(AntipodalConfig(points=lc.points, checked=10 ** 9, keep=10 ** 9))
+            o3d_obs = Observation3D(SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera), sampler.cfg)
+            cands = sampler.candidates(o3d_obs, rng)
+            chosen = pick_candidates(cands, o3d_obs, sampler, lc, rng)
         t2 = time.perf_counter()
         state = world.save_state()
         grasps = []
@@ -152,6 +171,7 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
             grasps.append({"T_world_grasp": _pose_list(T), "width": round(float(width), 5), "score": round(float(score), 4),
                            "source": source, "success": bool(out.success), "cause": out.cause,
                            "lifted": bool(out.lift_check) if out.lift_check is not None else False,
+                           "contact": None if out.contact_on_approach is None else bool(out.contact_on_approach),
                            "object": out.object})
             world.restore_state(state)
         t3 = time.perf_counter()
@@ -187,14 +207,49 @@ def pick_candidates(cands: list, obs, sampler, lc: Labels6DConfig, rng) -> list:
     return best + uniform
 
 
+def pick_cone(obs, lc: Labels6DConfig, rng) -> list:
+    """The cone sampler's grasps to execute: `best_share` the best collision-free candidates by
+    the geometric score, `near_share` near-misses (a best one moved by up to 1 cm and turned by up
+    to 15 degrees), the rest uniform over every candidate, collisions included (hard negatives),
+    moved along their approach by `depth_jitter`."""
+    from scipy.spatial.transform import Rotation
+
+    from perception.grasp_candidates import CandidateConfig, ViewVolume, sample, sweep_states
+
+    vol = ViewVolume([(obs.depth, obs.K, obs.T_world_camera)], CandidateConfig(candidates=lc.points * 8))
+    cand = sample(vol, rng)
+    if not len(cand):
+        return []
+    free = np.flatnonzero(~sweep_states(vol, cand.T).collides)
+    best = free[np.argsort(-cand.score[free], kind="stable")][: int(round(lc.best_share * lc.candidates))]
+    out = [("best", (float(cand.score[i]), cand.T[i], float(cand.width[i]))) for i in best]
+    n_near = int(round(lc.near_share * lc.candidates)) if len(best) else 0
+    for i in rng.choice(best, size=n_near) if n_near else []:
+        T = np.array(cand.T[i])
+        T[:3, :3] = Rotation.from_rotvec(rng.normal(0.0, 1.0, 3) * np.radians(15) / 1.7).as_matrix() @ T[:3, :3]
+        T[:3, 3] += rng.uniform(-0.01, 0.01, 3)
+        out.append(("near", (float(cand.score[i]), T, float(cand.width[i]))))
+    rest = np.setdiff1d(np.arange(len(cand)), best)
+    k = min(lc.candidates - len(out), len(rest))
+    lo, hi = (float(v) for v in lc.depth_jitter)
+    for i in rng.choice(rest, size=k, replace=False) if k > 0 else []:
+        T = cand.T[i] if hi <= lo else _along_approach(cand.T[i], rng.uniform(lo, hi))
+        out.append(("uniform", (float(cand.score[i]), T, float(cand.width[i]))))
+    return out
+
+
 def _along_approach(T: np.ndarray, d: float) -> np.ndarray:
     out = np.array(T, float)
     out[:3, 3] += d * out[:3, 2]
     return out
 
 
-KINDS = ("pile", "packed")
-SOURCES = ("best", "uniform")
+# scene kinds: VGN's pile and packed; one object of the packed train set at VGN's packed scale, or
+# one of the pile train set at its mesh's own size (true scale)
+KINDS = ("pile", "packed", "single", "single_true")
+SINGLE = ("single", "single_true")
+OBJECT_SET = {"pile": "pile", "packed": "packed", "single": "packed", "single_true": "pile"}
+SOURCES = ("best", "uniform", "near")
 
 
 def pack(scenes: list[dict], names: list[str]) -> dict:
@@ -230,6 +285,8 @@ def pack(scenes: list[dict], names: list[str]) -> dict:
         "grasp_success": np.array([g["success"] for _, g in grasps], bool),
         "grasp_lifted": np.array([g["lifted"] for _, g in grasps], bool),
         "grasp_cause": np.array([CAUSES.index(g["cause"]) for _, g in grasps], np.int8),
+        # the hand stopped at a contact on its approach: 1, 0, or -1 where the record does not say
+        "grasp_contact": np.array([-1 if g.get("contact") is None else int(g["contact"]) for _, g in grasps], np.int8),
     }
 
 
@@ -247,6 +304,7 @@ def unpack(arrays: dict, names: list[str]) -> list[dict]:
     for k, i, sc, T in zip(arrays["object_scene"], arrays["object_name"], arrays["object_scale"], arrays["object_T"]):
         scenes[k]["objects"].append({"name": names[i], "scale": float(sc), "T_world_mesh": T.tolist()})
     q = arrays["grasp_quaternion"]
+    contact = arrays.get("grasp_contact")  # older shards do not record it
     R = Rotation.from_quat(q.astype(float)).as_matrix() if len(q) else np.zeros((0, 3, 3))
     for j, k in enumerate(arrays["grasp_scene"]):
         T = np.eye(4)
@@ -254,7 +312,8 @@ def unpack(arrays: dict, names: list[str]) -> list[dict]:
         scenes[k]["grasps"].append({"T_world_grasp": T.tolist(), "width": float(arrays["grasp_width"][j]),
                                     "score": float(arrays["grasp_score"][j]), "source": SOURCES[arrays["grasp_source"][j]],
                                     "success": bool(arrays["grasp_success"][j]), "lifted": bool(arrays["grasp_lifted"][j]),
-                                    "cause": CAUSES[arrays["grasp_cause"][j]]})
+                                    "cause": CAUSES[arrays["grasp_cause"][j]],
+                                    "contact": None if contact is None or contact[j] < 0 else bool(contact[j])})
     return scenes
 
 
