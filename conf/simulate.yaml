@@ -25,7 +25,10 @@ planners:
   grasp_unet_simpre: ${paths.log_dir}/sim_exports/grasp_unet_simpre/export  # RGB sim pre-training, then Cornell
   random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
   vgn: ${paths.data_dir}/grasp6d/export  # the volumetric grasp net, trained (python train.py experiment=paper_grasp6d; data/grasp6d/PROVENANCE.md)
-decode: {}  # a grasp6d export's grasp selection for this run (perception.grasp6d.DecodeConfig fields, e.g. +decode.threshold=0.8); else its model.json's
+  scorer: ${paths.data_dir}/grasp6d/scorer_export  # the learned grasp scorer over sampled candidates (python train.py experiment=grasp6d_scorer)
+# a grasp6d export's grasp selection for this run (perception.grasp6d.DecodeConfig fields, e.g. +decode.threshold=0.8;
+# a scorer export's planner settings: +decode.threshold=0.6 +decode.rule=strict); else its model.json's
+decode: {}
 scene: pile  # pile | packed | single (each mesh alone, `poses` random poses, one attempt each)
 rounds: 10  # rounds of clutter removal (pile, packed)
 objects: 5  # objects per round

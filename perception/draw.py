@@ -111,18 +111,32 @@ def draw_grasps(rgb: np.ndarray, grasps: np.ndarray, truth: np.ndarray | None, p
     return Path(path)
 
 
-def draw_grasps_6d(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, grasps: list[dict], path: Path) -> Path:
+def draw_grasps_6d(depth: np.ndarray, K: np.ndarray, T_world_camera: np.ndarray, grasps: list[dict], path: Path,
+                   candidates=None, scores=None) -> Path:
     """A depth view (near: warm, far: cool; no reading: black) with each 6-DoF grasp projected: its
-    two fingers, the palm line between them and the approach 5 cm back (best: green, others: orange)."""
+    two fingers, the palm line between them and the approach 5 cm back (best: green, others: orange).
+    With `candidates` (N, 3 world points) and their `scores` in [0, 1]: the depth in grey, each
+    candidate a dot from red (0) to green (1) under the grasps."""
     import cv2
 
     d = np.asarray(depth, np.float32)
     ok = np.isfinite(d)
     lo, hi = (np.percentile(d[ok], [2, 98]) if ok.any() else (0.0, 1.0))
     norm = np.clip((hi - np.nan_to_num(d, nan=hi)) / max(hi - lo, 1e-6), 0, 1)
-    img = cv2.applyColorMap((255 * norm).astype(np.uint8), cv2.COLORMAP_TURBO)
+    grey = candidates is not None
+    img = cv2.cvtColor((80 + 150 * norm).astype(np.uint8), cv2.COLOR_GRAY2BGR) if grey else \
+        cv2.applyColorMap((255 * norm).astype(np.uint8), cv2.COLORMAP_TURBO)
     img[~ok] = 0
     T_cw = np.linalg.inv(np.asarray(T_world_camera, float))
+    if grey:
+        order = np.argsort(np.asarray(scores, float))  # the best drawn last, on top
+        for i in order:
+            q = T_cw[:3, :3] @ np.asarray(candidates[i], float) + T_cw[:3, 3]
+            if q[2] <= 1e-6:
+                continue
+            uv = (np.asarray(K, float) @ q)[:2] / q[2]
+            s = float(np.clip(scores[i], 0.0, 1.0))
+            cv2.circle(img, (int(round(uv[0])), int(round(uv[1]))), 2, (40, int(220 * s), int(220 * (1 - s))), -1)
 
     def px(p):
         q = T_cw[:3, :3] @ p + T_cw[:3, 3]

@@ -344,13 +344,31 @@ def to_world(T: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.asarray(q, float) @ T[:3, :3].T + T[:3, 3]
 
 
-def _pick(idx: np.ndarray, k: int, rng) -> tuple[np.ndarray, np.ndarray]:
-    """k of idx (all of them first, then drawn again to fill), and the mask of the slots filled."""
-    if not len(idx):
-        return np.zeros(k, int), np.zeros(k, bool)
-    if len(idx) >= k:
-        return rng.choice(idx, size=k, replace=False), np.ones(k, bool)
-    return np.concatenate([idx, rng.choice(idx, size=k - len(idx))]), np.ones(k, bool)
+def _keys(seeds: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """Pseudo-random uint64 keys of (candidate seed pair, point id): a splitmix64 hash, so which points
+    fill a candidate's slots depends on its seeds and the points alone, not on an order or a stream."""
+    with np.errstate(over="ignore"):
+        z = (seeds[:, :1].astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15) + seeds[:, 1:2].astype(np.uint64)
+             * np.uint64(0xBF58476D1CE4E5B9) + ids.astype(np.uint64) * np.uint64(0x94D049BB133111EB))
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        return z ^ (z >> np.uint64(31))
+
+
+def _choose(ok: np.ndarray, keys: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per row, the columns of the k smallest keys among those `ok` (sorted by key), and which slots hold one."""
+    keys = np.where(ok, keys, np.iinfo(np.uint64).max)
+    k_eff = min(k, keys.shape[1])
+    part = np.argpartition(keys, k_eff - 1, axis=1)[:, :k_eff] if k_eff < keys.shape[1] else \
+        np.tile(np.arange(keys.shape[1]), (len(keys), 1))
+    order = np.argsort(np.take_along_axis(keys, part, 1), axis=1, kind="stable")
+    cols = np.take_along_axis(part, order, 1)
+    filled = np.take_along_axis(ok, cols, 1)
+    if k_eff < k:
+        pad = k - k_eff
+        cols = np.concatenate([cols, np.zeros((len(cols), pad), cols.dtype)], 1)
+        filled = np.concatenate([filled, np.zeros((len(cols), pad), bool)], 1)
+    return cols, filled
 
 
 @dataclass
@@ -363,40 +381,43 @@ class Crops:
     globals: np.ndarray
 
 
-def crops(vol: ViewVolume, cand: Candidates, seeds, sweep: Sweep | None = None) -> Crops:
-    """The scorer's inputs for candidates (module docstring). `seeds`: one integer sequence per
-    candidate (e.g. [scene seed, grasp index]) seeding which points fill its fixed slots."""
+def crops(vol: ViewVolume, cand: Candidates, seeds, sweep: Sweep | None = None, nearest: int = 512) -> Crops:
+    """The scorer's inputs for candidates (module docstring). `seeds`: two integers per candidate
+    (e.g. [scene seed, grasp index]) choosing which points fill its fixed slots (`_keys`): the
+    `nearest` cloud points to the pad middle that lie in the crop box, and the swept hand points in
+    unknown voxels."""
     cfg = vol.cfg
     C, S, U = len(cand), int(cfg.surface_points), int(cfg.unknown_points)
+    seeds = np.asarray(seeds, np.int64).reshape(C, 2)
     sweep = sweep or sweep_states(vol, cand.T)
     pts_out = np.zeros((C, S + U, len(POINT_CHANNELS)), np.float32)
     mask = np.zeros((C, S + U), np.float32)
     glob = np.zeros((C, len(GLOBAL_CHANNELS)), np.float32)
+    if not C:
+        return Crops(pts_out, mask, glob)
     hand = _hand(cfg)
     lo, hi = np.array([b[0] for b in CROP]), np.array([b[1] for b in CROP])
     radius = float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
-    near = vol.tree.query_ball_point(cand.T[:, :3, 3], radius) if C and len(vol.points) else [[] for _ in range(C)]
-    for c in range(C):
-        T = cand.T[c]
-        rng = np.random.default_rng([int(v) for v in seeds[c]])
-        nb = np.asarray(near[c], int)
-        if len(nb):
-            nb = np.sort(nb)  # the tree's order is not part of the record: the draw below must not depend on it
-            q = to_gripper(T, vol.points[nb])
-            inside = np.all((q >= lo) & (q <= hi), axis=1)
-            sel, ok = _pick(np.flatnonzero(inside), S, rng)
-            if ok.any():
-                pts_out[c, :S, :3] = q[sel] / POINT_SCALE
-                pts_out[c, :S, 3] = 1.0
-                pts_out[c, :S, 5:8] = vol.normals[nb[sel]] @ T[:3, :3]
-                mask[c, :S] = ok
-        hp = to_world(T, hand)
-        unknown = np.flatnonzero(vol.states_at(hp) == UNKNOWN)
-        sel, ok = _pick(unknown, U, rng)
-        if ok.any():
-            pts_out[c, S:, :3] = hand[sel] / POINT_SCALE
-            pts_out[c, S:, 4] = 1.0
-            mask[c, S:] = ok
+    R, t = cand.T[:, :3, :3], cand.T[:, :3, 3]
+    if len(vol.points):
+        k = min(int(nearest), len(vol.points))
+        dist, nb = vol.tree.query(t, k=k, distance_upper_bound=radius)
+        nb, found = nb.reshape(C, k), np.isfinite(dist.reshape(C, k))
+        nb = np.where(found, nb, 0)
+        q = (vol.points[nb] - t[:, None]) @ R  # (C, k, 3) in each gripper frame
+        inside = found & np.all((q >= lo) & (q <= hi), axis=2)
+        cols, filled = _choose(inside, _keys(seeds, nb), S)
+        sel = np.take_along_axis(nb, cols, 1)
+        pts_out[:, :S, :3] = np.take_along_axis(q, cols[..., None], 1) / POINT_SCALE
+        pts_out[:, :S, 3] = 1.0
+        pts_out[:, :S, 5:8] = vol.normals[sel] @ R
+        mask[:, :S] = filled
+    hp = hand @ R.transpose(0, 2, 1) + t[:, None]  # (C, H, 3) world
+    unknown = vol.states_at(hp) == UNKNOWN
+    cols, filled = _choose(unknown, _keys(seeds, np.arange(len(hand))[None] + 1_000_000_007), U)
+    pts_out[:, S:, :3] = hand[cols] / POINT_SCALE
+    pts_out[:, S:, 4] = 1.0
+    mask[:, S:] = filled
     h = float(sweep.hand_count)
     glob[:, 0:3] = cand.T[:, :3, 2]
     glob[:, 3] = cand.T[:, 2, 0]
@@ -422,3 +443,33 @@ def candidates_from_poses(vol: ViewVolume, T: np.ndarray, width: np.ndarray) -> 
                 count[c] = int(((np.abs(q[:, 1]) <= cfg.band / 2) & (q[:, 2] >= FINGER_Z[0]) & (q[:, 2] <= FINGER_Z[1]) &
                                 (np.abs(q[:, 0]) <= cfg.max_opening / 2 + FINGER_THICKNESS)).sum())
     return Candidates(T, np.asarray(width, float).reshape(-1), np.zeros(len(T)), count)
+
+
+def input_size(cfg: CandidateConfig) -> int:
+    """The scorer's input length per candidate: every point's channels and its mask, then the globals."""
+    return (int(cfg.surface_points) + int(cfg.unknown_points)) * (len(POINT_CHANNELS) + 1) + len(GLOBAL_CHANNELS)
+
+
+def encode(c: Crops) -> np.ndarray:
+    """(C, input_size) float32: the scorer's one input vector per candidate (points with their mask, then globals)."""
+    pts = np.concatenate([c.points, c.mask[..., None]], axis=2)
+    return np.concatenate([pts.reshape(len(pts), -1), c.globals], axis=1).astype(np.float32)
+
+
+def half_turn(x: np.ndarray, cfg: CandidateConfig) -> np.ndarray:
+    """Encoded inputs of the same grasps turned half a turn about their approach (the fingers swapped:
+    the same grasp): x, y and the normals' x, y negate, the closing axis's world z too."""
+    P = int(cfg.surface_points) + int(cfg.unknown_points)
+    ch = len(POINT_CHANNELS) + 1
+    out = np.array(x, copy=True)
+    pts = out[:, : P * ch].reshape(len(out), P, ch)
+    for k in (0, 1, 5, 6):
+        pts[..., k] *= -1.0
+    out[:, P * ch + GLOBAL_CHANNELS.index("closing_z")] *= -1.0
+    return out
+
+
+def plan_inputs(vol: ViewVolume, cand: Candidates, seed: int = 0) -> tuple[np.ndarray, Sweep]:
+    """Encoded scorer inputs of candidates at plan time (their slots seeded by [seed, index]) and their sweep."""
+    sweep = sweep_states(vol, cand.T)
+    return encode(crops(vol, cand, [[int(seed), k] for k in range(len(cand))], sweep)), sweep

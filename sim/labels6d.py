@@ -405,3 +405,51 @@ def summary(manifest: dict) -> dict:
     return {"shards": len(manifest.get("shards", {})), "scenes": sum(s["scenes"] for s in shards), "grasps": grasps,
             "positive_share": round(ok / grasps, 4) if grasps else None,
             "grasps_per_core_second": round(grasps / seconds, 2) if seconds else None}
+
+
+# the scorer's failure-cause classes (models/grasp_scorer.py's auxiliary head)
+SCORER_CAUSES = ("success", "contact on the approach", "pre-grasp collision", "nothing between the fingers",
+                 "slipped during the lift", "not lifted 2 cm")
+
+
+def scorer_labels(grasps: list[dict]) -> np.ndarray:
+    """(n, 3) int8 per executed grasp: success under VGN's rule; under the strict rule (a success
+    that passed the lift check with no contact on the approach); the failure cause (SCORER_CAUSES).
+    -1 where the record does not say (records made before the contact on the approach was kept)."""
+    from sim.gripper import EMPTY, NOT_LIFTED, PREGRASP_COLLISION, SLIPPED, SUCCESS
+
+    out = np.full((len(grasps), 3), -1, np.int8)
+    for k, g in enumerate(grasps):
+        out[k, 0] = int(bool(g["success"]))
+        contact, pre = g.get("contact"), g["cause"] == PREGRASP_COLLISION
+        if pre:
+            out[k, 1], out[k, 2] = 0, 2
+        elif contact is not None:
+            out[k, 1] = int(bool(g["success"]) and bool(g["lifted"]) and not contact)
+            if contact:
+                out[k, 2] = 1
+            elif g["cause"] == SUCCESS:
+                out[k, 2] = 0 if g["lifted"] else 5
+            else:
+                out[k, 2] = {EMPTY: 3, SLIPPED: 4, NOT_LIFTED: 5}.get(g["cause"], -1)
+    return out
+
+
+def scene_candidates(scene: dict, cfg: SimConfig, sets: dict, ccfg=None) -> tuple[np.ndarray, np.ndarray]:
+    """A scene record's executed grasps as the scorer's inputs and targets, rebuilt: the view
+    re-rendered from the record (as `scene_tsdf`), its view volume, each grasp's crop seeded by
+    [scene seed, grasp index] (perception.grasp_candidates). Returns (n, input_size) float32, (n, 3) int8."""
+    from perception.grasp_candidates import CandidateConfig, ViewVolume, candidates_from_poses, crops, encode
+
+    ccfg = ccfg or CandidateConfig()
+    grasps = scene["grasps"]
+    if not grasps:
+        from perception.grasp_candidates import input_size
+
+        return np.zeros((0, input_size(ccfg)), np.float32), np.zeros((0, 3), np.int8)
+    obs = render_view(posed_from_record(scene, sets), cfg, scene["view"], scene["noise_seed"])
+    vol = ViewVolume([(obs.depth, obs.K, obs.T_world_camera)], ccfg)
+    cand = candidates_from_poses(vol, np.array([g["T_world_grasp"] for g in grasps], float),
+                                 np.array([g["width"] for g in grasps], float))
+    x = encode(crops(vol, cand, [[int(scene["seed"]), k] for k in range(len(grasps))]))
+    return x, scorer_labels(grasps)

@@ -12,6 +12,12 @@ runner:
     max_width: 9.33
     max_grasps: 10  # grasps listed at most, best first
     near_surface: 2  # voxels a grasp may lie from observed free space near a surface
+  scorer:  # a grasp scorer export's planner (model=grasp_scorer; graspkit.tasks.grasp6d.predictor.ScorerPlanConfig)
+    rule: vgn  # the head that ranks: vgn (VGN's rule) | strict (no contact on the approach, lifted 2 cm)
+    threshold: 0.5  # grasps under this probability are not proposed (chosen on train rounds: docs/experiments/grasp6d.md)
+    scored: 256  # candidates clear of observed space scored by the net, the best by the geometric score
+    max_grasps: 10  # grasps listed at most, best first
+    seed: 0  # the candidate draw of predict.py and graspkit serve (the benchmark draws from its round's stream)
 protocol:
   _target_: evaluation.protocols.GroupHoldout
   test_size: 0.1  # held-out share of the labelled train scenes (every grasp of a scene on one side)

@@ -1,6 +1,11 @@
-"""6-DoF grasps from a grasp6d export (ONNX Runtime, no torch): one depth view with its camera
--> the workspace TSDF -> the net's quality, orientation and opening volumes -> VGN's selection ->
-ranked grasps, each a pose (world and camera frames), an opening and a score."""
+"""6-DoF grasps from a grasp6d export (ONNX Runtime, no torch), of either kind:
+- the volumetric net: one depth view with its camera -> the workspace TSDF -> the net's quality,
+  orientation and opening volumes -> VGN's selection;
+- the grasp scorer: one depth view -> its view volume (cloud, voxel states) -> sampled candidates
+  (perception.grasp_candidates) -> the collision check on observed space -> the best `scored` by
+  the geometric score scored by the net -> ranked by the chosen rule's probability, those under
+  the threshold dropped.
+Both give ranked grasps, each a pose (world and camera frames), an opening and a score."""
 
 from __future__ import annotations
 
@@ -120,11 +125,106 @@ class Grasp6DPredictor:
         return [draw_grasps_6d(result["_depth"], result["_K"], result["_T"], result["grasps"], out / f"{stem}_grasps.png")]
 
 
+class ScorerPlanConfig:
+    """The scorer export's planner settings (model.json `planner`; graspkit's task.runner.scorer)."""
+
+    FIELDS = {"rule": "vgn", "threshold": 0.5, "scored": 256, "max_grasps": 10, "seed": 0}
+
+    def __init__(self, **kw):
+        unknown = sorted(set(kw) - set(self.FIELDS))
+        if unknown:
+            raise GraspkitError(f"scorer planner: unknown setting(s) {unknown} (known: {', '.join(self.FIELDS)})")
+        for k, v in {**self.FIELDS, **kw}.items():
+            setattr(self, k, v)
+        if self.rule not in ("vgn", "strict"):
+            raise GraspkitError(f"scorer planner: rule must be vgn or strict, not {self.rule!r}")
+        self.threshold, self.scored, self.max_grasps = float(self.threshold), int(self.scored), int(self.max_grasps)
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.FIELDS}
+
+
+class ScorerPredictor(Grasp6DPredictor):
+    """A grasp scorer export (module docstring)."""
+
+    def __init__(self, export_dir: str | Path):
+        from perception.grasp_candidates import CandidateConfig
+
+        self.folder = Path(export_dir)
+        self.meta, self.session, _ = ex.open_export(self.folder, "grasp6d")
+        self.candidate_cfg = CandidateConfig.from_dict(self.meta.get("candidates"))
+        self.plan_cfg = ScorerPlanConfig(**(self.meta.get("planner") or {}))
+        self.causes = list(self.meta.get("causes", []))
+
+    def score(self, x: np.ndarray) -> dict:
+        out = {"vgn": [], "strict": [], "cause": []}
+        for s in range(0, len(x), 512):
+            vgn, strict, cause = self.session.run(None, {"candidates": np.asarray(x[s:s + 512], np.float32)})
+            out["vgn"].append(vgn), out["strict"].append(strict), out["cause"].append(cause)
+        return {k: np.concatenate(v) for k, v in out.items()}
+
+    def raw_outputs(self, inputs) -> dict:
+        return self.score(np.stack([np.asarray(x, np.float32) for x in inputs]))
+
+    def plan(self, depth, K, T_world_camera, top_k: int | None = None, rng=None, views=None) -> dict:
+        """Ranked grasps from one depth view (`views`: more (depth, K, T) views of the same scene)."""
+        from perception.grasp_candidates import ViewVolume, plan_inputs, sample, sweep_states
+
+        cfg = self.plan_cfg
+        rng = rng if rng is not None else np.random.default_rng(cfg.seed)
+        T_world_camera = np.asarray(T_world_camera, float)
+        vol = ViewVolume([(depth, K, T_world_camera), *(views or [])], self.candidate_cfg)
+        if not len(vol.points):
+            raise GraspkitError("the view shows nothing in the 0.30 m workspace above the table: check T_world_camera")
+        cand = sample(vol, rng)
+        free = np.flatnonzero(~sweep_states(vol, cand.T).collides) if len(cand) else np.zeros(0, int)
+        chosen = cand.take(free[np.argsort(-cand.score[free], kind="stable")][: cfg.scored])
+        x, _ = plan_inputs(vol, chosen, cfg.seed)
+        p = self.score(x) if len(x) else {"vgn": np.zeros(0), "strict": np.zeros(0), "cause": np.zeros((0, len(self.causes)))}
+        score = p[cfg.rule]
+        order = [i for i in np.argsort(-score, kind="stable") if score[i] >= cfg.threshold]
+        order = order[: int(top_k if top_k is not None else cfg.max_grasps)]
+        T_camera_world = np.linalg.inv(T_world_camera)
+        grasps = []
+        for i in order:
+            Tw = chosen.T[i]
+            cause = self.causes[int(np.argmax(p["cause"][i]))] if self.causes else None
+            grasps.append({"score": round(float(score[i]), 4), "width_m": round(float(chosen.width[i]), 4),
+                           "vgn": round(float(p["vgn"][i]), 4), "strict": round(float(p["strict"][i]), 4),
+                           "likeliest_outcome": cause, "world": _pose(Tw), "camera": _pose(T_camera_world @ Tw)})
+        return {"grasps": grasps, "rule": cfg.rule, "threshold": cfg.threshold, "candidates": int(len(cand)),
+                "collision_free": int(len(free)), "scored": int(len(x)),
+                "best_quality": round(float(score.max()), 4) if len(score) else 0.0,
+                "_depth": depth, "_K": K, "_T": T_world_camera, "_points": chosen.T[:, :3, 3], "_scores": score}
+
+    @staticmethod
+    def describe(result: dict) -> str:
+        head = (f"{result['candidates']} candidates, {result['collision_free']} clear of observed space, "
+                f"{result['scored']} scored ({result['rule']} rule, threshold {result['threshold']:.2f})")
+        if not result["grasps"]:
+            return f"{head}: no grasp above the threshold (best {result['best_quality']:.3f})"
+        return head + "\n" + Grasp6DPredictor.describe(result).split("\n", 1)[1]
+
+    @staticmethod
+    def save(result: dict, out: Path, stem: str) -> list[Path]:
+        """The depth view in grey, every scored candidate a dot coloured by its score, the grasps drawn."""
+        from perception.draw import draw_grasps_6d
+
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        return [draw_grasps_6d(result["_depth"], result["_K"], result["_T"], result["grasps"], out / f"{stem}_grasps.png",
+                               candidates=result["_points"], scores=result["_scores"])]
+
+
+def Predictor(export_dir: str | Path):
+    """The predictor of a grasp6d export: the scorer's (model.json kind: scorer) or the volumetric net's."""
+    meta = ex.read_meta(Path(export_dir))
+    return ScorerPredictor(export_dir) if meta.get("kind") == "scorer" else Grasp6DPredictor(export_dir)
+
+
 def _pose(T: np.ndarray) -> dict:
     from perception.grasp_pose import rotation_to_quaternion
 
     return {"position_m": [round(float(v), 5) for v in T[:3, 3]],
             "quaternion_xyzw": [round(float(v), 5) for v in rotation_to_quaternion(T[:3, :3])]}
 
-
-Predictor = Grasp6DPredictor

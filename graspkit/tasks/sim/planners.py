@@ -13,8 +13,9 @@ opening is recorded.
   another object come last, then the highest objects first.
 - grasp2d export (GG-CNN2, GR-ConvNet, grasp_unet): the net's best pixels, through the depth
   and K into 3D; the opening from the width map.
-- grasp6d export (the volumetric grasp net): 6-DoF, its grasps as the net ranks them (the one
-  planner here that is not top-down).
+- grasp6d export (the volumetric grasp net): 6-DoF, its grasps as the net ranks them (not top-down).
+- grasp6d scorer export (models/grasp_scorer.py): 6-DoF, sampled candidates clear of observed
+  space, ranked by the learned scorer's probability under its rule (not top-down).
 - highest: the highest point of the cloud in the workspace, a random closing direction.
 - random: a random pixel on something above the table, a random closing direction.
 """
@@ -169,6 +170,44 @@ class Grasp6DPlanner:
         return out
 
 
+class ScorerPlanner:
+    """A grasp scorer export: sample, check against observed space, score, rank (the export's
+    ScorerPredictor); `set_decode` overrides its planner settings (rule, threshold, scored, ...)."""
+
+    view = "side"
+
+    def __init__(self, export_dir: Path):
+        from graspkit.tasks.grasp6d.predictor import ScorerPredictor
+
+        self.predictor = ScorerPredictor(export_dir)
+        cfg = self.predictor.plan_cfg
+        self.name = f"grasp scorer ({cfg.rule} rule, threshold {cfg.threshold:g})"
+
+    def set_decode(self, fields: dict) -> None:
+        from graspkit.tasks.grasp6d.predictor import ScorerPlanConfig
+
+        self.predictor.plan_cfg = ScorerPlanConfig(**{**self.predictor.plan_cfg.as_dict(), **fields})
+        cfg = self.predictor.plan_cfg
+        extra = {k: v for k, v in sorted(fields.items()) if k not in ("rule", "threshold")}
+        self.name = f"grasp scorer ({cfg.rule} rule, threshold {cfg.threshold:g}" + \
+            "".join(f", {k} {v}" for k, v in extra.items()) + ")"
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        from scipy.spatial.transform import Rotation
+
+        try:
+            result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera, rng=rng)
+        except GraspkitError:  # nothing in the workspace: no grasp
+            return []
+        out = []
+        for g in result["grasps"]:
+            T = np.eye(4)
+            T[:3, :3] = Rotation.from_quat(g["world"]["quaternion_xyzw"]).as_matrix()
+            T[:3, 3] = g["world"]["position_m"]
+            out.append(Grasp(T, g["width_m"], g["score"]))
+        return out
+
+
 def import_planner(spec: str):
     """`package.module:Class` (or `package.module.Class`): any object meeting sim.protocol.Planner,
     made with no arguments. It gets a `name` (the spec) and a `view` (side) where it has none."""
@@ -224,6 +263,6 @@ def load_planner(spec: str, top_down: TopDown | None = None):
     if task == "grasp2d":
         return Grasp2DPlanner(folder, top_down)
     if task == "grasp6d":
-        return Grasp6DPlanner(folder)
+        return ScorerPlanner(folder) if meta.get("kind") == "scorer" else Grasp6DPlanner(folder)
     raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: scene, grasp2d or grasp6d exports, "
                         f"{', '.join(TRIVIAL)})")
