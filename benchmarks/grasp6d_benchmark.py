@@ -3,6 +3,11 @@ VGN's selection) on the example view, and the physics labels' throughput (execut
 second of one process).
 
     OMP_NUM_THREADS=2 python benchmarks/grasp6d_benchmark.py [--export EXPORT] [--label-scenes 4]
+    OMP_NUM_THREADS=2 python benchmarks/grasp6d_benchmark.py --scorer data/grasp6d/scorer_export --label-scenes 0
+
+--scorer: the learned grasp scorer's plan by stage (view volume, 2,000 candidates drawn, the sweep
+check, the inputs, the net) beside the antipodal sampler's loop, and the plan's p50 / p95 over 20
+candidate draws.
 
 Without --export the net is an untrained VGN of the same shape (the timing does not depend on
 its weights; the selection's share does, a little: it runs over the peaks above the threshold).
@@ -32,8 +37,16 @@ def main(argv=None) -> None:
     p.add_argument("--view", default=str(ROOT / "data" / "grasp6d" / "examples" / "packed_train_0.npz"))
     p.add_argument("--label-scenes", type=int, default=4, help="scenes labelled for the throughput (0: skip)")
     p.add_argument("--train", action="store_true", help="also the training speed of VGN's net and the lighter variants")
+    p.add_argument("--scorer", help="a grasp scorer export: its plan's stages instead of the volumetric net's")
     args = p.parse_args(argv)
     depth, K, T = read_view(args.view)
+    if args.scorer:
+        rows = scorer_rows(args.scorer, depth, K, T)
+        if args.label_scenes:
+            rows += label_rows(args.label_scenes, {"sampler": "cone", "kinds": ["pile", "packed", "single", "single_true"],
+                                                   "best_share": 0.3, "near_share": 0.2, "depth_jitter": [-0.03, 0.02]})
+        report(f"6-DoF grasp scorer, torch threads {torch.get_num_threads()}", rows)
+        return
     rows = [("TSDF 40^3 from one 640x480 view", f"{per_call_ms(lambda: observation_grid(depth, K, T)):.1f} ms")]
     grid = observation_grid(depth, K, T)
     with tempfile.TemporaryDirectory() as tmp:
@@ -63,20 +76,59 @@ def main(argv=None) -> None:
     if args.train:
         rows += training_rows()
     if args.label_scenes:
-        from graspkit.tasks.sim.settings import protocol_config
-        from perception.native import quiet_c_output
-        from sim.labels6d import Labels6DConfig, label_scene, object_sets
-
-        lc = Labels6DConfig()
-        sim_cfg = protocol_config("vgn_checked")
-        sets = object_sets()
-        t = time.perf_counter()
-        with quiet_c_output():
-            records = [label_scene(sets, sim_cfg, lc, s) for s in range(args.label_scenes)]
-        seconds = time.perf_counter() - t
-        n = sum(len(r["grasps"]) for r in records)
-        rows.append((f"physics labels, 1 process, {args.label_scenes} scenes ({n} grasps)", f"{n / seconds:.2f} grasps/s"))
+        rows += label_rows(args.label_scenes)
     report(f"6-DoF grasps, torch threads {torch.get_num_threads()}", rows)
+
+
+def label_rows(scenes: int, settings: dict | None = None) -> list[tuple[str, str]]:
+    from graspkit.tasks.sim.settings import protocol_config
+    from perception.native import quiet_c_output
+    from sim.labels6d import Labels6DConfig, label_scene, object_sets
+
+    lc = Labels6DConfig.from_dict(settings)
+    sim_cfg = protocol_config("vgn_checked")
+    sets = object_sets()
+    t = time.perf_counter()
+    with quiet_c_output():
+        records = [label_scene(sets, sim_cfg, lc, s) for s in range(scenes)]
+    seconds = time.perf_counter() - t
+    n = sum(len(r["grasps"]) for r in records)
+    return [(f"physics labels ({lc.sampler} sampler), 1 process, {scenes} scenes ({n} grasps)", f"{n / seconds:.2f} grasps/s")]
+
+
+def scorer_rows(export: str, depth, K, T) -> list[tuple[str, str]]:
+    """The scorer's plan by stage on one view, the antipodal sampler's loop beside it."""
+    from graspkit.tasks.grasp6d.predictor import ScorerPredictor
+    from perception.grasp_candidates import ViewVolume, plan_inputs, sample, sweep_states
+    from sim.antipodal import AntipodalPlanner, Observation3D
+    from sim.protocol import SensorInput
+
+    pred = ScorerPredictor(export)
+    cfg = pred.candidate_cfg
+    vol = ViewVolume([(depth, K, T)], cfg)
+    rng = np.random.default_rng(0)
+    cand = sample(vol, rng, 2000)
+    free = np.flatnonzero(~sweep_states(vol, cand.T).collides)
+    top = cand.take(free[np.argsort(-cand.score[free])][: pred.plan_cfg.scored])
+    x, _ = plan_inputs(vol, top)
+    anti = AntipodalPlanner()
+    obs = Observation3D(SensorInput(None, depth, K, T), anti.cfg)
+    rows = [("view volume (cloud, normals, 80^3 voxel states)", f"{per_call_ms(lambda: ViewVolume([(depth, K, T)], cfg)):.1f} ms"),
+            ("antipodal sampler's candidate loop (192 points x 6 yaws x 3 depths)",
+             f"{per_call_ms(lambda: anti.candidates(obs, np.random.default_rng(0)), n=5):.1f} ms"),
+            (f"2,000 candidates drawn and checked for points between the fingers ({len(cand)} kept)",
+             f"{per_call_ms(lambda: sample(vol, np.random.default_rng(0), 2000)):.1f} ms"),
+            (f"sweep check of the {len(cand)} kept (observed occupied, unknown, under the table; {len(free)} clear)",
+             f"{per_call_ms(lambda: sweep_states(vol, cand.T)):.1f} ms"),
+            (f"scorer inputs of the best {len(top)}", f"{per_call_ms(lambda: plan_inputs(vol, top)):.1f} ms"),
+            (f"scorer net, ONNX Runtime ({pred.meta.get('artifact')}), {len(x)} candidates", f"{per_call_ms(lambda: pred.score(x)):.1f} ms")]
+    times = []
+    for k in range(20):
+        t = time.perf_counter()
+        pred.plan(depth, K, T, rng=np.random.default_rng(k))
+        times.append(1000 * (time.perf_counter() - t))
+    rows.append(("plan in all, p50 / p95 over 20 draws", f"{np.percentile(times, 50):.1f} / {np.percentile(times, 95):.1f} ms"))
+    return rows
 
 
 def training_rows(batch: int = 16, grasps: int = 48) -> list[tuple[str, str]]:

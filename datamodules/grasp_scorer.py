@@ -40,7 +40,8 @@ def _shard_inputs(folder: str, shard: str, ccfg: dict, cache: str) -> str:
     if path.is_file():
         return str(path)
     manifest = json.loads((Path(folder) / "manifest.json").read_text())
-    cfg, sets, cc = SimConfig.from_dict(manifest["sim"]), object_sets(), CandidateConfig.from_dict(ccfg)
+    cfg, cc = SimConfig.from_dict(manifest["sim"]), CandidateConfig.from_dict(ccfg)
+    sets = object_sets(cfg.protocol.objects)
     xs, ys, seeds = [], [], []
     with quiet_c_output():
         for s in read_shard(Path(folder) / shard, manifest["object_names"]):
@@ -156,9 +157,9 @@ class GraspScorerDataModule(L.LightningDataModule):
     def card(self) -> dict:
         """What the export's model.json says of its labels."""
         y = self.targets
-        strict = y[:, 1] >= 0
+        vgn, strict = y[:, 0] >= 0, y[:, 1] >= 0
         return {"scenes": int(len(np.unique(self.groups))), "grasps": int(len(y)),
-                "positive_share": round(float(y[:, 0].mean()), 4),
+                "vgn_labelled": int(vgn.sum()), "positive_share": round(float(y[vgn, 0].mean()), 4) if vgn.any() else None,
                 "strict_labelled": int(strict.sum()),
                 "strict_positive_share": round(float(y[strict, 1].mean()), 4) if strict.any() else None,
                 "labels_version": self.manifests[0].get("version"), "folders": [f.name for f in self.folders()]}

@@ -58,7 +58,7 @@ class PointNetScorer(nn.Module):
 class GraspScorerModule(L.LightningModule):
     outputs = ("vgn", "strict", "cause")
 
-    def __init__(self, points: int, input_size: int, widths=(64, 128, 256), head: int = 128, dropout: float = 0.2,
+    def __init__(self, points: int, input_size: int, widths=(64, 64, 128), head: int = 128, dropout: float = 0.2,
                  lr: float = 0.002, weight_decay: float = 1e-4, strict_weight: float = 1.0, cause_weight: float = 0.3):
         super().__init__()
         self.save_hyperparameters()
@@ -70,7 +70,8 @@ class GraspScorerModule(L.LightningModule):
     def losses(self, batch) -> dict:
         x, y = batch
         z = self.net.logits(x)
-        vgn = F.binary_cross_entropy_with_logits(z[:, 0], y[:, 0].float())
+        seen = y[:, 0] >= 0
+        vgn = F.binary_cross_entropy_with_logits(z[seen, 0], y[seen, 0].float()) if seen.any() else z.sum() * 0.0
         known = y[:, 1] >= 0
         strict = F.binary_cross_entropy_with_logits(z[known, 1], y[known, 1].float()) if known.any() else z.sum() * 0.0
         has_cause = y[:, 2] >= 0
@@ -78,7 +79,7 @@ class GraspScorerModule(L.LightningModule):
         hp = self.hparams
         loss = vgn + hp.strict_weight * strict + hp.cause_weight * cause
         return {"loss": loss, "vgn_loss": vgn, "strict_loss": strict, "cause_loss": cause,
-                "vgn_accuracy": ((z[:, 0] > 0) == (y[:, 0] > 0)).float().mean()}
+                "vgn_accuracy": ((z[seen, 0] > 0) == (y[seen, 0] > 0)).float().mean() if seen.any() else z.sum() * 0.0}
 
     def training_step(self, batch, batch_idx):
         parts = self.losses(batch)

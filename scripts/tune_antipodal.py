@@ -45,6 +45,14 @@ def main(argv=None) -> None:
     planner.view = args.view
     settings = planner.cfg if args.planner == "antipodal" else getattr(getattr(planner, "predictor", None), "decode_cfg", None)
     fields = {}
+    if args.planner != "antipodal" and hasattr(planner, "set_decode") and settings is None:  # a scorer export
+        for item in args.set:
+            key, sep, value = item.partition("=")
+            if not sep:
+                raise GraspkitError(f"--set takes a FIELD=VALUE of this planner's settings, not '{item}'")
+            fields[key] = yaml.safe_load(value)
+        planner.set_decode(fields)
+        args.set = []
     for item in args.set:
         key, sep, value = item.partition("=")
         if settings is None or not sep or key not in type(settings).__dataclass_fields__:
@@ -53,7 +61,7 @@ def main(argv=None) -> None:
         fields[key] = yaml.safe_load(value)
     if fields and args.planner == "antipodal":
         planner = AntipodalPlanner(replace(settings, **fields), view=args.view)
-    elif fields:
+    elif fields and settings is not None:
         planner.predictor.decode_cfg = replace(settings, **fields)
     assets, _ = object_set(cfg, args.scene, "train", REPO_ROOT / "data" / "ycb_meshes")
     rec = Recorder(None)

@@ -77,15 +77,33 @@ def shard_seeds(shard: int, lc: Labels6DConfig, seed: int) -> list[int]:
     return [int(seed) * 1_000_000 + shard * lc.scenes_per_shard + k for k in range(lc.scenes_per_shard)]
 
 
-@functools.lru_cache(maxsize=1)
-def object_sets() -> dict:
-    """VGN's pile and packed train sets (loaded once per process: 417 meshes; callers only read them)."""
+@functools.lru_cache(maxsize=2)
+def object_sets(objects: str = "vgn") -> dict:
+    """The train objects of a world kind (loaded once per process; callers only read them): VGN's
+    pile and packed train sets (417 meshes), or graspkit's graspable YCB train meshes at true scale
+    (`ycb`, the strict protocol's; their convex decompositions are built once into .cache/sim)."""
+    if objects == "ycb":
+        from perception.clutter import mesh_split
+        from sim.config import ObjectConfig, GripperConfig
+        from sim.objects import graspable, load_assets
+
+        root = Path(__file__).resolve().parents[1]
+        meshes = root / "data" / "ycb_meshes"
+        names = mesh_split(sorted(p.stem for p in meshes.glob("*.ply")))["train"]
+        assets, _ = graspable(load_assets(meshes, names, ObjectConfig(), root / ".cache" / "sim"), GripperConfig().max_opening)
+        return {"ycb": assets}
     from sim.vgn import DATA, load_urdf_set
 
     return {kind: load_urdf_set(DATA / kind / "train") for kind in ("pile", "packed")}
 
 
 def _world(cfg: SimConfig):
+    if cfg.protocol.objects == "ycb":  # graspkit's strict world and its hand
+        from sim.gripper import Gripper
+        from sim.world import World
+
+        world = World(cfg)
+        return world, Gripper(world)
     from sim.vgn import DATA, PandaHand, VGNWorld
 
     world = VGNWorld(cfg, DATA / "setup")
@@ -133,6 +151,7 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
     here, which `scene_tsdf` must give back from the record alone."""
     from perception.grasp6d import observation_grid
     from sim.antipodal import AntipodalConfig, AntipodalPlanner, Observation3D
+    from sim.gripper import APPROACH_COLLISION, PREGRASP_COLLISION
     from sim.protocol import SensorInput
 
     rng = np.random.default_rng([seed, 21])
@@ -140,7 +159,7 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
     n = int(min(rng.poisson(lc.poisson) + 1, lc.max_objects))
     view = str(lc.views[int(rng.integers(len(lc.views)))])
     noise_seed = [int(seed), 23]
-    if kind in SINGLE:  # one object, placed as packed scenes place theirs (upright, at rest)
+    if kind in SINGLE:  # one object: VGN's placed as packed scenes place theirs (upright), a YCB mesh dropped
         n = 1
         if kind == "single_true":  # at the mesh's own size
             from dataclasses import replace
@@ -150,7 +169,8 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
     timings = {}
     try:
         t0 = time.perf_counter()
-        info = world.generate("pile" if kind == "pile" else "packed", sets[OBJECT_SET[kind]], n, seed)
+        placed = {"pile": "pile", "ycb_single": "single"}.get(kind, "packed")
+        info = world.generate(placed, sets[OBJECT_SET[kind]], n, seed)
         objects = [{"name": b.name, "scale": float(b.scale), "T_world_mesh": _pose_list(world.pose(uid))}
                    for uid, b in world.bodies.items()]
         t1 = time.perf_counter()
@@ -168,10 +188,15 @@ def label_scene(sets: dict, cfg: SimConfig, lc: Labels6DConfig, seed: int, grid_
         grasps = []
         for source, (score, T, width) in chosen:
             out = hand.execute(T, width, remove=False)
+            contact = out.contact_on_approach
+            if contact is None and out.cause == APPROACH_COLLISION:  # the strict protocol stops at a contact
+                contact = True
+            elif contact is None and out.cause != PREGRASP_COLLISION:  # the approach was completed without one
+                contact = False
             grasps.append({"T_world_grasp": _pose_list(T), "width": round(float(width), 5), "score": round(float(score), 4),
                            "source": source, "success": bool(out.success), "cause": out.cause,
                            "lifted": bool(out.lift_check) if out.lift_check is not None else False,
-                           "contact": None if out.contact_on_approach is None else bool(out.contact_on_approach),
+                           "contact": None if contact is None else bool(contact),
                            "object": out.object})
             world.restore_state(state)
         t3 = time.perf_counter()
@@ -246,9 +271,10 @@ def _along_approach(T: np.ndarray, d: float) -> np.ndarray:
 
 # scene kinds: VGN's pile and packed; one object of the packed train set at VGN's packed scale, or
 # one of the pile train set at its mesh's own size (true scale)
-KINDS = ("pile", "packed", "single", "single_true")
-SINGLE = ("single", "single_true")
-OBJECT_SET = {"pile": "pile", "packed": "packed", "single": "packed", "single_true": "pile"}
+# ycb_single: one of graspkit's YCB train meshes at true scale dropped at a random pose (the strict world's)
+KINDS = ("pile", "packed", "single", "single_true", "ycb_single")
+SINGLE = ("single", "single_true", "ycb_single")
+OBJECT_SET = {"pile": "pile", "packed": "packed", "single": "packed", "single_true": "pile", "ycb_single": "ycb"}
 SOURCES = ("best", "uniform", "near")
 
 
@@ -317,9 +343,9 @@ def unpack(arrays: dict, names: list[str]) -> list[dict]:
     return scenes
 
 
-def object_names() -> list[str]:
+def object_names(objects: str = "vgn") -> list[str]:
     """Every train object's name, sorted (a shard stores objects as indices into it)."""
-    return sorted({n for s in object_sets().values() for n in s})
+    return sorted({n for s in object_sets(objects).values() for n in s})
 
 
 def _one_shard(folder: str, shard: int, cfg_dict: dict, lc_dict: dict, seed: int, header: dict) -> dict:
@@ -327,7 +353,7 @@ def _one_shard(folder: str, shard: int, cfg_dict: dict, lc_dict: dict, seed: int
     from sim.labels import record_shard
 
     cfg, lc = SimConfig.from_dict(cfg_dict), Labels6DConfig.from_dict(lc_dict)
-    sets = object_sets()
+    sets = object_sets(cfg.protocol.objects)
     started = time.perf_counter()
     with quiet_c_output():
         scenes = [label_scene(sets, cfg, lc, s) for s in shard_seeds(shard, lc, seed)]
@@ -358,14 +384,19 @@ def generate(folder: Path, shards: range, cfg: SimConfig, lc: Labels6DConfig, se
 
     from dataclasses import replace
 
-    if cfg.protocol.objects != "vgn":
-        raise GraspkitError(f"6-DoF labels run in VGN's world and hand (protocol=vgn_checked or vgn), not protocol={cfg.protocol.name}")
+    ycb = [k for k in lc.kinds if OBJECT_SET[k] == "ycb"]
+    if cfg.protocol.objects != "vgn" and (not ycb or len(ycb) != len(lc.kinds)):
+        raise GraspkitError(f"6-DoF labels run in VGN's world and hand (protocol=vgn_checked or vgn), not protocol="
+                            f"{cfg.protocol.name}, unless every scene kind is ycb_single (graspkit's strict world)")
+    if cfg.protocol.objects == "vgn" and ycb:
+        raise GraspkitError("scene kind ycb_single is graspkit's strict world: protocol=strict")
     folder = Path(folder)
     if lc.random_azimuth:
         cfg = replace(cfg, camera=replace(cfg.camera, side_azimuth_deg=None))
     folder.mkdir(parents=True, exist_ok=True)
     header = {"version": LABELS6D_VERSION, "kind": "labels6d", "seed": int(seed), "labels": asdict(lc), "sim": asdict(cfg),
-              "object_sets": {k: sorted(v) for k, v in object_sets().items()}, "object_names": object_names()}
+              "object_sets": {k: sorted(v) for k, v in object_sets(cfg.protocol.objects).items()},
+              "object_names": object_names(cfg.protocol.objects)}
     done = check_folder(folder, header, asdict(Labels6DConfig()))
     todo = [s for s in shards if f"shard_{s:05d}.npz" not in done or not (folder / f"shard_{s:05d}.npz").is_file()]
     jobs = (delayed(_one_shard)(str(folder), s, asdict(cfg), asdict(lc), seed, header) for s in todo)
@@ -412,15 +443,18 @@ SCORER_CAUSES = ("success", "contact on the approach", "pre-grasp collision", "n
                  "slipped during the lift", "not lifted 2 cm")
 
 
-def scorer_labels(grasps: list[dict]) -> np.ndarray:
+def scorer_labels(grasps: list[dict], vgn_rule: bool = True) -> np.ndarray:
     """(n, 3) int8 per executed grasp: success under VGN's rule; under the strict rule (a success
     that passed the lift check with no contact on the approach); the failure cause (SCORER_CAUSES).
-    -1 where the record does not say (records made before the contact on the approach was kept)."""
+    -1 where the record does not say: the strict rule in records made before the contact on the
+    approach was kept; VGN's rule in the strict world's records (`vgn_rule` false: the hand stops
+    at a contact there, so VGN's outcome was never seen)."""
     from sim.gripper import EMPTY, NOT_LIFTED, PREGRASP_COLLISION, SLIPPED, SUCCESS
 
     out = np.full((len(grasps), 3), -1, np.int8)
     for k, g in enumerate(grasps):
-        out[k, 0] = int(bool(g["success"]))
+        if vgn_rule:
+            out[k, 0] = int(bool(g["success"]))
         contact, pre = g.get("contact"), g["cause"] == PREGRASP_COLLISION
         if pre:
             out[k, 1], out[k, 2] = 0, 2
@@ -452,4 +486,4 @@ def scene_candidates(scene: dict, cfg: SimConfig, sets: dict, ccfg=None) -> tupl
     cand = candidates_from_poses(vol, np.array([g["T_world_grasp"] for g in grasps], float),
                                  np.array([g["width"] for g in grasps], float))
     x = encode(crops(vol, cand, [[int(scene["seed"]), k] for k in range(len(grasps))]))
-    return x, scorer_labels(grasps)
+    return x, scorer_labels(grasps, vgn_rule=cfg.protocol.objects == "vgn")

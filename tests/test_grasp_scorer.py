@@ -138,6 +138,23 @@ def test_the_labels_per_rule_follow_the_records():
     assert y[:, 1].tolist() == [1, 0, 0, -1, 0]  # the strict rule needs the contact on the approach recorded
     assert [SCORER_CAUSES[c] if c >= 0 else None for c in y[:, 2]] == \
         ["success", "contact on the approach", "pre-grasp collision", None, "nothing between the fingers"]
+    # the strict world's records: its hand stops at a contact, so VGN's outcome is never seen
+    strict = scorer_labels([g(success=True, lifted=True, cause=SUCCESS, contact=False)], vgn_rule=False)
+    assert strict.tolist() == [[-1, 1, 0]]
+
+
+def test_strict_world_labels_refuse_vgn_kinds_and_vgn_labels_refuse_ycb_ones(tmp_path):
+    from graspkit.tasks.sim.settings import protocol_config
+    from sim.labels6d import Labels6DConfig, generate
+
+    with pytest.raises(GraspkitError, match="unless every scene kind is ycb_single"):
+        generate(tmp_path / "a", range(1), protocol_config("strict"), Labels6DConfig(kinds=("packed", "ycb_single")),
+                 progress=False)
+    with pytest.raises(GraspkitError, match="protocol=strict"):
+        generate(tmp_path / "b", range(1), protocol_config("vgn_checked"), Labels6DConfig(kinds=("ycb_single",)),
+                 progress=False)
+    with pytest.raises(GraspkitError, match="unknown labels6d scene kind"):
+        Labels6DConfig.from_dict({"kinds": ["heap"]})
 
 
 @pytest.fixture(scope="module")
@@ -201,3 +218,33 @@ def test_the_scorer_planner_runs_in_the_benchmark_with_its_overrides(smoke_expor
         planner.set_decode({"treshold": 0.5})
     with pytest.raises(GraspkitError, match="rule must be"):
         planner.set_decode({"rule": "lenient"})
+
+
+@pytest.mark.slow
+def test_the_scorer_server_answers_bad_views_with_4xx_and_survives(smoke_export):
+    """graspkit serve on a scorer export: an empty cloud, a depth of the wrong shape, a NaN camera
+    pose each get a 4xx with one line; the next good request is answered."""
+    import io
+    import json
+
+    from graspkit.serve_client import LocalServer
+
+    with np.load(EXAMPLE) as z:
+        depth, K, T = z["depth"], z["K"], z["T_world_camera"]
+
+    def npy(a) -> bytes:
+        buf = io.BytesIO()
+        np.save(buf, a)
+        return buf.getvalue()
+
+    camera = json.dumps({"K": K.tolist(), "T_world_camera": T.tolist()})
+    nan_pose = json.dumps({"K": K.tolist(), "T_world_camera": np.where(np.eye(4) > 0, np.nan, T).tolist()})
+    with LocalServer(smoke_export) as s:
+        bad = [s.post_file("depth", "d.npy", npy(np.full_like(depth, 2.0)), {"camera": camera}),
+               s.post_file("depth", "d.npy", npy(depth[None]), {"camera": camera}),
+               s.post_file("depth", "d.npy", npy(depth), {"camera": nan_pose})]
+        assert [b[0] for b in bad] == [422, 422, 422], bad
+        assert all(len(str(b[1]).splitlines()) == 1 for b in bad)
+        status, body = s.post_file("depth", "view.npz", EXAMPLE.read_bytes())
+        assert status == 200 and body["result"]["scored"] > 0, body
+    assert s.returncode == 0 and "Traceback" not in s.log

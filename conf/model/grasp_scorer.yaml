@@ -9,12 +9,12 @@ smoke:  # the contract test's tiny run
   - "data.root=[${paths.root_dir}/data/grasp6d/labels_scorer_smoke]"
   - data.batch_size=64
   - "data.cache_dir=${paths.root_dir}/.cache/grasp_scorer_tests"
-max_epochs: 8
+max_epochs: 6
 module:
   _target_: models.grasp_scorer.GraspScorerModule
   _convert_: all
   _partial_: true
-  widths: [64, 128, 256]  # the per-point MLP's layers (PointNet), then a max over the points
+  widths: [64, 64, 128]  # the per-point MLP's layers (PointNet), then a max over the points
   head: 128  # the heads' hidden layer
   dropout: 0.2
   lr: 0.002  # peak of the one-cycle schedule (AdamW)

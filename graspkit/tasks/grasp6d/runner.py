@@ -116,15 +116,16 @@ class Grasp6DTask:
         y = np.concatenate([dm.targets[f.split.test] for f in folds]).astype(int)
         o = {k: np.concatenate([np.asarray(f.outputs[k], np.float64) for f in folds]) for k in ("vgn", "strict", "cause")}
         ap = lambda t, s: float(average_precision_score(t, s)) if 0 < t.sum() < len(t) else 0.0  # noqa: E731
-        pred = (o["vgn"] >= self.threshold).astype(int)
-        known, has_cause = y[:, 1] >= 0, y[:, 2] >= 0
+        seen, known, has_cause = y[:, 0] >= 0, y[:, 1] >= 0, y[:, 2] >= 0
+        vy, vo = y[seen, 0], o["vgn"][seen]
+        pred = (vo >= self.threshold).astype(int)
         metrics = {"eval/scenes": int(sum(len(np.unique(dm.groups[f.split.test])) for f in folds)),
-                   "eval/grasps": int(len(y)), "eval/positive_share": float(y[:, 0].mean()) if len(y) else 0.0,
-                   "eval/accuracy": float(accuracy_score(y[:, 0], pred)) if len(y) else 0.0,
-                   "eval/precision": float(precision_score(y[:, 0], pred, zero_division=0)),
-                   "eval/recall": float(recall_score(y[:, 0], pred, zero_division=0)),
-                   "eval/ap": ap(y[:, 0], o["vgn"]),
-                   "eval/brier": float(brier_score_loss(y[:, 0], o["vgn"])) if len(y) else 0.0,
+                   "eval/grasps": int(len(y)), "eval/positive_share": float(vy.mean()) if len(vy) else 0.0,
+                   "eval/accuracy": float(accuracy_score(vy, pred)) if len(vy) else 0.0,
+                   "eval/precision": float(precision_score(vy, pred, zero_division=0)),
+                   "eval/recall": float(recall_score(vy, pred, zero_division=0)),
+                   "eval/ap": ap(vy, vo),
+                   "eval/brier": float(brier_score_loss(vy, vo)) if len(vy) else 0.0,
                    "eval/strict_grasps": int(known.sum()),
                    "eval/strict_positive_share": float(y[known, 1].mean()) if known.any() else 0.0,
                    "eval/strict_ap": ap(y[known, 1], o["strict"][known]),
@@ -135,7 +136,7 @@ class Grasp6DTask:
                    "train/grasps": int(sum(len(f.split.train) for f in folds))}
         out.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(out / "heldout_candidates.npz", vgn=o["vgn"], strict=o["strict"], cause=o["cause"], label=y)
-        reliability_plot({"VGN's rule": (y[:, 0], o["vgn"]), "strict rule": (y[known, 1], o["strict"][known])},
+        reliability_plot({"VGN's rule": (vy, vo), "strict rule": (y[known, 1], o["strict"][known])},
                          out / "reliability.png")
         return metrics
 
