@@ -125,13 +125,17 @@ class GraspScorerDataModule(L.LightningDataModule):
             x, y, s = x[keep], y[keep], s[keep]
         if not len(x):
             raise GraspkitError(f"{', '.join(map(str, self.folders()))}: no executed grasps")
-        self.inputs, self.targets, self.groups = x, y, s
+        self.features = x  # (N, input_size) float16; `inputs` are its rows (views: the protocol runner
+        self.inputs = np.empty(len(x), dtype=object)  # indexes an object array, which a 2-D array would become)
+        self.inputs[:] = list(x)
+        self.targets, self.groups = y, s
 
     def encode(self, x) -> torch.Tensor:
-        return torch.from_numpy(np.asarray(x, np.float32).reshape(len(x), -1))
+        return torch.from_numpy(np.stack([np.asarray(r, np.float32) for r in x]) if len(x) else
+                                np.zeros((0, input_size(self.cfg)), np.float32))
 
     def set_fold(self, x, y, extra_inputs=()) -> None:
-        self.train_set = CandidateSet(np.asarray(x), np.asarray(y), self.cfg, self.turn)
+        self.train_set = CandidateSet(np.stack(list(x)), np.stack(list(y)), self.cfg, self.turn)
 
     def collate(self, idx) -> tuple:
         idx = np.asarray(idx)
