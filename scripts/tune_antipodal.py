@@ -43,6 +43,8 @@ def main(argv=None) -> None:
 
     planner = AntipodalPlanner(view=args.view) if args.planner == "antipodal" else load_planner(args.planner)
     planner.view = args.view
+    if hasattr(planner, "protocol"):  # a scorer export ranks by the head of the protocol its grasps are judged by
+        planner.protocol = protocol
     settings = planner.cfg if args.planner == "antipodal" else getattr(getattr(planner, "predictor", None), "decode_cfg", None)
     fields = {}
     if args.planner != "antipodal" and hasattr(planner, "set_decode") and settings is None:  # a scorer export

@@ -208,7 +208,7 @@ def test_the_scorer_planner_runs_in_the_benchmark_with_its_overrides(smoke_expor
     from sim.protocol import SensorInput
 
     planner = load_planner(str(smoke_export))
-    assert planner.name.startswith("grasp scorer (vgn rule")
+    assert planner.name.startswith("grasp scorer (auto rule")
     planner.set_decode({"threshold": 0.0, "rule": "strict"})
     assert "strict rule, threshold 0" in planner.name
     view = dict(np.load(EXAMPLE))

@@ -13,7 +13,7 @@ runner:
     max_grasps: 10  # grasps listed at most, best first
     near_surface: 2  # voxels a grasp may lie from observed free space near a surface
   scorer:  # a grasp scorer export's planner (model=grasp_scorer; graspkit.tasks.grasp6d.predictor.ScorerPlanConfig)
-    rule: vgn  # the head that ranks: vgn (VGN's rule) | strict (no contact on the approach, lifted 2 cm)
+    rule: auto  # the head that ranks: vgn (VGN's rule) | strict (no contact, lifted 2 cm) | auto (the benchmark protocol's; predict: vgn)
     threshold: 0.5  # grasps under this probability are not proposed (chosen on train rounds: docs/experiments/grasp6d.md)
     scored: 256  # candidates clear of observed space scored by the net, the best by the geometric score
     max_grasps: 10  # grasps listed at most, best first

@@ -128,7 +128,7 @@ class Grasp6DPredictor:
 class ScorerPlanConfig:
     """The scorer export's planner settings (model.json `planner`; graspkit's task.runner.scorer)."""
 
-    FIELDS = {"rule": "vgn", "threshold": 0.5, "scored": 256, "max_grasps": 10, "seed": 0}
+    FIELDS = {"rule": "auto", "threshold": 0.5, "scored": 256, "max_grasps": 10, "seed": 0}
 
     def __init__(self, **kw):
         unknown = sorted(set(kw) - set(self.FIELDS))
@@ -136,12 +136,19 @@ class ScorerPlanConfig:
             raise GraspkitError(f"scorer planner: unknown setting(s) {unknown} (known: {', '.join(self.FIELDS)})")
         for k, v in {**self.FIELDS, **kw}.items():
             setattr(self, k, v)
-        if self.rule not in ("vgn", "strict"):
-            raise GraspkitError(f"scorer planner: rule must be vgn or strict, not {self.rule!r}")
+        if self.rule not in ("auto", "vgn", "strict"):
+            raise GraspkitError(f"scorer planner: rule must be auto, vgn or strict, not {self.rule!r}")
         self.threshold, self.scored, self.max_grasps = float(self.threshold), int(self.scored), int(self.max_grasps)
 
     def as_dict(self) -> dict:
         return {k: getattr(self, k) for k in self.FIELDS}
+
+    def head(self, protocol: str | None = None) -> str:
+        """The head that ranks: the rule's, or under `auto` the one of the protocol the grasps are
+        judged by (the strict protocol's, else VGN's)."""
+        if self.rule != "auto":
+            return self.rule
+        return "strict" if protocol == "strict" else "vgn"
 
 
 class ScorerPredictor(Grasp6DPredictor):
@@ -166,8 +173,10 @@ class ScorerPredictor(Grasp6DPredictor):
     def raw_outputs(self, inputs) -> dict:
         return self.score(np.stack([np.asarray(x, np.float32) for x in inputs]))
 
-    def plan(self, depth, K, T_world_camera, top_k: int | None = None, rng=None, views=None) -> dict:
-        """Ranked grasps from one depth view (`views`: more (depth, K, T) views of the same scene)."""
+    def plan(self, depth, K, T_world_camera, top_k: int | None = None, rng=None, views=None,
+             protocol: str | None = None) -> dict:
+        """Ranked grasps from one depth view (`views`: more (depth, K, T) views of the same scene;
+        `protocol`: the rule the grasps are judged by, for rule auto)."""
         from perception.grasp_candidates import ViewVolume, plan_inputs, sample, sweep_states
 
         cfg = self.plan_cfg
@@ -181,7 +190,8 @@ class ScorerPredictor(Grasp6DPredictor):
         chosen = cand.take(free[np.argsort(-cand.score[free], kind="stable")][: cfg.scored])
         x, _ = plan_inputs(vol, chosen, cfg.seed)
         p = self.score(x) if len(x) else {"vgn": np.zeros(0), "strict": np.zeros(0), "cause": np.zeros((0, len(self.causes)))}
-        score = p[cfg.rule]
+        rule = cfg.head(protocol)
+        score = p[rule]
         order = [i for i in np.argsort(-score, kind="stable") if score[i] >= cfg.threshold]
         order = order[: int(top_k if top_k is not None else cfg.max_grasps)]
         T_camera_world = np.linalg.inv(T_world_camera)
@@ -192,7 +202,7 @@ class ScorerPredictor(Grasp6DPredictor):
             grasps.append({"score": round(float(score[i]), 4), "width_m": round(float(chosen.width[i]), 4),
                            "vgn": round(float(p["vgn"][i]), 4), "strict": round(float(p["strict"][i]), 4),
                            "likeliest_outcome": cause, "world": _pose(Tw), "camera": _pose(T_camera_world @ Tw)})
-        return {"grasps": grasps, "rule": cfg.rule, "threshold": cfg.threshold, "candidates": int(len(cand)),
+        return {"grasps": grasps, "rule": rule, "threshold": cfg.threshold, "candidates": int(len(cand)),
                 "collision_free": int(len(free)), "scored": int(len(x)),
                 "best_quality": round(float(score.max()), 4) if len(score) else 0.0,
                 "_depth": depth, "_K": K, "_T": T_world_camera, "_points": chosen.T[:, :3, 3], "_scores": score}

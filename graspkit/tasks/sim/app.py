@@ -85,6 +85,8 @@ def make_planner(cfg, sim_cfg: SimConfig):
         from omegaconf import OmegaConf
 
         planner.set_decode(OmegaConf.to_container(cfg.decode))
+    if hasattr(planner, "protocol"):  # a planner that ranks by the rule its grasps are judged by
+        planner.protocol = sim_cfg.protocol.name
     if cfg.get("view"):
         from sim.camera import VIEWS
 

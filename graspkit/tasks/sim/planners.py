@@ -172,9 +172,11 @@ class Grasp6DPlanner:
 
 class ScorerPlanner:
     """A grasp scorer export: sample, check against observed space, score, rank (the export's
-    ScorerPredictor); `set_decode` overrides its planner settings (rule, threshold, scored, ...)."""
+    ScorerPredictor); `set_decode` overrides its planner settings (rule, threshold, scored, ...).
+    Under rule auto it ranks by the head of the job's protocol (`protocol`, set by the job)."""
 
     view = "side"
+    protocol: str | None = None
 
     def __init__(self, export_dir: Path):
         from graspkit.tasks.grasp6d.predictor import ScorerPredictor
@@ -196,7 +198,7 @@ class ScorerPlanner:
         from scipy.spatial.transform import Rotation
 
         try:
-            result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera, rng=rng)
+            result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera, rng=rng, protocol=self.protocol)
         except GraspkitError:  # nothing in the workspace: no grasp
             return []
         out = []
