@@ -53,6 +53,7 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     if executed:
         metrics["exec_ms_median"] = float(np.median([r["exec_ms"] for r in executed]))
         metrics["plan_ms_median"] = float(np.median([r["plan_ms"] for r in recorder.rows if "plan_ms" in r]))
+        metrics["plan_ms_p95"] = float(np.percentile([r["plan_ms"] for r in recorder.rows if "plan_ms" in r], 95))
     if out is not None:
         with open(out / "rounds.csv", "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=["planner", "scene", "round_seed", "objects", "attempts", "successes",

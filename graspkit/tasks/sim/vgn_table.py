@@ -59,12 +59,22 @@ def vgn_table(jobs: list[dict]) -> str:
                 cells += [f"{figures[scene][0]}" if ours else "", f"{figures[scene][1]}" if ours else "", ""]
         cells.append("")
         lines.append("| " + " | ".join(cells) + " |")
-    speed = []
+    speed, causes = [], []
     for planner in sorted({p for p, _ in rows}):
         js = [j for j in jobs if j["planner"] == planner and "plan_ms_median" in j]
         if js:
-            speed.append(f"{planner} {np.median([j['plan_ms_median'] for j in js]):.0f} ms per plan, "
+            p95 = [j["plan_ms_p95"] for j in js if "plan_ms_p95" in j]
+            speed.append(f"{planner} {np.median([j['plan_ms_median'] for j in js]):.0f}"
+                         + (f" / {np.median(p95):.0f} (p50 / p95)" if p95 else "") + " ms per plan, "
                          f"{np.median([j['exec_ms_median'] for j in js]):.0f} ms per execution")
+        for protocol in ("vgn", "strict"):
+            tally = {}
+            for j in jobs:
+                if j["planner"] == planner and j.get("protocol", "strict") == protocol:
+                    for c, n in (j.get("causes") or {}).items():
+                        tally[c] = tally.get(c, 0) + n
+            if tally:
+                causes.append(f"{planner}, {protocol}: " + ", ".join(f"{c} {n}" for c, n in sorted(tally.items(), key=lambda t: -t[1])))
     ref = [j["reference_gflops"] for j in jobs if "reference_gflops" in j]
     speed_line = (f"\nSpeed (medians over jobs, 1 process per job, 2 jobs at a time): {'; '.join(speed)}; 2048² fp32 "
                   f"matmul reference {np.median(ref):.0f} GFLOP/s on 2 threads.\n") if speed and ref else ""
@@ -77,7 +87,9 @@ def vgn_table(jobs: list[dict]) -> str:
                "detection runs, so a hand placed inside an object passes; **vgn_checked** runs that check. *lifted*: the "
                "share of the counted successes whose object's lowest point ended 2 cm above the table. "
                "† published figures of other systems, their numbers, not ours.\n")
-    return "\n".join(lines) + "\n" + caption + speed_line
+    causes_line = ("\nFailures by cause (every seed, both views and scene types; strict: the single objects): "
+                   + "; ".join(causes) + ".\n") if causes else ""
+    return "\n".join(lines) + "\n" + caption + speed_line + causes_line
 
 
 def vgn_headline(jobs: list[dict]) -> str:
