@@ -1,10 +1,11 @@
-"""6-DoF grasps from a depth view: a volumetric grasp network (VGN) trained on physics labels."""
+"""6-DoF grasps from a depth view: a volumetric grasp network (VGN) and a learned scorer over sampled
+candidates (model=grasp_scorer), both trained on physics labels."""
 
 from graspkit.registry import TaskSpec
 
 SPEC = TaskSpec(
     name="grasp6d",
-    title="6-DoF grasps from a depth view: VGN's volumetric grasp net on physics labels (VGN's train sets)",
+    title="6-DoF grasps from a depth view: a learned scorer over sampled candidates and VGN's volumetric net, on physics labels",
     paper="VGN (Breyer et al., CoRL 2020); the benchmark: experiment=sim_vgn",
     inputs=("depth",),
     protocol="held-out train scenes: quality accuracy / precision / recall / AP at the executed grasps' voxels",
