@@ -285,7 +285,7 @@ def test_the_benchmark_plans_with_a_grasp6d_export(export):
     assert [g.score for g in grasps] == sorted((g.score for g in grasps), reverse=True)
 
 
-TRAINED = ROOT / "data" / "grasp6d" / "export"  # the trained net (python train.py experiment=paper_grasp6d)
+SCORER = ROOT / "data" / "grasp6d" / "scorer_export"  # the trained grasp scorer (python train.py experiment=grasp6d_scorer)
 
 
 def _box_urdf(folder, size=(0.05, 0.06, 0.10), mass=0.1):
@@ -307,13 +307,11 @@ def _box_urdf(folder, size=(0.05, 0.06, 0.10), mass=0.1):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the committed net's best grasp on the box comes from above, 5 mm under its "
-                   "top, opened 6.9 cm across the turned 5 x 6 cm box: a finger touches it on the way down and the hand "
-                   "closes on nothing (docs/experiments/grasp6d.md); a net that lifts it turns this into a failure that "
-                   "asks for the marker's removal")
-def test_the_trained_net_lifts_a_single_box(tmp_path):
-    """The trained export plans on one box standing on VGN's table (GIGA's side view); its best
-    grasp executes with VGN's hand and lifts the box (the lift check, not only VGN's rule)."""
+def test_the_grasp_scorer_lifts_a_single_box(tmp_path):
+    """graspkit's 6-DoF planner (the trained grasp scorer, planner=scorer) plans on one box standing
+    on VGN's table (GIGA's side view); its best grasp executes with VGN's hand and lifts the box
+    (the lift check, not only VGN's rule). VGN's volumetric net (data/grasp6d/export) failed this:
+    a finger touched the box on the way down (docs/experiments/grasp6d.md)."""
     from graspkit.tasks.sim.planners import load_planner
     from graspkit.tasks.sim.settings import protocol_config
     from sim.camera import camera_pose, render, view_noise
@@ -322,7 +320,7 @@ def test_the_trained_net_lifts_a_single_box(tmp_path):
 
     size = _box_urdf(tmp_path)
     [box] = load_urdf_set(tmp_path).values()
-    planner = load_planner(str(TRAINED))
+    planner = load_planner(str(SCORER))
     cfg = protocol_config("vgn_checked")
     world = VGNWorld(cfg, DATA / "setup")
     try:
