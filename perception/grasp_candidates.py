@@ -453,7 +453,7 @@ def input_size(cfg: CandidateConfig) -> int:
 def encode(c: Crops) -> np.ndarray:
     """(C, input_size) float32: the scorer's one input vector per candidate (points with their mask, then globals)."""
     pts = np.concatenate([c.points, c.mask[..., None]], axis=2)
-    return np.concatenate([pts.reshape(len(pts), -1), c.globals], axis=1).astype(np.float32)
+    return np.concatenate([pts.reshape(len(pts), pts.shape[1] * pts.shape[2]), c.globals], axis=1).astype(np.float32)
 
 
 def half_turn(x: np.ndarray, cfg: CandidateConfig) -> np.ndarray:

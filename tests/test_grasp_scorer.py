@@ -94,6 +94,7 @@ def test_the_gripper_frame_round_trips_and_the_half_turn_is_the_same_grasp(box_v
     for T in cand.T[:5]:
         np.testing.assert_allclose(to_world(T, to_gripper(T, p)), p, atol=1e-12)
     x = encode(crops(one, cand.take(np.arange(4)), [[0, k] for k in range(4)]))
+    assert encode(crops(one, cand.take(np.arange(0)), np.zeros((0, 2), int))).shape == (0, x.shape[1])  # no candidate
     turned = cand.take(np.arange(4))
     turned.T = turned.T @ np.diag([-1.0, -1.0, 1.0, 1.0])
     y = encode(crops(one, turned, [[0, k] for k in range(4)]))
