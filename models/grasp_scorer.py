@@ -16,12 +16,11 @@ head. Targets of -1 (a record that does not say) are left out of their loss.
 
 from __future__ import annotations
 
-import lightning as L
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from models.schedules import one_cycle
+from models.multi_output import MultiOutputModule
 
 N_CAUSES = 6  # sim.labels6d SCORER_CAUSES
 
@@ -55,8 +54,9 @@ class PointNetScorer(nn.Module):
         return torch.sigmoid(z[:, 0]), torch.sigmoid(z[:, 1]), torch.softmax(z[:, 2:], dim=1)
 
 
-class GraspScorerModule(L.LightningModule):
+class GraspScorerModule(MultiOutputModule):
     outputs = ("vgn", "strict", "cause")
+    predict_chunk = 1024
 
     def __init__(self, points: int, input_size: int, widths=(64, 64, 128), head: int = 128, dropout: float = 0.2,
                  lr: float = 0.002, weight_decay: float = 1e-4, strict_weight: float = 1.0, cause_weight: float = 0.3):
@@ -80,24 +80,3 @@ class GraspScorerModule(L.LightningModule):
         loss = vgn + hp.strict_weight * strict + hp.cause_weight * cause
         return {"loss": loss, "vgn_loss": vgn, "strict_loss": strict, "cause_loss": cause,
                 "vgn_accuracy": ((z[seen, 0] > 0) == (y[seen, 0] > 0)).float().mean() if seen.any() else z.sum() * 0.0}
-
-    def training_step(self, batch, batch_idx):
-        parts = self.losses(batch)
-        self.log_dict({f"train/{k}": v for k, v in parts.items()}, on_epoch=True, on_step=False, batch_size=len(batch[0]))
-        return parts["loss"]
-
-    def inference_module(self) -> nn.Module:
-        return self.net.eval()
-
-    def predict_outputs(self, x: torch.Tensor) -> dict:
-        net = self.inference_module()
-        outs = [[], [], []]
-        with torch.no_grad():
-            for chunk in x.split(1024):
-                for k, o in enumerate(net(chunk)):
-                    outs[k].append(o)
-        return {name: torch.cat(o).numpy() for name, o in zip(self.outputs, outs)}
-
-    def configure_optimizers(self):
-        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        return one_cycle(opt, self.hparams.lr, self.trainer)

@@ -15,12 +15,11 @@ squared opening error (voxels).
 
 from __future__ import annotations
 
-import lightning as L
 import torch
 import torch.nn.functional as F
 from torch import nn
 
-from models.schedules import one_cycle
+from models.multi_output import MultiOutputModule
 
 
 def _conv(cin: int, cout: int, k: int, stride: int = 1) -> nn.Conv3d:
@@ -51,7 +50,7 @@ class VGNNet(nn.Module):
         return torch.sigmoid(self.quality(x)), F.normalize(self.rotation(x), dim=1), self.width(x)
 
 
-class VGNModule(L.LightningModule):
+class VGNModule(MultiOutputModule):
     outputs = ("quality", "rotation", "width")
 
     def __init__(self, resolution: int = 40, encoder: tuple = (16, 32, 64), decoder: tuple = (64, 32, 16),
@@ -87,28 +86,6 @@ class VGNModule(L.LightningModule):
         return {"loss": loss, "quality_loss": qual, "rotation_loss": rot_loss, "width_loss": width_loss,
                 "accuracy": accuracy}
 
-    def training_step(self, batch, batch_idx):
-        parts = self.losses(batch)
-        self.log_dict({f"train/{k}": v for k, v in parts.items()}, on_epoch=True, on_step=False,
-                      batch_size=len(batch[0]))
-        return parts["loss"]
-
     def validation_step(self, batch, batch_idx):
         parts = self.losses(batch)
         self.log_dict({f"val/{k}": v for k, v in parts.items()}, on_epoch=True, batch_size=len(batch[0]))
-
-    def inference_module(self) -> nn.Module:
-        return self.net.eval()
-
-    def predict_outputs(self, grids: torch.Tensor) -> dict:
-        net = self.inference_module()
-        outs = [[], [], []]
-        with torch.no_grad():
-            for chunk in grids.split(8):
-                for k, o in enumerate(net(chunk)):
-                    outs[k].append(o)
-        return {name: torch.cat(o).numpy() for name, o in zip(self.outputs, outs)}
-
-    def configure_optimizers(self):
-        opt = torch.optim.AdamW(self.parameters(), lr=self.hparams.lr, weight_decay=self.hparams.weight_decay)
-        return one_cycle(opt, self.hparams.lr, self.trainer)

@@ -27,15 +27,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# the Panda hand in graspkit's grasp frame, its points and boxes, live in one place (the scorer's sampler)
+from perception.grasp_candidates import FINGER_THICKNESS, FINGER_WIDTH, FINGER_Z, HAND_CORNERS, PALM, PREGRASP  # noqa: F401
+from perception.grasp_candidates import hand_points
 from perception.tsdf import table_scale
 from sim.protocol import Grasp, SensorInput
-
-# the Panda hand in graspkit's grasp frame (origin the pad middle, x closing, z approach), metres
-FINGER_WIDTH = 0.021  # along y
-FINGER_THICKNESS = 0.0264  # along x, outside the opening
-FINGER_Z = (-0.025, 0.029)  # finger base to fingertip
-PALM = ((-0.104, 0.104), (-0.0316, 0.0316), (-0.109, -0.0174))  # x, y, z extents
-PREGRASP = 0.05
 
 
 @dataclass
@@ -75,31 +71,6 @@ def _rotations(z: np.ndarray, yaws: int) -> np.ndarray:
     return out
 
 
-def hand_points(opening: float = 0.08, step: float = 0.0075, sweep: float = PREGRASP) -> np.ndarray:
-    """Points filling the open hand's fingers and palm (grasp frame), swept `sweep` back along
-    the approach (the path from the pre-grasp pose)."""
-    def box(lo, hi):
-        axes = [np.arange(a, b + 1e-9, step) if b - a > step else np.array([(a + b) / 2]) for a, b in zip(lo, hi)]
-        return np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
-
-    half = opening / 2
-    parts = []
-    for side in (-1, 1):
-        xs = sorted((side * half, side * (half + FINGER_THICKNESS)))
-        parts.append(box((xs[0], -FINGER_WIDTH / 2, FINGER_Z[0] - sweep), (xs[1], FINGER_WIDTH / 2, FINGER_Z[1])))
-    parts.append(box((PALM[0][0], PALM[1][0], PALM[2][0] - sweep), (PALM[0][1], PALM[1][1], PALM[2][1])))
-    return np.concatenate(parts)
-
-
-def _hand_corners(opening: float = 0.08, sweep: float = PREGRASP) -> np.ndarray:
-    half = opening / 2
-    boxes = [((half, half + FINGER_THICKNESS), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
-             ((-half - FINGER_THICKNESS, -half), (-FINGER_WIDTH / 2, FINGER_WIDTH / 2), (FINGER_Z[0] - sweep, FINGER_Z[1])),
-             (PALM[0], PALM[1], (PALM[2][0] - sweep, PALM[2][1]))]
-    return np.array([[x, y, z] for bx, by, bz in boxes for x in bx for y in by for z in bz])
-
-
-HAND_CORNERS = _hand_corners()
 
 
 class Observation3D:

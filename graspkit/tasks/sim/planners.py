@@ -130,6 +130,19 @@ class Grasp2DPlanner:
         return self.top_down.keep_clear([g for g in grasps if g is not None], cloud)
 
 
+def world_grasps(grasps: list[dict]) -> list[Grasp]:
+    """A 6-DoF predictor's grasps (world pose: position and xyzw quaternion, opening, score) as the benchmark's."""
+    from scipy.spatial.transform import Rotation
+
+    out = []
+    for g in grasps:
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_quat(g["world"]["quaternion_xyzw"]).as_matrix()
+        T[:3, 3] = g["world"]["position_m"]
+        out.append(Grasp(T, g["width_m"], g["score"]))
+    return out
+
+
 class Grasp6DPlanner:
     """A grasp6d export (the volumetric grasp net): its grasps as they are, 6-DoF, best first; no
     top-down projection and no collision check beyond the net's own (VGN's planner)."""
@@ -155,19 +168,11 @@ class Grasp6DPlanner:
         self.name += " (" + ", ".join(f"{k} {v}" for k, v in sorted(fields.items())) + ")"
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
-        from scipy.spatial.transform import Rotation
-
         try:
             result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera)
         except GraspkitError:  # nothing in the workspace: no grasp
             return []
-        out = []
-        for g in result["grasps"]:
-            T = np.eye(4)
-            T[:3, :3] = Rotation.from_quat(g["world"]["quaternion_xyzw"]).as_matrix()
-            T[:3, 3] = g["world"]["position_m"]
-            out.append(Grasp(T, g["width_m"], g["score"]))
-        return out
+        return world_grasps(result["grasps"])
 
 
 class ScorerPlanner:
@@ -195,19 +200,11 @@ class ScorerPlanner:
             "".join(f", {k} {v}" for k, v in extra.items()) + ")"
 
     def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
-        from scipy.spatial.transform import Rotation
-
         try:
             result = self.predictor.plan(sensor.depth, sensor.K, sensor.T_world_camera, rng=rng, protocol=self.protocol)
         except GraspkitError:  # nothing in the workspace: no grasp
             return []
-        out = []
-        for g in result["grasps"]:
-            T = np.eye(4)
-            T[:3, :3] = Rotation.from_quat(g["world"]["quaternion_xyzw"]).as_matrix()
-            T[:3, 3] = g["world"]["position_m"]
-            out.append(Grasp(T, g["width_m"], g["score"]))
-        return out
+        return world_grasps(result["grasps"])
 
 
 def import_planner(spec: str):
