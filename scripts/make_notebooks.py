@@ -232,6 +232,18 @@ result = json.loads(predict(RUN / 'export', '--depth', ROOT / 'data/grasp6d/exam
                             '--out', tmp, '--json').stdout)
 print(json.dumps(result['grasps'][:2], indent=1), '\\nbest quality', result['best_quality'])
 display(Image(filename=str(tmp / 'packed_train_0_grasps.png'), width=560))"""),
+        new_markdown_cell("## The learned grasp scorer\ngraspkit's 6-DoF planner (`planner=scorer`, the committed export "
+                          "`data/grasp6d/scorer_export`): candidates sampled in a cone around each surface normal, those "
+                          "whose swept hand crosses observed space dropped, the rest scored by a PointNet from the points in "
+                          "the gripper's frame, the unknown space marked. Every scored candidate is a dot from red (0) to "
+                          "green (1); the grasps above the threshold are drawn, the best in green. Its physics figures: "
+                          "docs/results.md."),
+        new_code_cell("""scorer = ROOT / 'data/grasp6d/scorer_export'
+result = json.loads(predict(scorer, '--depth', ROOT / 'data/grasp6d/examples/packed_train_0.npz', '--top-k', '3',
+                            '--out', tmp, '--json').stdout)
+print({k: result[k] for k in ('candidates', 'collision_free', 'scored', 'rule', 'threshold')})
+print(json.dumps(result['grasps'][:1], indent=1))
+display(Image(filename=str(tmp / 'packed_train_0_grasps.png'), width=560))"""),
     ],
 }
 
