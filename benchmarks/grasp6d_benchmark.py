@@ -158,4 +158,6 @@ def training_rows(batch: int = 16, grasps: int = 48) -> list[tuple[str, str]]:
 
 
 if __name__ == "__main__":
-    main()
+    from graspkit.errors import run_cli
+
+    run_cli(main)  # a missing export or view: one line and exit 2

@@ -118,13 +118,22 @@ def test_a_candidate_rebuilt_from_its_record_is_bit_identical():
     cfg = SimConfig.from_dict(manifest["sim"])
     scene = read_shard(SCORER_SMOKE / "shard_00000.npz", manifest["object_names"])[2]  # a single object
     x1, y1 = scene_candidates(scene, cfg, object_sets())
-    rev = dict(scene, grasps=scene["grasps"][::-1])
-    x2, _ = scene_candidates(rev, cfg, object_sets())
     assert x1.shape[0] == len(scene["grasps"]) and x1.dtype == np.float32
-    # the reversed record's grasp k is the original's n - 1 - k, seeded by its new index: rebuild with the old seeds
     x3, y3 = scene_candidates(scene, cfg, object_sets())
     assert np.array_equal(x1, x3) and np.array_equal(y1, y3)
-    assert not np.array_equal(x1, x2[::-1]) or len(x1) == 1  # seeds follow the grasp's index in its record
+    # each grasp's slots depend on its own seeds only: the grasps in reverse order, each with its seeds, give
+    # the same rows reversed
+    from perception.grasp_candidates import ViewVolume, candidates_from_poses, crops, encode
+    from sim.labels6d import posed_from_record, render_view
+
+    obs = render_view(posed_from_record(scene, object_sets()), cfg, scene["view"], scene["noise_seed"])
+    vol = ViewVolume([(obs.depth, obs.K, obs.T_world_camera)])
+    n = len(scene["grasps"])
+    cand = candidates_from_poses(vol, np.array([g["T_world_grasp"] for g in scene["grasps"]]),
+                                 np.array([g["width"] for g in scene["grasps"]]))
+    seeds = [[scene["seed"], k] for k in range(n)]
+    backwards = encode(crops(vol, cand.take(np.arange(n)[::-1]), seeds[::-1]))
+    assert np.array_equal(backwards[::-1], x1) and n > 1
 
 
 def test_the_labels_per_rule_follow_the_records():
