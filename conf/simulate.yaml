@@ -4,10 +4,11 @@
 defaults:
   - _self_
   - sim: default
-  - protocol: strict  # strict | vgn | vgn_checked (conf/protocol/)
+  - protocol: strict  # strict | vgn | vgn_checked | edge (conf/protocol/)
   - paths: default
   - hydra: sim
   - cell: null  # one cell of the VGN table (protocol, scene, view): experiment=sim_vgn sweeps them
+  - quirk: null  # one of Edge's quirks replaced by VGN's (conf/quirk/): experiment=edge_quirks sweeps them
   - experiment: null
 
 # highest | random | antipodal | a key of `planners` | an export folder (scene or grasp2d) | an import path
@@ -40,6 +41,7 @@ test_every: 4  # every 4th YCB family is a test family (perception.clutter.mesh_
 view: null  # camera placement: null = the planner's | overhead | side (GIGA's under protocol=vgn) | edge
 puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach
 pictures: true  # a JPEG of each observation with the chosen grasp (attempts/)
+tag: null  # a label recorded in metrics.json (an ablation's name; conf/quirk/ sets it)
 # mode labels: instead of a benchmark job, shards first .. first + shards - 1 of a grasp-label
 # folder (sim/labels.py; experiment=sim_labels spreads the shards over jobs or machines)
 # mode labels6d: shards of 6-DoF grasp labels on VGN's train sets (sim/labels6d.py, VGN's recipe)

@@ -5,9 +5,7 @@ Importing the package loads nothing heavy: predict.py and `graspkit.load_export`
 The config resolvers live in `graspkit.config` (imported by train.py and export.py).
 """
 
-from pathlib import Path
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from graspkit.root import REPO_ROOT  # noqa: F401
 
 
 def load_export(path):

@@ -2,7 +2,7 @@
 
 from omegaconf import OmegaConf
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 
 # ${graspkit_root:} in conf/paths: the repository, wherever it was cloned.
 if not OmegaConf.has_resolver("graspkit_root"):

@@ -10,7 +10,7 @@ import platform
 import time
 from importlib import metadata
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 
 LOCK = REPO_ROOT / "requirements.lock"
 # the packages whose releases can move a figure: what a reader checks first

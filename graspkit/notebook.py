@@ -12,7 +12,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 
 
 def _full_or_quick(full: str, marker: str, name: str, command: list[str], out_key: str) -> Path:

@@ -18,7 +18,7 @@ import pkgutil
 from dataclasses import dataclass
 from pathlib import Path
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 from perception.errors import GraspkitError
 
 CONF = REPO_ROOT / "conf"

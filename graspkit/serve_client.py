@@ -19,7 +19,7 @@ import time
 import urllib.error
 import urllib.request
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 
 
 class Client:

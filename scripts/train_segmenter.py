@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import sys
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 from graspkit.errors import run_cli
 
 

@@ -15,7 +15,7 @@ import time
 import numpy as np
 import yaml
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 from graspkit.errors import GraspkitError, run_cli
 from graspkit.tasks.sim.settings import protocol_config  # noqa: F401  (tests/test_sim_vgn.py reads it here)
 

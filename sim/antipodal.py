@@ -128,6 +128,21 @@ class AntipodalPlanner:
         self.name = name
         self._hand = hand_points(self.cfg.max_opening)
 
+    def set_decode(self, fields: dict) -> None:
+        """Override AntipodalConfig fields (simulate.py +decode.FIELD=VALUE); the name says so."""
+        from dataclasses import fields as dc_fields, replace
+
+        from perception.errors import GraspkitError
+
+        known = [f.name for f in dc_fields(self.cfg)]
+        unknown = sorted(set(fields) - set(known))
+        if unknown:
+            raise GraspkitError(f"decode: unknown antipodal setting(s) {unknown} (known: {', '.join(known)})")
+        self.cfg = replace(self.cfg, **{k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()})
+        self._hand = hand_points(self.cfg.max_opening)
+        if fields:
+            self.name += " (" + ", ".join(f"{k} {v}" for k, v in sorted(fields.items())) + ")"
+
     def candidates(self, obs: Observation3D, rng) -> list[tuple[float, np.ndarray, float]]:
         """(score, T_world_grasp, width) of every candidate that holds points, best first."""
         from scipy.spatial import cKDTree

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, fields
 from perception.errors import GraspkitError
 
 
-PROTOCOLS = ("strict", "vgn", "vgn_checked")
+PROTOCOLS = ("strict", "vgn", "vgn_checked", "edge")
 NOISES = ("auto", "calibrated", "dex", "gaussian", "none")
 
 
@@ -80,8 +80,10 @@ class ExecutionConfig:
 class ProtocolConfig:
     """Which benchmark the physics reproduces (conf/protocol/*.yaml documents each value)."""
 
-    name: str = "strict"  # strict | vgn | vgn_checked
-    objects: str = "ycb"  # ycb: true-scale YCB meshes (sim/objects.py) | vgn: VGN's URDF object sets (sim/vgn.py)
+    name: str = "strict"  # strict | vgn | vgn_checked | edge
+    # the world kind (sim/worlds.py): ycb: true-scale YCB meshes | vgn: VGN's URDF object sets | edge: the same
+    # sets with the Edge simulator's masses and friction
+    objects: str = "ycb"
     hand: str = "parallel_jaw"  # parallel_jaw (sim/assets) | panda (VGN's Panda hand URDF)
     allow_contact: bool = False  # contact on the approach: a failure (False) or the hand stops there and closes (True)
     pregrasp_check: str = "real"  # real: collision detection runs first | vacuous: VGN's, contacts read before it runs
@@ -91,6 +93,12 @@ class ProtocolConfig:
     max_attempts: int | None = 20  # a round's attempts at most (None: VGN's, no cap)
     packed_scale: tuple = (0.7, 0.9)  # vgn objects: each object's scale at load, packed scenes ...
     pile_scale: tuple = (0.8, 1.0)  # ... and pile scenes
+    approach: str = "stop"  # Panda hand: stop at the first contact on the approach | drive: on to the grasp pose
+    no_grasp_views: int = 1  # a round ends at its n-th view on which the planner finds no grasp (VGN: 1, Edge: 3)
+    finger_friction: float | None = None  # Panda hand: the fingers' lateral friction (None: the URDF's)
+    finger_spinning_friction: float | None = None  # ... and spinning friction
+    gear_force: float = 50.0  # N: the Panda hand's gear constraint that keeps the fingers centred
+    view: str | None = None  # the protocol's camera placement (None: the planner's own); simulate.py view= wins
 
 
 @dataclass
@@ -151,15 +159,14 @@ class SimConfig:
         if cfg.camera.noise not in NOISES:
             raise GraspkitError(f"sim.camera.noise must be {', '.join(NOISES)}, not '{cfg.camera.noise}'")
         p = cfg.protocol
-        for key, allowed in (("name", PROTOCOLS), ("objects", ("ycb", "vgn")), ("hand", ("parallel_jaw", "panda")),
+        for key, allowed in (("name", PROTOCOLS), ("hand", ("parallel_jaw", "panda")),
                              ("pregrasp_check", ("real", "vacuous")), ("lift", ("up", "vgn")),
-                             ("success", ("lift_check", "vgn"))):
+                             ("success", ("lift_check", "vgn")), ("approach", ("stop", "drive"))):
             if getattr(p, key) not in allowed:
                 raise GraspkitError(f"sim.protocol.{key} must be {' or '.join(allowed)}, not '{getattr(p, key)}'")
-        if (p.objects == "vgn") != (p.hand == "panda"):
-            raise GraspkitError("sim.protocol: VGN's objects go with VGN's Panda hand (objects vgn, hand panda), "
-                                "the YCB meshes with the parallel-jaw hand")
-        return cfg
+        if p.no_grasp_views < 1:
+            raise GraspkitError(f"sim.protocol.no_grasp_views must be 1 or more, not {p.no_grasp_views}")
+        return cfg  # the world kind (protocol.objects) and its hand are checked by sim.worlds.world_kind
 
     def as_dict(self) -> dict:
         return asdict(self)

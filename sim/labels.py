@@ -286,6 +286,10 @@ def check_folder(folder: Path, header: dict, default_labels: dict) -> set[str]:
     theirs = {k: manifest.get(k) for k in header}
     if isinstance(theirs.get("labels"), dict):
         theirs["labels"] = {**json.loads(json.dumps(default_labels)), **theirs["labels"]}
+    if isinstance(theirs.get("sim"), dict):  # sim settings added since read as their defaults there
+        from dataclasses import asdict
+
+        theirs["sim"] = json.loads(json.dumps(asdict(SimConfig.from_dict(theirs["sim"]))))
     if theirs != mine:
         diff = sorted(k for k in header if theirs.get(k) != mine[k])
         raise GraspkitError(f"{folder} holds grasp labels made with other settings ({', '.join(diff)}); "

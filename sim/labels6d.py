@@ -25,7 +25,6 @@ and `manifest.json`.
 
 from __future__ import annotations
 
-import functools
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -35,6 +34,7 @@ import numpy as np
 from perception.cache import atomic_path
 from perception.errors import GraspkitError
 from sim.config import SimConfig
+from sim.worlds import world_kind
 
 LABELS6D_VERSION = 1
 
@@ -77,37 +77,15 @@ def shard_seeds(shard: int, lc: Labels6DConfig, seed: int) -> list[int]:
     return [int(seed) * 1_000_000 + shard * lc.scenes_per_shard + k for k in range(lc.scenes_per_shard)]
 
 
-@functools.lru_cache(maxsize=2)
 def object_sets(objects: str = "vgn") -> dict:
-    """The train objects of a world kind (loaded once per process; callers only read them): VGN's
-    pile and packed train sets (417 meshes), or graspkit's graspable YCB train meshes at true scale
-    (`ycb`, the strict protocol's; their convex decompositions are built once into .cache/sim)."""
-    if objects == "ycb":
-        from perception.clutter import mesh_split
-        from sim.config import ObjectConfig, GripperConfig
-        from sim.objects import graspable, load_assets
-
-        root = Path(__file__).resolve().parents[1]
-        meshes = root / "data" / "ycb_meshes"
-        names = mesh_split(sorted(p.stem for p in meshes.glob("*.ply")))["train"]
-        assets, _ = graspable(load_assets(meshes, names, ObjectConfig(), root / ".cache" / "sim"), GripperConfig().max_opening)
-        return {"ycb": assets}
-    from sim.vgn import DATA, load_urdf_set
-
-    return {kind: load_urdf_set(DATA / kind / "train") for kind in ("pile", "packed")}
+    """The train objects of a world kind (sim/worlds.py; loaded once per process, callers only read
+    them): VGN's pile and packed train sets (417 meshes), or graspkit's graspable YCB train meshes at
+    true scale (`ycb`, the strict protocol's; their convex decompositions are built once into .cache/sim)."""
+    return world_kind(objects).train_sets()
 
 
 def _world(cfg: SimConfig):
-    if cfg.protocol.objects == "ycb":  # graspkit's strict world and its hand
-        from sim.gripper import Gripper
-        from sim.world import World
-
-        world = World(cfg)
-        return world, Gripper(world)
-    from sim.vgn import DATA, PandaHand, VGNWorld
-
-    world = VGNWorld(cfg, DATA / "setup")
-    return world, PandaHand(world, DATA / "panda" / "hand.urdf")
+    return world_kind(cfg).make(cfg)
 
 
 def _pose_list(T: np.ndarray) -> list:
@@ -384,12 +362,12 @@ def generate(folder: Path, shards: range, cfg: SimConfig, lc: Labels6DConfig, se
 
     from dataclasses import replace
 
-    ycb = [k for k in lc.kinds if OBJECT_SET[k] == "ycb"]
-    if cfg.protocol.objects != "vgn" and (not ycb or len(ycb) != len(lc.kinds)):
-        raise GraspkitError(f"6-DoF labels run in VGN's world and hand (protocol=vgn_checked or vgn), not protocol="
-                            f"{cfg.protocol.name}, unless every scene kind is ycb_single (graspkit's strict world)")
-    if cfg.protocol.objects == "vgn" and ycb:
-        raise GraspkitError("scene kind ycb_single is graspkit's strict world: protocol=strict")
+    have = set(object_sets(cfg.protocol.objects))
+    missing = sorted({k for k in lc.kinds if OBJECT_SET[k] not in have})
+    if missing:
+        raise GraspkitError(f"scene kind(s) {', '.join(missing)} need other objects than protocol={cfg.protocol.name}'s "
+                            f"world ({', '.join(sorted(have))}): VGN's sets run under protocol=vgn_checked or vgn, "
+                            "ycb_single under protocol=strict")
     folder = Path(folder)
     if lc.random_azimuth:
         cfg = replace(cfg, camera=replace(cfg.camera, side_azimuth_deg=None))
@@ -486,4 +464,4 @@ def scene_candidates(scene: dict, cfg: SimConfig, sets: dict, ccfg=None) -> tupl
     cand = candidates_from_poses(vol, np.array([g["T_world_grasp"] for g in grasps], float),
                                  np.array([g["width"] for g in grasps], float))
     x = encode(crops(vol, cand, [[int(scene["seed"]), k] for k in range(len(grasps))]))
-    return x, scorer_labels(grasps, vgn_rule=cfg.protocol.objects == "vgn")
+    return x, scorer_labels(grasps, vgn_rule=cfg.protocol.success == "vgn")

@@ -15,55 +15,18 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Protocol
+from typing import Callable
 
 import numpy as np
 
 from sim.camera import Observation, camera_pose, render
 from sim.config import SimConfig
-from sim.gripper import NO_GRASP, UNREACHABLE, Gripper
+from sim.gripper import NO_GRASP, UNREACHABLE
 from sim.objects import MeshAsset
-from sim.world import World
-
-
-@dataclass
-class Grasp:
-    """A 6-DoF grasp: a pose and an opening. The grasp point is the middle of the finger pads, 2.5 cm
-    in from the fingertips (sim/vgn.py converts it to VGN's TCP for the Panda hand)."""
-
-    T_world_grasp: np.ndarray  # 4x4: origin the grasp point, z approach, x closing
-    width: float  # m, the opening the planner asks for (the hand opens fully before the approach)
-    score: float
-
-    def as_dict(self) -> dict:
-        from perception.grasp_pose import rotation_to_quaternion
-
-        T = np.asarray(self.T_world_grasp)
-        return {"position_m": [round(float(v), 5) for v in T[:3, 3]],
-                "quaternion_xyzw": [round(float(v), 5) for v in rotation_to_quaternion(T[:3, :3])],
-                "width_m": round(float(self.width), 5), "score": round(float(self.score), 5)}
-
-
-@dataclass
-class SensorInput:
-    """What a planner sees: the observation without its ground truth."""
-
-    rgb: np.ndarray
-    depth: np.ndarray
-    K: np.ndarray
-    T_world_camera: np.ndarray
-
-
-class Planner(Protocol):
-    """Anything with a name, a view and `plan` benchmarks: `python simulate.py planner=my_pkg.mod:MyPlanner`."""
-
-    name: str
-    view: str  # the camera placement the planner works from (overhead | side | edge); simulate.py view= sets it
-
-    def plan(self, sensor: SensorInput, rng: np.random.Generator) -> list[Grasp]:
-        """Grasps in the world frame, best first (empty: nothing to grasp)."""
+from sim.types import Grasp, Planner, SensorInput, valid_points  # noqa: F401  (the benchmark's types, sim/types.py)
+from sim.worlds import in_view as _in_view
+from sim.worlds import world_kind
 
 
 class Recorder:
@@ -82,7 +45,7 @@ class Recorder:
     def add(self, row: dict, obs: Observation | None = None, grasp: Grasp | None = None) -> None:
         if self.pictures is not None and obs is not None:
             planner = "".join(c if c.isalnum() else "_" for c in row["planner"]).strip("_")
-            name = f"{planner}_{row['scene']}_{row['round_seed']}_{row['attempt']:02d}.jpg"
+            name = f"{planner}_{row['scene']}_{row['round_seed']}_{row.get('view_index', row['attempt']):02d}.jpg"
             draw_attempt(obs, grasp, row["outcome"], self.pictures / name)
             row["picture"] = name
         self.rows.append(row)
@@ -128,58 +91,55 @@ def round_seed(seed: int, r: int) -> int:
 
 
 def make_world(cfg: SimConfig):
-    """The protocol's world and hand: VGN's (sim/vgn.py) or graspkit's strict one."""
-    if cfg.protocol.objects == "vgn":
-        from sim.vgn import DATA, PandaHand, VGNWorld
-
-        world = VGNWorld(cfg, DATA / "setup")
-        return world, PandaHand(world, DATA / "panda" / "hand.urdf")
-    world = World(cfg)
-    return world, Gripper(world)
+    """The protocol's world and hand, from its world kind (sim/worlds.py)."""
+    return world_kind(cfg).make(cfg)
 
 
 def in_view(sensor: SensorInput, cfg: SimConfig) -> bool:
-    """VGN ends a round when its cropped cloud is empty: no reading in the workspace above the table
-    (x, y within 2 cm of the workspace's sides, z from 5 mm over the table to 0.25 m)."""
-    from sim.top_down import valid_points
-
-    pts = valid_points(sensor)
-    half = cfg.world.workspace / 2 - 0.02
-    ok = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.005) & (pts[:, 2] <= 0.25)
-    return bool(ok.any())
+    """VGN's and Edge's crop of the view is not empty (sim.worlds.in_view)."""
+    return _in_view(valid_points(sensor), cfg.world.workspace)
 
 
 def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, kind: str, seed: int,
               n_objects: int, recorder: Recorder, reach: Callable[[np.ndarray], bool] | None = None,
-              on_attempt: Callable[[Observation, Grasp | None, dict], None] | None = None) -> dict:
+              on_attempt: Callable[[Observation, Grasp | None, dict], None] | None = None,
+              on_phase: Callable | None = None, max_attempts: int | None = None) -> dict:
     """One round of clutter removal (pile or packed) or one single-object trial (kind single:
-    one attempt), under cfg.protocol. Returns the round's summary; every attempt goes to `recorder`."""
+    one attempt), under cfg.protocol. Returns the round's summary; every attempt goes to `recorder`.
+
+    `on_attempt(obs, grasp, row)` after each executed grasp; `on_phase(world, hand, phase)` at each
+    phase of an execution (the film); `max_attempts` caps the round below the protocol's cap."""
     from sim.camera import view_noise
     from sim.gripper import EMPTY_VIEW
 
-    world, gripper = make_world(cfg)
+    world_kind_ = world_kind(cfg)
+    world, gripper = world_kind_.make(cfg)
     try:
         info = world.generate(kind, assets, n_objects, seed)
         rng = np.random.default_rng([seed, 7])
         ex, pr = cfg.execution, cfg.protocol
-        successes = failures = attempts = 0
+        successes = failures = attempts = skipped = 0
         end = "cleared"
-        max_attempts = 1 if kind == "single" else (pr.max_attempts or np.inf)
+        cap = 1 if kind == "single" else (pr.max_attempts or np.inf)
+        cap = min(cap, max_attempts) if max_attempts is not None else cap
         noise = view_noise(cfg.camera, planner.view)
+        views = 0
         while True:
             if not world.bodies:
                 end = "cleared"
                 break
-            if attempts >= max_attempts:
+            if attempts >= cap:
                 end = "attempts"
                 break
             obs = render(world.posed_meshes(), cfg.camera, camera_pose(cfg.camera, planner.view, rng), rng,
                          table_half=0.5, noise=noise)
             sensor = SensorInput(obs.rgb, obs.depth, obs.K, obs.T_world_camera)
             row = {"planner": planner.name, "scene": kind, "protocol": pr.name, "view": planner.view,
-                   "round_seed": int(seed), "attempt": attempts, "objects_placed": info.objects,
+                   "round_seed": int(seed), "attempt": attempts, "view_index": views,
+                   "objects_placed": info.objects,
                    "objects_left": sorted(b.name for b in world.bodies.values()), "placement_tries": info.tries}
-            if pr.objects == "vgn" and not in_view(sensor, cfg):
+            views += 1
+            if world_kind_.ends_on_empty_view and not in_view(sensor, cfg):
                 row.update(outcome=EMPTY_VIEW, success=False, executed=False)
                 recorder.add(row, obs, None)
                 end = "empty view"
@@ -199,11 +159,15 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
             if not grasps:
                 row.update(outcome=NO_GRASP, success=False, executed=False)
                 recorder.add(row, obs, None)
+                skipped += 1
+                if skipped < pr.no_grasp_views:  # Edge's skip_time: a new random view, the round ends at the 3rd
+                    continue
                 end = "no grasp"
                 break
             grasp = grasps[0]
             started = time.perf_counter()
-            outcome = gripper.execute(grasp.T_world_grasp, grasp.width)
+            phase = None if on_phase is None else (lambda name: on_phase(world, gripper, name))
+            outcome = gripper.execute(grasp.T_world_grasp, grasp.width, on_phase=phase)
             world.settle()
             fell = world.remove_outside()
             exec_ms = 1000 * (time.perf_counter() - started)
@@ -226,7 +190,8 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                     end = "failures"
                     break
         return {"planner": planner.name, "scene": kind, "round_seed": int(seed), "objects": len(info.objects),
-                "attempts": attempts, "successes": successes, "end": end, "left_out_of_workspace": info.removed}
+                "attempts": attempts, "successes": successes, "end": end, "left_out_of_workspace": info.removed,
+                "views_without_grasp": skipped}
     finally:
         world.close()
 

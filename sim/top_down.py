@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sim.protocol import Grasp, SensorInput
+from sim.types import Grasp, SensorInput, valid_points, world_cloud  # noqa: F401  (planners import these from here)
 
 
 @dataclass
@@ -91,17 +91,3 @@ class TopDown:
 
     def in_workspace(self, p) -> bool:
         return bool(abs(p[0]) <= self.workspace / 2 and abs(p[1]) <= self.workspace / 2)
-
-
-def world_cloud(sensor: SensorInput) -> np.ndarray:
-    """HxWx3 world-frame points of the depth image (NaN where no reading)."""
-    from perception.geometry import backproject
-
-    pts = backproject(sensor.depth, sensor.K)
-    T = sensor.T_world_camera
-    return pts @ T[:3, :3].T + T[:3, 3]
-
-
-def valid_points(sensor: SensorInput) -> np.ndarray:
-    pts = world_cloud(sensor).reshape(-1, 3)
-    return pts[np.isfinite(pts[:, 2])]

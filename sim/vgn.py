@@ -90,8 +90,10 @@ def load_urdf_set(folder: Path) -> dict[str, UrdfAsset]:
 class VGNWorld(World):
     """The world of VGN's clutter removal (module docstring), in graspkit's frame."""
 
-    def __init__(self, cfg: SimConfig, setup_dir: Path):
+    def __init__(self, cfg: SimConfig, setup_dir: Path, body_dynamics: dict | None = None, cap_height: bool = True):
         self.setup_dir = Path(setup_dir)
+        self.body_dynamics = dict(body_dynamics or {})  # changeDynamics of every loaded body's base (Edge's world)
+        self.cap_height = cap_height  # bodies above the workspace cube are removed (VGN) or kept (Edge)
         super().__init__(cfg)
 
     def _make_table(self) -> int:  # plane.urdf at VGN's (0.15, 0.15, 0.05), scale 0.6: its top at z = 0
@@ -99,6 +101,8 @@ class VGNWorld(World):
 
     def load(self, asset: UrdfAsset, position, quat, scale: float) -> Body:
         uid = self.p.loadURDF(str(asset.urdf), list(map(float, position)), list(map(float, quat)), globalScaling=float(scale))
+        if self.body_dynamics:
+            self.p.changeDynamics(uid, -1, **self.body_dynamics)
         body = Body(uid, asset.name, asset, float(scale))
         self.bodies[uid] = body
         return body
@@ -113,7 +117,7 @@ class VGNWorld(World):
 
     def outside(self, uid: int) -> bool:
         xyz = np.asarray(self.p.getBasePositionAndOrientation(uid)[0]) + VGN_ORIGIN
-        return bool(np.any(xyz < 0.0) or np.any(xyz > VGN_SIZE))
+        return bool(np.any(xyz < 0.0) or np.any(xyz[:3 if self.cap_height else 2] > VGN_SIZE))
 
     def remove_and_wait(self) -> list[str]:
         gone = []
@@ -189,7 +193,9 @@ def to_vgn_tcp(T_world_grasp: np.ndarray) -> np.ndarray:
 
 class PandaHand:
     """VGN's Panda hand and its `execute_grasp` (module docstring), with the protocol's switches:
-    `allow_contact`, `pregrasp_check` (vacuous or real) and `success` (vgn or lift_check)."""
+    `allow_contact`, `approach` (stop at a contact or drive on: Edge's `execute_grasp_quick`),
+    `pregrasp_check` (vacuous or real), `success` (vgn or lift_check), the fingers' friction and
+    the gear constraint's force."""
 
     def __init__(self, world: World, urdf: Path):
         self.world = world
@@ -204,13 +210,20 @@ class PandaHand:
     def reset(self, T_world_tcp: np.ndarray) -> None:
         p = self.world.p
         pos, quat = self._body_pose(T_world_tcp)
+        pr = self.world.cfg.protocol
         self.uid = p.loadURDF(str(self.urdf), pos, quat)
+        if getattr(self.world, "body_dynamics", None):  # Edge's world loads the hand as it loads any object
+            p.changeDynamics(self.uid, -1, **self.world.body_dynamics)
+        finger = {k: v for k, v in (("lateralFriction", pr.finger_friction),
+                                    ("spinningFriction", pr.finger_spinning_friction)) if v is not None}
+        for j in (0, 1) if finger else ():
+            p.changeDynamics(self.uid, j, **finger)
         p.resetBasePositionAndOrientation(self.uid, pos, quat)  # the centre of mass, not the URDF link
         self.constraint = p.createConstraint(self.uid, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, [0, 0, 0, 1],
                                              quat)
         p.changeConstraint(self.constraint, pos, quat, maxForce=300)
         gear = p.createConstraint(self.uid, 0, self.uid, 1, p.JOINT_GEAR, [1.0, 0.0, 0.0], [0, 0, 0], [0, 0, 0])
-        p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=50)
+        p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=float(pr.gear_force))
         self.effort = [p.getJointInfo(self.uid, j)[10] for j in (0, 1)]
         for j in (0, 1):
             p.resetJointState(self.uid, j, 0.5 * MAX_OPENING)
@@ -262,9 +275,12 @@ class PandaHand:
             self.uid = None
 
     # ------------------------------------------------------------------ one grasp
-    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None, remove: bool = True) -> Outcome:
-        """VGN's execute_grasp; `opening` is ignored (the hand opens fully, as VGN's)."""
+    def execute(self, T_world_grasp: np.ndarray, opening: float | None = None, remove: bool = True,
+                on_phase=None) -> Outcome:
+        """VGN's execute_grasp; `opening` is ignored (the hand opens fully, as VGN's). `on_phase(name)`
+        is called at the pre-grasp, after the approach, the closing and the lift."""
         pr = self.world.cfg.protocol
+        phase = on_phase or (lambda name: None)
         T = to_vgn_tcp(T_world_grasp)
         approach = T[:3, 2]
         pre = T.copy()
@@ -276,19 +292,23 @@ class PandaHand:
             retreat[:3, 3] = T[:3, 3] + [0, 0, 0.1]
         self.reset(pre)
         steps = 0
+        phase("pre-grasp")
         try:
             if pr.pregrasp_check == "real":
                 self.world.p.performCollisionDetection()
             if self.contacts():  # vacuous: no collision detection has run since the hand was loaded
                 return Outcome(PREGRASP_COLLISION)
-            steps += self.move_tcp_xyz(T, abort_on_contact=True)
+            steps += self.move_tcp_xyz(T, abort_on_contact=pr.approach == "stop")
+            phase("approach")
             touched = self.contacts()
             if touched and not pr.allow_contact:
                 return Outcome(APPROACH_COLLISION, self._name(touched), steps=steps)
             contact_on_approach = bool(touched)
             steps += self.move(0.0)
+            phase("close")
             held = self._held()
             steps += self.move_tcp_xyz(retreat, abort_on_contact=False)
+            phase("lift")
             width = self.read()
             contacts = self.contacts()
             open_enough = width > 0.1 * MAX_OPENING

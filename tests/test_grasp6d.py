@@ -36,7 +36,7 @@ def test_the_label_experiment_composes_for_one_machine_and_slurm(sim_setup, tmp_
     assert cfg.labels6d.folder.endswith("data/grasp6d/labels") and "submitit" in slurm.hydra.launcher._target_
     from sim.config import SimConfig
 
-    with pytest.raises(GraspkitError, match="VGN's world"):
+    with pytest.raises(GraspkitError, match="VGN's sets run under protocol=vgn_checked"):
         generate(tmp_path / "strict", range(1), SimConfig(), sim_setup[0], progress=False)
 
 

@@ -157,7 +157,7 @@ def test_strict_world_labels_refuse_vgn_kinds_and_vgn_labels_refuse_ycb_ones(tmp
     from graspkit.tasks.sim.settings import protocol_config
     from sim.labels6d import Labels6DConfig, generate
 
-    with pytest.raises(GraspkitError, match="unless every scene kind is ycb_single"):
+    with pytest.raises(GraspkitError, match="need other objects than protocol=strict's world"):
         generate(tmp_path / "a", range(1), protocol_config("strict"), Labels6DConfig(kinds=("packed", "ycb_single")),
                  progress=False)
     with pytest.raises(GraspkitError, match="protocol=strict"):

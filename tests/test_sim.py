@@ -171,7 +171,7 @@ def test_an_export_that_gives_no_grasps_is_a_one_line_error(tmp_path):
     line = one_line_error_in_process(main, "sim", f"planner={export}", "rounds=1", f"hydra.run.dir={tmp_path / 'run'}")
     assert "'text' export gives no grasps" in line
     line = one_line_error_in_process(main, "sim", "planner=nowhere/export", "rounds=1", f"hydra.run.dir={tmp_path / 'run'}")
-    assert "neither highest nor random nor antipodal" in line
+    assert "unknown planner 'nowhere/export'" in line and "an export folder" in line
 
 
 @pytest.mark.slow
@@ -179,7 +179,7 @@ def test_graspkit_sim_is_simulate_py(sim_boxes, tmp_path):
     """One front end: `graspkit sim` is simulate.py's Hydra app (the same --help, the same sweep)."""
     helps = [run_cli(*cmd, "--help") for cmd in (("simulate.py",), ("-m", "graspkit", "sim"))]
     assert all(h.returncode == 0 for h in helps) and helps[0].stdout == helps[1].stdout
-    assert "simulate.py -m experiment=sim_vgn" in helps[0].stdout and "protocol: strict, vgn, vgn_checked" in helps[0].stdout
+    assert "simulate.py -m experiment=sim_vgn" in helps[0].stdout and "protocol: edge, strict, vgn, vgn_checked" in helps[0].stdout
     folder, _ = sim_boxes
     proc = run_cli("-m", "graspkit", "sim", "-m", "planner=highest,random", "scene=packed,single", "rounds=1", "poses=1",
                    "objects=2", "meshes=train", f"meshes_dir={folder}", "puma560=true", f"hydra.sweep.dir={tmp_path}")

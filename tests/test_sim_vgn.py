@@ -228,7 +228,7 @@ def test_the_vgn_table_composes_and_every_protocol_reads():
     with initialize_config_dir(config_dir=str(ROOT / "conf"), version_base="1.3"):
         cfg = compose("simulate", overrides=["experiment=sim_vgn"], return_hydra_config=True)
         cells = cfg.hydra.sweeper.params.cell.split(",")
-        assert len(cells) == 9 and "strict_single" in cells and int(cfg.rounds) >= 40
+        assert len(cells) == 11 and "strict_single" in cells and {"edge_packed", "edge_pile"} <= set(cells) and int(cfg.rounds) >= 40
         for cell in cells:
             job = compose("simulate", overrides=[f"cell={cell}"])
             sim = SimConfig.from_dict(dict(job.sim))
@@ -246,9 +246,19 @@ def test_vgn_table_puts_the_published_rows_beside_ours():
              "lifted_share": 0.9, "rounds_run": 2} for p in ("vgn", "vgn_checked") for v in ("side", "edge")
             for s in ("packed", "pile") for k in (0, 1)]
     jobs.append({"planner": "antipodal", "protocol": "strict", "scene": "single", "seed": 0, "gsr": 0.5, "dr": 0.5})
+    jobs += [{"planner": "antipodal", "protocol": "edge", "view": "edge", "scene": s, "seed": 0, "gsr": 0.6, "dr": 0.5,
+              "lifted_share": 1.0, "rounds_run": 2} for s in ("packed", "pile")]
+    jobs.append({**jobs[-1], "tag": "VGN's approach", "gsr": 0.1})  # an ablation job: not in the table
     text = vgn_table(jobs)
-    assert "| antipodal | vgn | 80.0 ± 0.0 | 70.0 ± 0.0 | 90.0 ± 0.0 |" in text
+    assert "| antipodal | vgn / edge | 80.0 ± 0.0 | 70.0 ± 0.0 | 90.0 ± 0.0 |" in text
+    row = [ln for ln in text.splitlines() if ln.startswith("| antipodal | vgn / edge |")][0].split(" | ")
+    head = text.splitlines()[0].split(" | ")
+    assert row[head.index("Edge packed GSR")] == "60.0" and row[head.index("Edge pile GSR")] == "60.0"
+    assert row[head.index("VGN's physics, Edge's view packed GSR")] == "80.0 ± 0.0"
+    orbit = [ln for ln in text.splitlines() if ln.startswith("| OrbitGrasp †")][0].split(" | ")
+    assert orbit[head.index("Edge packed GSR")] == "98.3" and orbit[head.index("VGN's physics, Edge's view packed GSR")] == ""
     assert "| antipodal | vgn_checked |" in text and "EquiIGD †" in text and "OrbitGrasp †" in text
+    assert "no shake" in text and "shake test" not in text
     assert text.rstrip().endswith("not ours.") and "2 rounds x 2 seeds" in text
 
 
@@ -266,7 +276,7 @@ def test_a_planner_config_with_a_target_and_vgn_object_sets():
     from omegaconf import OmegaConf
 
     from graspkit.errors import GraspkitError
-    from graspkit.tasks.sim.app import make_planner
+    from graspkit.tasks.sim.benchmark import make_planner
     from graspkit.tasks.sim.object_sets import object_set
 
     cfg = OmegaConf.create({"planner": {"_target_": "tests.test_sim_vgn.TinyPlanner"}, "planners": {}, "view": "edge"})
@@ -285,5 +295,5 @@ def test_the_tuning_script_gets_each_protocols_settings():
     checked = protocol_config("vgn_checked")
     assert checked.protocol.pregrasp_check == "real" and checked.protocol.allow_contact and checked.protocol.hand == "panda"
     assert checked.camera.side_azimuth_deg == -90.0 and protocol_config("strict") == SimConfig()
-    with pytest.raises(GraspkitError, match="no protocol 'vgnn'"):
+    with pytest.raises(GraspkitError, match="protocol/vgnn"):
         protocol_config("vgnn")

@@ -10,7 +10,7 @@ hydra:
   sweeper:
     params:
       planner: scorer,antipodal,random_x8,highest
-      cell: vgn_side_packed,vgn_side_pile,vgn_edge_packed,vgn_edge_pile,vgn_checked_side_packed,vgn_checked_side_pile,vgn_checked_edge_packed,vgn_checked_edge_pile,strict_single
+      cell: vgn_side_packed,vgn_side_pile,vgn_edge_packed,vgn_edge_pile,vgn_checked_side_packed,vgn_checked_side_pile,vgn_checked_edge_packed,vgn_checked_edge_pile,edge_packed,edge_pile,strict_single
       seed: 0,1,2
   sweep:
     dir: ${paths.log_dir}/sim_vgn

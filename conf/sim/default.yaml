@@ -65,3 +65,9 @@ protocol:  # which benchmark the physics reproduces: conf/protocol/ (python simu
   max_attempts: 20  # a round's attempts at most
   packed_scale: [0.7, 0.9]  # VGN's objects only: the scale each object is loaded at, packed ...
   pile_scale: [0.8, 1.0]  # ... and pile
+  approach: stop  # Panda hand: the approach stops at the first contact (drive: on to the grasp pose)
+  no_grasp_views: 1  # a round ends at its n-th view on which the planner finds no grasp
+  finger_friction: null  # Panda hand: the fingers' lateral and spinning friction (null: the URDF's)
+  finger_spinning_friction: null
+  gear_force: 50.0  # N: the Panda hand's gear constraint between the fingers
+  view: null  # the protocol's camera placement (null: the planner's own; simulate.py view= wins)

@@ -13,11 +13,12 @@ import json
 import os
 from pathlib import Path
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 from graspkit.errors import GraspkitError
-from graspkit.tasks.sim.jobs import one_line, run_job
-from graspkit.tasks.sim.object_sets import mesh_set, object_set
-from graspkit.tasks.sim.settings import CACHE, load_reach, top_down
+from graspkit.tasks.sim.benchmark import benchmark, sim_config
+from graspkit.tasks.sim.jobs import one_line
+from graspkit.tasks.sim.object_sets import mesh_set
+from graspkit.tasks.sim.settings import CACHE, top_down
 from graspkit.tasks.sim.tables import write_summary
 from sim.config import SimConfig
 
@@ -61,67 +62,17 @@ def labels6d_job(cfg, sim_cfg: SimConfig) -> float:
     return float(len(manifest["shards"]))
 
 
-def make_planner(cfg, sim_cfg: SimConfig):
-    """The job's planner: a name, a key of `planners`, an import path, an export folder, or a
-    planner config with `_target_` (instantiated by Hydra); `view` overrides the one it works from."""
-    from omegaconf import DictConfig
-
-    from graspkit.tasks.sim.planners import check_planner, load_planner
-
-    spec = cfg.planner
-    if isinstance(spec, str) and cfg.get("planners") and spec in cfg.planners:
-        spec = cfg.planners[spec]
-    if isinstance(spec, DictConfig):
-        if "_target_" not in spec:
-            raise GraspkitError("a planner config needs a _target_ (an import path to the planner's class)")
-        from hydra.utils import instantiate
-
-        planner = check_planner(instantiate(spec), str(spec._target_))
-    else:
-        planner = load_planner(str(spec), top_down(sim_cfg))
-    if cfg.get("decode"):
-        if not hasattr(planner, "set_decode"):
-            raise GraspkitError(f"decode settings apply to a grasp6d export, not planner '{cfg.planner}'")
-        from omegaconf import OmegaConf
-
-        planner.set_decode(OmegaConf.to_container(cfg.decode))
-    if hasattr(planner, "protocol"):  # a planner that ranks by the rule its grasps are judged by
-        planner.protocol = sim_cfg.protocol.name
-    if cfg.get("view"):
-        from sim.camera import VIEWS
-
-        if cfg.view not in VIEWS:
-            raise GraspkitError(f"unknown view '{cfg.view}' ({', '.join(VIEWS)})")
-        planner.view = str(cfg.view)
-    return planner
-
-
 def job(cfg) -> float:
     """simulate.py: one planner, one scene type, one seed, into the Hydra run folder."""
-    from omegaconf import OmegaConf
-
-    section = OmegaConf.to_container(cfg.sim, resolve=True)
-    sim_cfg = SimConfig.from_dict(section)
     mode = cfg.get("mode", "benchmark")
+    if mode not in ("benchmark", "labels", "labels6d"):
+        raise GraspkitError(f"mode must be benchmark, labels or labels6d, not {mode!r}")
+    sim_cfg = sim_config(cfg)
     if mode == "labels":
         return label_job(cfg, sim_cfg)
     if mode == "labels6d":
         return labels6d_job(cfg, sim_cfg)
-    if mode != "benchmark":
-        raise GraspkitError(f"mode must be benchmark, labels or labels6d, not {mode!r}")
-    planner = make_planner(cfg, sim_cfg)
-    assets, left_out = object_set(sim_cfg, str(cfg.scene), str(cfg.meshes), Path(cfg.meshes_dir), int(cfg.test_every))
-    out = Path(cfg.paths.output_dir)
-    metrics = run_job(planner, str(cfg.scene), int(cfg.seed), sim_cfg, assets, out, int(cfg.rounds), int(cfg.objects),
-                      int(cfg.poses), bool(cfg.pictures), load_reach(sim_cfg) if cfg.get("puma560") else None)
-    from graspkit.environment import environment
-
-    metrics["left_out"] = left_out
-    metrics["meshes"] = sorted(assets)
-    metrics["object_set"] = (f"vgn {cfg.scene}/{cfg.meshes}" if sim_cfg.protocol.objects == "vgn"
-                             else f"ycb {cfg.meshes}")
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
-    (out / "environment.json").write_text(json.dumps(environment(), indent=2, sort_keys=True) + "\n")
+    metrics = benchmark(cfg, out=Path(cfg.paths.output_dir)).metrics
     print(one_line(metrics))
     return float(metrics["gsr"] or 0.0)
 

@@ -20,8 +20,10 @@ SCENES = ("pile", "packed", "single")
 
 
 def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: Path | None, rounds: int = 10,
-            n_objects: int = 5, poses: int = 20, pictures: bool = True, reach=None, progress: bool = True) -> dict:
-    """One planner on one scene type with one seed; returns its metrics (and writes them)."""
+            n_objects: int = 5, poses: int = 20, pictures: bool = True, reach=None,
+            progress: bool = True) -> tuple[dict, list[dict], list[dict]]:
+    """One planner on one scene type with one seed; returns (metrics, attempt records, round
+    summaries), and writes them into `out`."""
     from sim.protocol import Recorder, round_seed, run_round, summarize
 
     if scene not in SCENES:
@@ -57,12 +59,12 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     if out is not None:
         with open(out / "rounds.csv", "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=["planner", "scene", "round_seed", "objects", "attempts", "successes",
-                                                    "end", "left_out_of_workspace"])
+                                                    "end", "left_out_of_workspace", "views_without_grasp"])
             writer.writeheader()
             for row in summaries:
                 writer.writerow({**row, "left_out_of_workspace": " ".join(row["left_out_of_workspace"])})
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2, sort_keys=True) + "\n")
-    return metrics
+    return metrics, recorder.rows, summaries
 
 
 def one_line(m: dict) -> str:

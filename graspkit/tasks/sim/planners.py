@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from graspkit.errors import GraspkitError
-from sim.protocol import Grasp, SensorInput
+from sim.types import Grasp, SensorInput
 from sim.top_down import TopDown, valid_points
 
 TRIVIAL = ("highest", "random")
@@ -207,26 +207,135 @@ class ScorerPlanner:
         return world_grasps(result["grasps"])
 
 
+class FunctionPlanner:
+    """A plain function as a planner: `fn(sensor)` or `fn(sensor, rng)` returning grasps best
+    first, each a `Grasp` or a 4x4 pose in the world frame (the full opening)."""
+
+    def __init__(self, fn, name: str | None = None, view: str = "side"):
+        import inspect
+
+        self.fn = fn
+        self.name = name or getattr(fn, "__name__", "planner")
+        self.view = view
+        try:
+            self._with_rng = len(inspect.signature(fn).parameters) >= 2
+        except (TypeError, ValueError):
+            self._with_rng = True
+
+    def plan(self, sensor: SensorInput, rng) -> list[Grasp]:
+        return as_grasps(self.fn(sensor, rng) if self._with_rng else self.fn(sensor), self.name)
+
+
+def as_grasps(out, name: str = "planner") -> list[Grasp]:
+    """A planner's answer as Grasps: a Grasp stays, a 4x4 pose becomes one with the full opening."""
+    grasps = []
+    for k, g in enumerate(out or []):
+        if isinstance(g, Grasp):
+            grasps.append(g)
+            continue
+        T = np.asarray(g, float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise GraspkitError(f"planner '{name}': grasp {k} is neither a Grasp nor a finite 4x4 pose")
+        grasps.append(Grasp(T, 0.08, 0.0))
+    return grasps
+
+
+# The one planner registry: a name -> a factory(top_down, argument after ':' or None). Export folders
+# resolve by their task (EXPORTS), import paths by importlib; simulate.py's `planners:` keys are
+# aliases of any of these. A user's planner needs no entry: an import path or a callable is enough.
+PLANNERS: dict = {}
+EXPORTS: dict = {}  # (task, kind or None) -> factory(folder, top_down)
+
+
+def register_planner(name: str, factory) -> None:
+    PLANNERS[name] = factory
+
+
+def _trivial(kind):
+    def make(top_down, arg):
+        if arg is not None and not arg.isdigit():
+            raise GraspkitError(f"planner '{kind}:{arg}': the candidates after ':' must be a whole number")
+        return TrivialPlanner(kind, top_down, candidates=int(arg) if arg is not None else 1)
+    return make
+
+
+def _antipodal(top_down, arg):
+    from sim.antipodal import AntipodalPlanner
+
+    return AntipodalPlanner()
+
+
+register_planner("highest", _trivial("highest"))
+register_planner("random", _trivial("random"))
+register_planner("antipodal", _antipodal)
+EXPORTS[("scene", None)] = ScenePlanner
+EXPORTS[("grasp2d", None)] = Grasp2DPlanner
+EXPORTS[("grasp6d", None)] = lambda folder, top_down: Grasp6DPlanner(folder)
+EXPORTS[("grasp6d", "scorer")] = lambda folder, top_down: ScorerPlanner(folder)
+
+
+def resolve_planner(spec, top_down: TopDown | None = None, aliases: dict | None = None):
+    """Any planner from what a user has: an object with `plan(sensor, rng)`, a function from the
+    observation to grasps, a registry name (`highest`, `random:8`, `antipodal`), an alias (simulate.py's
+    `planners:` keys), an import path (`my_pkg.my_module:MyPlanner`: a class made with no arguments, an
+    instance or a function), or an export folder of a task that plans grasps. Anything else is a one-line error."""
+    if not isinstance(spec, (str, Path)):
+        if callable(getattr(spec, "plan", None)):
+            return check_planner(spec, type(spec).__name__)
+        if callable(spec):
+            return FunctionPlanner(spec)
+        raise GraspkitError(f"planner {spec!r} is neither a planner (an object with plan(sensor, rng)) nor a function")
+    spec = str(spec)
+    aliases = aliases or {}
+    if spec in aliases:
+        return resolve_planner(aliases[spec], top_down)
+    name, sep, arg = spec.partition(":")
+    if name in PLANNERS:
+        return PLANNERS[name](top_down, arg if sep else None)
+    if sep and "/" not in spec:
+        return import_planner(spec)
+    folder = Path(spec)
+    from graspkit import export as ex
+
+    if not folder.exists():
+        known = ", ".join([*PLANNERS, *aliases])
+        raise GraspkitError(f"unknown planner '{spec}': not a registered name ({known}), an import path "
+                            "(package.module:Planner) or an export folder")
+    meta = ex.read_meta(folder)
+    task, kind = meta.get("task"), meta.get("kind")
+    factory = EXPORTS.get((task, kind)) or EXPORTS.get((task, None))
+    if factory is None:
+        raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: "
+                            f"{', '.join(sorted({t for t, _ in EXPORTS}))} exports, {', '.join(PLANNERS)})")
+    return factory(folder, top_down)
+
+
 def import_planner(spec: str):
-    """`package.module:Class` (or `package.module.Class`): any object meeting sim.protocol.Planner,
-    made with no arguments. It gets a `name` (the spec) and a `view` (side) where it has none."""
+    """`package.module:Name` (or `package.module.Name`): a class made with no arguments, an
+    instance or a function (sim.types.Planner). It gets a `name` (the spec) and a `view` (side)
+    where it has none."""
     import importlib
 
     module, sep, attr = spec.partition(":")
     if not sep:
         module, _, attr = spec.rpartition(".")
     try:
-        made = getattr(importlib.import_module(module), attr)()
+        found = getattr(importlib.import_module(module), attr)
     except (ImportError, AttributeError) as exc:
         raise GraspkitError(f"planner '{spec}': cannot import it ({exc})") from None
-    except TypeError as exc:
-        raise GraspkitError(f"planner '{spec}': cannot make it with no arguments ({exc})") from None
-    return check_planner(made, spec)
+    if isinstance(found, type):
+        try:
+            found = found()
+        except TypeError as exc:
+            raise GraspkitError(f"planner '{spec}': cannot make it with no arguments ({exc})") from None
+    elif not callable(getattr(found, "plan", None)) and callable(found):
+        return FunctionPlanner(found, name=spec)
+    return check_planner(found, spec)
 
 
 def check_planner(planner, spec: str):
     if not callable(getattr(planner, "plan", None)):
-        raise GraspkitError(f"planner '{spec}' has no plan(sensor, rng) method (sim.protocol.Planner)")
+        raise GraspkitError(f"planner '{spec}' has no plan(sensor, rng) method (sim.types.Planner)")
     if not getattr(planner, "name", None):
         planner.name = spec
     if not getattr(planner, "view", None):
@@ -235,33 +344,5 @@ def check_planner(planner, spec: str):
 
 
 def load_planner(spec: str, top_down: TopDown | None = None):
-    """A planner from its name: `highest`, `random` (`random:8`: 8 collision-checked samples),
-    `antipodal` (sim/antipodal.py), an import path (`my_pkg.my_module:MyPlanner`), or an export
-    folder of a task that plans grasps (scene, grasp2d). Anything else is a one-line error."""
-    kind, sep, count = spec.partition(":")
-    if spec == "antipodal":
-        from sim.antipodal import AntipodalPlanner
-
-        return AntipodalPlanner()
-    if kind in TRIVIAL:
-        if sep and not count.isdigit():
-            raise GraspkitError(f"planner '{spec}': the candidates after ':' must be a whole number")
-        return TrivialPlanner(kind, top_down, candidates=int(count) if sep else 1)
-    if sep and "/" not in spec:
-        return import_planner(spec)
-    folder = Path(spec)
-    from graspkit import export as ex
-
-    if not folder.exists():
-        raise GraspkitError(f"planner '{spec}' is neither {' nor '.join(TRIVIAL)} nor antipodal nor an import path "
-                            "(package.module:Class) nor an export folder")
-    meta = ex.read_meta(folder)
-    task = meta.get("task")
-    if task == "scene":
-        return ScenePlanner(folder, top_down)
-    if task == "grasp2d":
-        return Grasp2DPlanner(folder, top_down)
-    if task == "grasp6d":
-        return ScorerPlanner(folder) if meta.get("kind") == "scorer" else Grasp6DPlanner(folder)
-    raise GraspkitError(f"{folder}: a '{task}' export gives no grasps (planners: scene, grasp2d or grasp6d exports, "
-                        f"{', '.join(TRIVIAL)})")
+    """A planner from its name, import path or export folder (`resolve_planner`)."""
+    return resolve_planner(spec, top_down)

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from graspkit import REPO_ROOT
+from graspkit.root import REPO_ROOT
 from graspkit.errors import GraspkitError
 from sim.config import SimConfig
 
 DEFAULT_CONFIG = REPO_ROOT / "conf" / "sim" / "default.yaml"
-CACHE = REPO_ROOT / ".cache" / "sim"  # convex decompositions and URDFs, built once per mesh
+from sim.worlds import CACHE  # noqa: E402,F401  (convex decompositions and URDFs, built once per mesh)
 
 
 def read_sim_config(path: Path | None = None, overrides: dict | None = None) -> SimConfig:
@@ -40,16 +40,27 @@ def top_down(cfg: SimConfig):
                    palm_above_tcp=cfg.gripper.tcp_offset - 0.05, workspace=cfg.world.workspace)
 
 
-def protocol_config(name: str, overrides: tuple = ()) -> SimConfig:
-    """The SimConfig simulate.py composes for `protocol=<name>` (Hydra's own composition; more
-    `overrides` of conf/simulate.yaml after it)."""
-    from hydra import compose, initialize_config_dir
+def compose(overrides=()):
+    """conf/simulate.yaml composed with Hydra overrides, as simulate.py composes it; a bad override
+    (an unknown protocol, cell or key) is a one-line error."""
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
     from hydra.errors import HydraException
-    from omegaconf import OmegaConf
 
+    import graspkit.config  # noqa: F401  (the config resolvers)
+
+    overrides = [str(o) for o in overrides]
     try:
         with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
-            cfg = compose("simulate", overrides=[f"protocol={name}", *overrides])
+            return hydra_compose("simulate", overrides=overrides)
     except HydraException as exc:
-        raise GraspkitError(f"no protocol '{name}' ({' '.join(str(exc).split())[:160]})") from None
+        why = " ".join(str(exc).split()).split(" Config search path")[0]
+        raise GraspkitError(f"bad benchmark settings ({why[:200]})") from None
+
+
+def protocol_config(name: str, overrides: tuple = ()) -> SimConfig:
+    """The SimConfig simulate.py composes for `protocol=<name>` (more `overrides` of conf/simulate.yaml after it)."""
+    from omegaconf import OmegaConf
+
+    cfg = compose([f"protocol={name}", *overrides])
     return SimConfig.from_dict(OmegaConf.to_container(cfg.sim, resolve=True))

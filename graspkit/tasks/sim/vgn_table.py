@@ -1,7 +1,8 @@
-"""The physics table under VGN's protocols (python simulate.py -m experiment=sim_vgn): every
-planner on VGN's packed and pile test sets under GIGA's protocol (one side view, dex noise) and
-the Edge protocol's view, with VGN's quirky pre-grasp check (vgn) and a real one (vgn_checked),
-beside the strict single-object column and the published rows, marked as theirs."""
+"""The physics table under VGN's and Edge's protocols (python simulate.py -m experiment=sim_vgn):
+every planner on VGN's packed and pile test sets under GIGA's protocol (one side view, dex noise),
+VGN's physics from Edge's view, and Edge's own protocol (protocol=edge), with VGN's quirky
+pre-grasp check (vgn) and a real one (vgn_checked), beside the strict single-object column and the
+published rows, marked as theirs."""
 
 from __future__ import annotations
 
@@ -15,7 +16,11 @@ PUBLISHED = [
     ("Edge", "EdgeGraspNet", {"packed": (92.0, 94.8), "pile": (89.9, 92.8)}, "Edge Grasp Network Table I"),
     ("Edge", "OrbitGrasp", {"packed": (98.3, 98.8), "pile": (96.7, 97.9)}, "OrbitGrasp Table 1"),
 ]
-VIEW_PROTOCOL = {"side": "GIGA", "edge": "Edge"}
+# the table's column groups: (name, which jobs); the published rows sit under the group of their protocol
+GROUPS = [("GIGA", lambda j: j.get("protocol") in ("vgn", "vgn_checked") and j.get("view") == "side"),
+          ("VGN's physics, Edge's view", lambda j: j.get("protocol") in ("vgn", "vgn_checked") and j.get("view") == "edge"),
+          ("Edge", lambda j: j.get("protocol") == "edge")]
+ROW_OF = {"vgn": "vgn / edge", "edge": "vgn / edge", "vgn_checked": "vgn_checked"}  # by the pre-grasp check
 
 
 def _cell(js: list[dict], key: str) -> str:
@@ -26,48 +31,51 @@ def _cell(js: list[dict], key: str) -> str:
 
 
 def vgn_table(jobs: list[dict]) -> str:
-    """Markdown: a row per planner and protocol (vgn, vgn_checked); per view (GIGA's side, Edge's)
-    packed and pile GSR / DR and the share of successes that also pass the lift check; the strict
-    single-object success; then the published rows."""
-    views = [v for v in ("side", "edge") if any(j.get("view") == v for j in jobs)]
-    rows = sorted({(j["planner"], j.get("protocol", "strict")) for j in jobs if j.get("protocol", "strict") != "strict"})
+    """Markdown: a row per planner and pre-grasp check (VGN's and Edge's vacuous one, or a real one);
+    per column group (GIGA's protocol, VGN's physics from Edge's view, Edge's protocol) packed and
+    pile GSR / DR and the share of successes that also pass the lift check; the strict single-object
+    success; then the published rows. Ablation jobs (with a tag) are left out."""
+    jobs = [j for j in jobs if not j.get("tag")]
+    groups = [(g, f) for g, f in GROUPS if any(f(j) for j in jobs)]
+    rows = sorted({(j["planner"], ROW_OF[j["protocol"]]) for j in jobs if j.get("protocol") in ROW_OF})
     head = ["planner", "protocol"]
-    for v in views:
+    for g, _ in groups:
         for scene in ("packed", "pile"):
-            head += [f"{VIEW_PROTOCOL[v]} {scene} GSR", f"{VIEW_PROTOCOL[v]} {scene} DR", f"{VIEW_PROTOCOL[v]} {scene} lifted"]
+            head += [f"{g} {scene} GSR", f"{g} {scene} DR", f"{g} {scene} lifted"]
     head.append("strict single objects")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     rounds = set()
-    for planner, protocol in rows:
-        cells = [planner, protocol]
-        for v in views:
+    for planner, row in rows:
+        cells = [planner, row]
+        for _, member in groups:
             for scene in ("packed", "pile"):
-                js = [j for j in jobs if (j["planner"], j.get("protocol"), j.get("view"), j["scene"]) ==
-                      (planner, protocol, v, scene)]
+                js = [j for j in jobs if member(j) and (j["planner"], ROW_OF.get(j.get("protocol")), j["scene"]) ==
+                      (planner, row, scene)]
                 rounds |= {(j.get("rounds_run"), len(js)) for j in js}
                 cells += [_cell(js, "gsr"), _cell(js, "dr"), _cell(js, "lifted_share")]
         single = [j for j in jobs if j["planner"] == planner and j["scene"] == "single" and j.get("protocol", "strict") == "strict"]
         cells.append(_cell(single, "dr"))
         lines.append("| " + " | ".join(cells) + " |")
     for proto, name, figures, source in PUBLISHED:
-        if not any(VIEW_PROTOCOL[v] == proto for v in views):
+        if not any(g == proto for g, _ in groups):
             continue
         cells = [f"{name} †", f"{proto} ({source})"]
-        for v in views:
+        for g, _ in groups:
             for scene in ("packed", "pile"):
-                ours = VIEW_PROTOCOL[v] == proto
+                ours = g == proto
                 cells += [f"{figures[scene][0]}" if ours else "", f"{figures[scene][1]}" if ours else "", ""]
         cells.append("")
         lines.append("| " + " | ".join(cells) + " |")
+    planners = sorted({p for p, _ in rows})
     speed, causes = [], []
-    for planner in sorted({p for p, _ in rows}):
+    for planner in planners:
         js = [j for j in jobs if j["planner"] == planner and "plan_ms_median" in j]
         if js:
             p95 = [j["plan_ms_p95"] for j in js if "plan_ms_p95" in j]
             speed.append(f"{planner} {np.median([j['plan_ms_median'] for j in js]):.0f}"
                          + (f" / {np.median(p95):.0f} (p50 / p95)" if p95 else "") + " ms per plan, "
                          f"{np.median([j['exec_ms_median'] for j in js]):.0f} ms per execution")
-        for protocol in ("vgn", "strict"):
+        for protocol in ("vgn", "edge", "strict"):
             tally = {}
             for j in jobs:
                 if j["planner"] == planner and j.get("protocol", "strict") == protocol:
@@ -80,13 +88,15 @@ def vgn_table(jobs: list[dict]) -> str:
                   f"matmul reference {np.median(ref):.0f} GFLOP/s on 2 threads.\n") if speed and ref else ""
     per = ", ".join(f"{r} rounds x {n} seeds" for r, n in sorted(rounds, key=str) if r)
     caption = (f"\nGSR / DR (%) mean ± std over seeds; {per or 'no rounds'} per cell, 5 objects per round; VGN's "
-               "packed/test (16) and pile/test (40) object sets. GIGA: VGN's clutter removal with GIGA's one side view "
-               "and dex noise; Edge: the same execution from the Edge Grasp Network's random view with 0.8 mm Gaussian "
-               "noise (Edge's own execution, with its shake test, is not reproduced). **vgn** reproduces VGN's code as "
-               "the published rows ran it, quirks included: its pre-grasp check reads the contacts before collision "
-               "detection runs, so a hand placed inside an object passes; **vgn_checked** runs that check. *lifted*: the "
-               "share of the counted successes whose object's lowest point ended 2 cm above the table. "
-               "† published figures of other systems, their numbers, not ours.\n")
+               "packed/test (16) and pile/test (40) object sets. **GIGA**: VGN's clutter removal with GIGA's one side view "
+               "and dex noise. **VGN's physics, Edge's view**: the same physics and execution seen from the Edge Grasp "
+               "Network's random view with 0.8 mm Gaussian noise. **Edge**: Edge's clutter test as its code runs "
+               "(protocol=edge: 1/80 s steps, every body 0.5 kg, Edge's fingers, the approach driven through contacts, "
+               "packed scale U(0.7, 0.8), three views without a grasp before a round ends, `execute_grasp_quick`, which "
+               "has no shake; docs/protocols.md). Row **vgn / edge** has VGN's and Edge's pre-grasp check, which reads "
+               "the contacts before collision detection runs, so a hand placed inside an object passes; **vgn_checked** "
+               "runs that check. *lifted*: the share of the counted successes whose object's lowest point ended 2 cm "
+               "above the table. † published figures of other systems, their numbers, not ours.\n")
     causes_line = ("\nFailures by cause (every seed, both views and scene types; strict: the single objects): "
                    + "; ".join(causes) + ".\n") if causes else ""
     return "\n".join(lines) + "\n" + caption + speed_line + causes_line
