@@ -25,8 +25,12 @@ def main(argv=None) -> None:
     from graspkit.tasks.scene.segmenter import CARD, trained_segmenter
 
     overrides = list(sys.argv[1:] if argv is None else argv)
+    from omegaconf import open_dict
+
     with initialize_config_dir(config_dir=str(REPO_ROOT / "conf"), version_base="1.3"):
         cfg = compose("train", overrides=["task=scene", "logger=none", *overrides])
+    with open_dict(cfg):  # no Hydra run folder here: the trainer's root is the segmenter's own folder
+        cfg.paths.output_dir = str(REPO_ROOT / "logs" / "train_segmenter")
     learned = OmegaConf.to_container(cfg.task.runner.segmentation.learned, resolve=True)
     folder = trained_segmenter(learned)
     card = json.loads((folder / CARD).read_text())

@@ -103,7 +103,7 @@ def test_clutter_experiment_outputs(bovw_run):
     assert meta["reject"]["threshold"] == pytest.approx(metrics["eval/reject_threshold"])
     assert meta["segmentation"]["depth"]["split"] == "watershed" and meta["gripper"]["finger_px"] == 10
     # the export carries the learned segmenter (ONNX, its card, its checkpoint)
-    assert meta["segmentation"]["learned"]["path"] == "segmenter"
+    assert meta["segmentation"]["learned"]["path"] == "segmenter" and "trainer" not in meta["segmentation"]["learned"]
     card = json.loads((out / "export" / "segmenter" / "segmenter.json").read_text())
     from perception.clutter import mesh_split
 
@@ -425,3 +425,18 @@ def test_exported_segmenter_matches_its_checkpoint_and_predicts(bovw_run):
     predictor.segmentation = {**predictor.segmentation, "variant": "learned"}
     objects = predictor.predict(c["rgb"], c["depth"], CameraConfig.from_dict({"K": c["K"]}))
     assert isinstance(objects, list) and all("grasp" in o for o in objects)
+
+
+def test_the_segmenter_trains_with_the_runs_trainer_config(tmp_path):
+    """The learned segmenter's training takes the run's trainer config (trainer=...: its device), with
+    its own epochs, as every other task's fit does."""
+    from omegaconf import OmegaConf
+
+    from graspkit.tasks.scene.segmenter import make_trainer
+
+    cfg = compose_train(tmp_path, "task=scene", "logger=none", "+trainer.precision=bf16-mixed")
+    learned = OmegaConf.to_container(cfg.task.runner.segmentation.learned, resolve=True)
+    assert learned["trainer"]["accelerator"] == cfg.trainer.accelerator == "cpu"
+    trainer = make_trainer(learned, tmp_path)
+    assert trainer.max_epochs == int(learned["max_epochs"]) and type(trainer.accelerator).__name__ == "CPUAccelerator"
+    assert "bf16" in str(trainer.precision) and trainer.logger is None

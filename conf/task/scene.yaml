@@ -71,6 +71,7 @@ runner:
       seed: ${seed}
       max_epochs: 15  # with the 2,000 whole images below at stride 4: about 35 min on 2 threads (docs/experiments/scene.md)
       progress: true
+      trainer: ${trainer}  # the run's trainer config (conf/trainer/: trainer=gpu trains it on the GPU)
       module:
         _target_: models.instance_seg.InstanceSegModule
         base: 16  # U-Net widths base x (1, 2, 4, 8, 8)

@@ -177,7 +177,7 @@ class SceneTask:
         """The classifier's labels with the segmentation, gripper and open-set settings predict applies."""
         return {
             "label_names": dm.label_names,
-            "segmentation": self.segmentation,
+            "segmentation": self._stored_segmentation(),
             "gripper": self.gripper,
             # below this confidence a crop is 'unknown' (calibrated on held-out known crops)
             "reject": None if self.reject_threshold_ is None else {
@@ -196,7 +196,15 @@ class SceneTask:
         from graspkit.tasks.scene.segmenter import trained_segmenter
 
         shutil.copytree(trained_segmenter(self.segmentation["learned"]), folder / "segmenter")
-        return {"segmentation": {**self.segmentation, "learned": {**self.segmentation["learned"], "path": "segmenter"}}}
+        stored = self._stored_segmentation()
+        return {"segmentation": {**stored, "learned": {**stored["learned"], "path": "segmenter"}}}
+
+    def _stored_segmentation(self) -> dict:
+        from graspkit.tasks.scene.segmenter import without_trainer
+
+        if "learned" not in self.segmentation:
+            return self.segmentation
+        return {**self.segmentation, "learned": without_trainer(self.segmentation["learned"])}
 
     def print_report(self, metrics: dict, model_name: str, paper: dict, out: Path) -> None:
         table = results_table(f"scene objects: {model_name} ({metrics['eval/repeats']} balanced 70/30 splits)")

@@ -66,9 +66,7 @@ def train(learned: dict, folder: Path) -> Path:
     module = instantiate(dict(learned["module"]), in_channels=INPUTS[data.inputs])
     folder = Path(folder)
     with ex.staged_dir(folder) as tmp:
-        trainer = L.Trainer(max_epochs=int(learned["max_epochs"]), accelerator="cpu", devices=1, logger=False,
-                            enable_checkpointing=False, enable_model_summary=False, deterministic=True,
-                            enable_progress_bar=bool(learned.get("progress", True)), num_sanity_val_steps=0)
+        trainer = make_trainer(learned, tmp)
         trainer.fit(module, datamodule=data)
         trainer.save_checkpoint(tmp / CKPT, weights_only=True)
         net = module.inference_module().eval()
@@ -82,6 +80,30 @@ def train(learned: dict, folder: Path) -> Path:
                 "data": data.card(), "validation": val, "versions": ex.versions()}
         (tmp / CARD).write_text(json.dumps(card, indent=2, default=str) + "\n")
     return folder
+
+
+# conf/trainer/default.yaml's device settings: a segmenter trained outside a composed run (an old config)
+DEFAULT_TRAINER = {"_target_": "lightning.Trainer", "accelerator": "cpu", "devices": 1, "deterministic": True}
+
+
+def make_trainer(learned: dict, root: Path):
+    """The run's trainer config (`learned.trainer`, conf/trainer/: device, precision, strategy) with
+    the segmenter's own epochs; no logger or checkpoints (the folder keeps the one checkpoint)."""
+    from hydra.utils import instantiate
+
+    from graspkit.resume import RngState
+
+    cfg = dict(learned.get("trainer") or DEFAULT_TRAINER)
+    cfg.update(max_epochs=int(learned["max_epochs"]), min_epochs=1, default_root_dir=str(root), logger=False,
+               enable_checkpointing=False, enable_model_summary=False, num_sanity_val_steps=0,
+               enable_progress_bar=bool(learned.get("progress", True)))
+    cfg.pop("callbacks", None)
+    return instantiate(cfg, callbacks=[RngState()])
+
+
+def without_trainer(learned: dict) -> dict:
+    """The learned block as an export stores it: its training's trainer settings are the run's, not the model's."""
+    return {k: v for k, v in dict(learned or {}).items() if k != "trainer"}
 
 
 @functools.lru_cache(maxsize=4)
