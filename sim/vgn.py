@@ -222,8 +222,8 @@ class PandaHand:
         self.constraint = p.createConstraint(self.uid, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], pos, [0, 0, 0, 1],
                                              quat)
         p.changeConstraint(self.constraint, pos, quat, maxForce=300)
-        gear = p.createConstraint(self.uid, 0, self.uid, 1, p.JOINT_GEAR, [1.0, 0.0, 0.0], [0, 0, 0], [0, 0, 0])
-        p.changeConstraint(gear, gearRatio=-1, erp=0.1, maxForce=float(pr.gear_force))
+        self.gear = p.createConstraint(self.uid, 0, self.uid, 1, p.JOINT_GEAR, [1.0, 0.0, 0.0], [0, 0, 0], [0, 0, 0])
+        p.changeConstraint(self.gear, gearRatio=-1, erp=0.1, maxForce=float(pr.gear_force))
         self.effort = [p.getJointInfo(self.uid, j)[10] for j in (0, 1)]
         for j in (0, 1):
             p.resetJointState(self.uid, j, 0.5 * MAX_OPENING)
