@@ -34,7 +34,8 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
 # experiments whose folder holds the README's table as it stands: experiment -> (table file, command)
 SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene_clutter hydra.run.dir=logs/{run}"),
                "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}"),
-               "sim_vgn": ("sim_readme.md", "python simulate.py -m experiment=sim_vgn hydra.sweep.dir=logs/{run}")}
+               "sim_vgn": ("sim_readme.md", "python simulate.py -m experiment=sim_vgn hydra.sweep.dir=logs/{run}"),
+               "edge_quirks": ("sim_readme.md", "python simulate.py -m experiment=edge_quirks hydra.sweep.dir=logs/{run}")}
 
 
 def run_command(run: Path, default: str) -> str:
@@ -49,16 +50,19 @@ def run_command(run: Path, default: str) -> str:
     return "python simulate.py -m " + " ".join(quoted + [f"hydra.sweep.dir=logs/{run.name}"])
 
 
+RECORDED = {"edge_quirks"}  # records' tables whose jobs are also kept in docs/results/
+
 # single runs whose block lives in an experiment record rather than the README
 DOCS = {"scene_clutter": ROOT / "docs" / "experiments" / "scene.md",
-        "grasp2d_pretraining": ROOT / "docs" / "experiments" / "grasp2d.md"}
+        "grasp2d_pretraining": ROOT / "docs" / "experiments" / "grasp2d.md",
+        "edge_quirks": ROOT / "docs" / "experiments" / "sim.md"}
 
 
 def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "", sources: str = "") -> None:
     file, command = SINGLE_RUNS[name]
     readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
-    if name == "sim_vgn":
+    if name in ("sim_vgn", "edge_quirks"):
         command = run_command(run, command)
     if joined:
         command += f"`, beside the earlier jobs of `{joined}"
@@ -70,7 +74,7 @@ def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "
              f"`python scripts/readme_results.py {name} logs/{run.name}{' ' + sources if sources else ''}`).\n\n"
              f"{table.read_text()}<!-- results:{name}:end -->")
     replace_block(name, block, readme)
-    if readme is None and (run / "summary.json").is_file():  # the table's jobs, kept beside the README's other tables
+    if (readme is None or name in RECORDED) and (run / "summary.json").is_file():  # the table's jobs, kept beside the others
         RESULTS.mkdir(parents=True, exist_ok=True)
         (RESULTS / f"{name}.json").write_text(relative((run / "summary.json").read_text()))
     if name == "sim_vgn" and (run / "summary.json").is_file():

@@ -187,3 +187,15 @@ def test_a_typo_in_a_protocol_world_or_planner_is_one_line():
         with pytest.raises(GraspkitError) as err:
             graspkit.sim.run(kwargs.pop("planner", "highest"), rounds=1, **kwargs)
         assert words in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_planner_page_example_runs_as_it_stands(monkeypatch):
+    """docs/planner_api.md's 20-line planner, executed from the page (with one round)."""
+    import re
+
+    page = (ROOT / "docs" / "planner_api.md").read_text()
+    code = re.search(r"```python\n(.*?)```", page, re.S).group(1)
+    assert len(code.split("class Highest")[1].split("result =")[0].strip().splitlines()) <= 20
+    scope = {}
+    exec(compile(code.replace("rounds=2", "rounds=1"), "planner_api.md", "exec"), scope)
+    assert scope["result"].metrics["planner"] == "highest reading" and scope["result"].records

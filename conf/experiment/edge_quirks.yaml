@@ -8,7 +8,7 @@ defaults:
 hydra:
   sweeper:
     params:
-      quirk: time_step,objects,fingers,approach,packed_scale,no_grasp_views
+      quirk: none,time_step,objects,fingers,approach,packed_scale,no_grasp_views
       cell: edge_packed,edge_pile
   sweep:
     dir: ${paths.log_dir}/edge_quirks

@@ -1,2 +1,4 @@
-"""The physics benchmark's task side (no TaskSpec: it trains nothing): planner adapters over the
-tasks' exports (`planners`) and the benchmark's jobs, CLI and table (`bench`)."""
+"""The physics benchmark's task side (no TaskSpec: it trains nothing): the one planner registry with
+its adapters over the tasks' exports (`planners`), the job as a library (`benchmark`, exposed as
+`graspkit.sim`), its job loop (`jobs`), object sets (`object_sets`), settings, the Hydra app behind
+simulate.py (`app`) and the tables (`tables`, `vgn_table`)."""

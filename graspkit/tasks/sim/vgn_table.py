@@ -118,3 +118,37 @@ def vgn_headline(jobs: list[dict]) -> str:
               for proto, name, f, _ in PUBLISHED if proto == "GIGA" and name in ("GIGA-HR", "EquiIGD")]
     return ("VGN's benchmark, GIGA's protocol (GSR / DR %, test sets): " + "; ".join(parts) +
             "; published: " + "; ".join(theirs) + ".")
+
+
+def quirks_table(jobs: list[dict]) -> str:
+    """Markdown: the Edge-protocol ablation (experiment=edge_quirks): a row per tag (the reference
+    first, then each of Edge's quirks replaced by VGN's), packed and pile GSR / DR, and the change
+    of each figure against the reference (points)."""
+    ref_tag = next((j["tag"] for j in jobs if j.get("tag", "").startswith("none")), None)
+    tags = [ref_tag] + sorted({j["tag"] for j in jobs if j.get("tag") and j["tag"] != ref_tag})
+    planners = sorted({j["planner"] for j in jobs if j.get("tag")})
+
+    def figure(tag, scene, key):
+        js = [j for j in jobs if j.get("tag") == tag and j["scene"] == scene and j.get(key) is not None]
+        return 100 * float(np.mean([j[key] for j in js])) if js else None
+
+    head = ["Edge's protocol with", "packed GSR", "packed DR", "pile GSR", "pile DR", "Δ packed GSR / DR", "Δ pile GSR / DR"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for tag in tags:
+        if tag is None:
+            continue
+        cells = [tag]
+        for scene in ("packed", "pile"):
+            cells += [f"{v:.1f}" if v is not None else "" for v in (figure(tag, scene, "gsr"), figure(tag, scene, "dr"))]
+        for scene in ("packed", "pile"):
+            pairs = []
+            for key in ("gsr", "dr"):
+                a, b = figure(tag, scene, key), figure(ref_tag, scene, key)
+                pairs.append("" if tag == ref_tag or a is None or b is None else f"{a - b:+.1f}")
+            cells.append(" / ".join(pairs) if any(pairs) else "")
+        lines.append("| " + " | ".join(cells) + " |")
+    rounds = sorted({j.get("rounds_run") for j in jobs if j.get("tag")})
+    seeds = sorted({j.get("seed") for j in jobs if j.get("tag")})
+    return ("\n".join(lines) + f"\n\n{', '.join(planners)}; {', '.join(map(str, rounds))} rounds x {len(seeds)} seed per cell "
+            "on VGN's packed/test and pile/test sets, Edge's view; each row replaces one of Edge's quirks by VGN's "
+            "(conf/quirk/); Δ: points against the first row.\n")
