@@ -300,9 +300,51 @@ def int8_table(runs: list[str], doc: Path | None = None) -> str:
     return block
 
 
+HELDOUT_6D = [("eval/grasps", "held-out grasps", "{:.0f}"), ("eval/ap", "AP, VGN's rule", "{:.3f}"),
+              ("eval/accuracy", "accuracy, VGN's rule", "{:.3f}"), ("eval/brier", "Brier, VGN's rule", "{:.3f}"),
+              ("eval/strict_ap", "AP, strict rule", "{:.3f}"), ("eval/strict_brier", "Brier, strict rule", "{:.3f}"),
+              ("eval/cause_accuracy", "failure-cause accuracy", "{:.3f}"), ("train/grasps", "train grasps", "{:.0f}")]
+
+
+def grasp6d_heldout(runs: list[str]) -> None:
+    """docs/results.md's grasp6d block: each single run's held-out figures (a split by scene of the
+    physics labels), from its metrics.json, or again from the committed record docs/results/grasp6d.json."""
+    record = RESULTS / "grasp6d.json"
+    if len(runs) == 1 and runs[0].endswith(".json"):
+        jobs = json.loads(Path(runs[0]).read_text())
+    else:
+        jobs = []
+        for run in map(Path, runs):
+            if not (run / "metrics.json").is_file():
+                sys.exit(f"error: {run}/metrics.json not found (python train.py experiment=grasp6d_scorer first)")
+            cfg = (run / ".hydra" / "overrides.yaml")
+            overrides = cfg.read_text().split("\n") if cfg.is_file() else []
+            command = "python train.py " + " ".join(o.removeprefix("- ") for o in overrides if o.strip()) + \
+                      f" hydra.run.dir=logs/{run.name}"
+            metrics = json.loads((run / "metrics.json").read_text())
+            meta = json.loads((run / "export" / "model.json").read_text()) if (run / "export" / "model.json").is_file() else {}
+            jobs.append({"run": f"logs/{run.name}", "command": command, "model": meta.get("model", "?"),
+                         "metrics": {k: metrics.get(k) for k, _, _ in HELDOUT_6D}})
+        record.write_text(json.dumps(jobs, indent=1) + "\n")
+    head = ["model", *[label for _, label, _ in HELDOUT_6D], "command"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for j in jobs:
+        cells = [j["model"]] + ["" if j["metrics"].get(k) is None else f.format(j["metrics"][k]) for k, _, f in HELDOUT_6D]
+        lines.append("| " + " | ".join(cells + [f"`{j['command']}`"]) + " |")
+    block = ("<!-- results:grasp6d:start -->\n"
+             f"Written here by `python scripts/readme_results.py grasp6d {' '.join(runs)}` (the record: docs/results/grasp6d.json). "
+             "Held out: the physics labels' scenes split 90 / 10 by scene (data/grasp6d/labels*); AP of the score against "
+             "the executed outcome under each rule.\n\n" + "\n".join(lines) + "\n<!-- results:grasp6d:end -->")
+    replace_block("grasp6d", block)
+    print(f"{RESULTS_DOC.name}: grasp6d held-out results from {', '.join(runs)}")
+
+
 if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "int8":
         int8_table(sys.argv[2:])
+        sys.exit(0)
+    if len(sys.argv) >= 3 and sys.argv[1] == "grasp6d":
+        grasp6d_heldout(sys.argv[2:])
         sys.exit(0)
     if len(sys.argv) < 3:
         sys.exit("usage: readme_results.py TASK SWEEP_DIR [EARLIER_SWEEP ...]")

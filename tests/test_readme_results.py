@@ -213,4 +213,18 @@ def test_a_physics_sweep_joins_an_earlier_record_its_jobs_replacing_the_same_cel
     assert join_sweeps(new, [str(record)]) == record.as_posix()
     jobs = json.loads((new / "summary.json").read_text())
     assert sorted((j["planner"], j["seed"], j["gsr"]) for j in jobs) == [("antipodal", 0, 0.8), ("net", 0, 0.5), ("net", 1, 0.6)]
-    assert "| net | vgn | 55.0 ± 5.0 |" in (new / "sim_readme.md").read_text()
+    assert "| net | vgn / edge | 55.0 ± 5.0 |" in (new / "sim_readme.md").read_text()
+
+
+def test_the_results_page_has_one_section_per_task():
+    import re
+
+    from graspkit import registry
+
+    text = (ROOT / "docs" / "results.md").read_text()
+    sections = re.findall(r"^## Task (\d+): (.+)$", text, re.M)
+    numbers = [int(n) for n, _ in sections]
+    assert numbers == list(range(1, len(registry.tasks()) + 1)), sections
+    assert "<!-- results:grasp6d:start -->" in text and "| grasp_scorer |" in text
+    readme = (ROOT / "README.md").read_text()
+    assert all(f"| `{name}` |" in readme for name in registry.tasks())  # the README's top table names every task
