@@ -71,7 +71,12 @@ runner:
       seed: ${seed}
       max_epochs: 15  # with the 2,000 whole images below at stride 4: about 35 min on 2 threads (docs/experiments/scene.md)
       progress: true
-      trainer: ${trainer}  # the run's trainer config (conf/trainer/: trainer=gpu trains it on the GPU)
+      trainer:  # the run's trainer settings (conf/trainer/: trainer=gpu trains it on the GPU)
+        _target_: lightning.Trainer
+        accelerator: ${trainer.accelerator}
+        devices: ${trainer.devices}
+        precision: ${oc.select:trainer.precision,32-true}
+        deterministic: ${oc.select:trainer.deterministic,true}
       module:
         _target_: models.instance_seg.InstanceSegModule
         base: 16  # U-Net widths base x (1, 2, 4, 8, 8)
