@@ -117,7 +117,7 @@ def join_sweeps(sweep: Path, earlier: list[str]) -> str:
     same planner, protocol, cell and seed); returns the earlier sweeps' commands, for the caption."""
     from graspkit.tasks.sim.tables import collect, write_summary
 
-    key = lambda j: (j["planner"], j.get("protocol"), j.get("view"), j["scene"], j.get("seed"))  # noqa: E731
+    key = lambda j: (j["planner"], j.get("protocol"), j.get("view"), j["scene"], j.get("seed"), j.get("tag"))  # noqa: E731
     jobs = {key(j): j for j in collect(sweep)}
     notes = []
     for src in map(Path, earlier):
@@ -134,8 +134,8 @@ def join_sweeps(sweep: Path, earlier: list[str]) -> str:
 def main(task: str, sweep_dir: str, *earlier: str) -> None:
     sweep = Path(sweep_dir)
     if earlier:
-        if task != "sim_vgn" or sweep.suffix == ".json":
-            sys.exit("error: earlier sweeps join only a sim_vgn sweep folder (readme_results.py sim_vgn RUN RECORD ...)")
+        if task not in ("sim_vgn", "edge_quirks") or sweep.suffix == ".json":
+            sys.exit("error: earlier sweeps join only a physics sweep folder (readme_results.py sim_vgn RUN RECORD ...)")
         joined = join_sweeps(sweep, list(earlier))
         return single_run(task, sweep, joined=joined, sources=" ".join(earlier))
     if task == "sim_vgn" and sweep.suffix == ".json":  # the README's line again from the committed record

@@ -199,3 +199,18 @@ def test_the_planner_page_example_runs_as_it_stands(monkeypatch):
     scope = {}
     exec(compile(code.replace("rounds=2", "rounds=1"), "planner_api.md", "exec"), scope)
     assert scope["result"].metrics["planner"] == "highest reading" and scope["result"].records
+
+
+def test_the_quirk_ablation_table_gives_each_quirks_change_per_planner():
+    from graspkit.tasks.sim.vgn_table import quirks_table, vgn_table
+
+    def job(planner, tag, scene, gsr):
+        return {"planner": planner, "protocol": "edge", "view": "edge", "scene": scene, "seed": 0, "gsr": gsr, "dr": gsr,
+                "tag": tag, "rounds_run": 40}
+
+    jobs = [job(p, t, s, g + (0.1 if p == "b" else 0.0)) for p in ("a", "b") for s in ("packed", "pile")
+            for t, g in (("none: Edge's protocol", 0.9), ("VGN's fingers", 0.8))]
+    text = quirks_table(jobs)
+    assert "| a | none: Edge's protocol | 90.0 | 90.0 | 90.0 | 90.0 |  |  |" in text
+    assert "| b | VGN's fingers | 90.0 | 90.0 | 90.0 | 90.0 | -10.0 / -10.0 | -10.0 / -10.0 |" in text
+    assert "| a |" not in vgn_table(jobs + [{**job("c", None, "packed", 0.5), "tag": None}])  # tagged jobs stay out

@@ -12,7 +12,7 @@ hydra:
       cell: edge_packed,edge_pile
   sweep:
     dir: ${paths.log_dir}/edge_quirks
-    subdir: ${hydra.job.num}_${hydra:runtime.choices.quirk}_${scene}
+    subdir: ${hydra.job.num}_${planner}_${hydra:runtime.choices.quirk}_${scene}
 
 planner: antipodal
 rounds: 40

@@ -121,34 +121,35 @@ def vgn_headline(jobs: list[dict]) -> str:
 
 
 def quirks_table(jobs: list[dict]) -> str:
-    """Markdown: the Edge-protocol ablation (experiment=edge_quirks): a row per tag (the reference
-    first, then each of Edge's quirks replaced by VGN's), packed and pile GSR / DR, and the change
-    of each figure against the reference (points)."""
-    ref_tag = next((j["tag"] for j in jobs if j.get("tag", "").startswith("none")), None)
-    tags = [ref_tag] + sorted({j["tag"] for j in jobs if j.get("tag") and j["tag"] != ref_tag})
-    planners = sorted({j["planner"] for j in jobs if j.get("tag")})
+    """Markdown: the Edge-protocol ablation (experiment=edge_quirks): per planner a row per tag (the
+    reference first, then each of Edge's quirks replaced by VGN's), packed and pile GSR / DR, and the
+    change of each figure against the planner's reference row (points)."""
+    jobs = [j for j in jobs if j.get("tag")]
+    ref_tag = next((j["tag"] for j in jobs if j["tag"].startswith("none")), None)
 
-    def figure(tag, scene, key):
-        js = [j for j in jobs if j.get("tag") == tag and j["scene"] == scene and j.get(key) is not None]
+    def figure(planner, tag, scene, key):
+        js = [j for j in jobs if (j["planner"], j["tag"], j["scene"]) == (planner, tag, scene) and j.get(key) is not None]
         return 100 * float(np.mean([j[key] for j in js])) if js else None
 
-    head = ["Edge's protocol with", "packed GSR", "packed DR", "pile GSR", "pile DR", "Δ packed GSR / DR", "Δ pile GSR / DR"]
+    head = ["planner", "Edge's protocol with", "packed GSR", "packed DR", "pile GSR", "pile DR", "Δ packed GSR / DR",
+            "Δ pile GSR / DR"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for tag in tags:
-        if tag is None:
-            continue
-        cells = [tag]
-        for scene in ("packed", "pile"):
-            cells += [f"{v:.1f}" if v is not None else "" for v in (figure(tag, scene, "gsr"), figure(tag, scene, "dr"))]
-        for scene in ("packed", "pile"):
-            pairs = []
-            for key in ("gsr", "dr"):
-                a, b = figure(tag, scene, key), figure(ref_tag, scene, key)
-                pairs.append("" if tag == ref_tag or a is None or b is None else f"{a - b:+.1f}")
-            cells.append(" / ".join(pairs) if any(pairs) else "")
-        lines.append("| " + " | ".join(cells) + " |")
-    rounds = sorted({j.get("rounds_run") for j in jobs if j.get("tag")})
-    seeds = sorted({j.get("seed") for j in jobs if j.get("tag")})
-    return ("\n".join(lines) + f"\n\n{', '.join(planners)}; {', '.join(map(str, rounds))} rounds x {len(seeds)} seed per cell "
-            "on VGN's packed/test and pile/test sets, Edge's view; each row replaces one of Edge's quirks by VGN's "
-            "(conf/quirk/); Δ: points against the first row.\n")
+    for planner in sorted({j["planner"] for j in jobs}):
+        tags = sorted({j["tag"] for j in jobs if j["planner"] == planner}, key=lambda t: (t != ref_tag, t))
+        for tag in tags:
+            cells = [planner, tag]
+            for scene in ("packed", "pile"):
+                cells += [f"{v:.1f}" if v is not None else "" for v in
+                          (figure(planner, tag, scene, "gsr"), figure(planner, tag, scene, "dr"))]
+            for scene in ("packed", "pile"):
+                pairs = []
+                for key in ("gsr", "dr"):
+                    a, b = figure(planner, tag, scene, key), figure(planner, ref_tag, scene, key)
+                    pairs.append("" if tag == ref_tag or a is None or b is None else f"{a - b:+.1f}")
+                cells.append(" / ".join(pairs) if any(pairs) else "")
+            lines.append("| " + " | ".join(cells) + " |")
+    rounds = sorted({j.get("rounds_run") for j in jobs})
+    seeds = sorted({j.get("seed") for j in jobs})
+    return ("\n".join(lines) + f"\n\n{', '.join(map(str, rounds))} rounds x {len(seeds)} seed per cell on VGN's "
+            "packed/test and pile/test sets, Edge's view; each row replaces one of Edge's quirks by VGN's (conf/quirk/); "
+            "Δ: points against the planner's first row.\n")
