@@ -158,6 +158,13 @@ def add_mesh(scene, vertices, triangles) -> int:
 
 
 @dataclass
+class FaceColours:
+    """A mesh painted per triangle (a CAD export's face colours)."""
+
+    colours: np.ndarray  # F x 3 in [0, 1], one per triangle of the geometry
+
+
+@dataclass
 class Bands:
     """An object painted in colour bands: the band of a surface point is its offset from `origin`
     along `axis`, in `width`s, modulo the number of colours."""
@@ -181,7 +188,7 @@ def bands(vertices: np.ndarray, rng) -> Bands:
 def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, height: int, palette: dict, rng,
               texture_scale: float, light=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Ray-cast one pinhole view: (RGB uint8 with Lambertian shading x the world-fixed texture x
-    each geometry's palette colour (one RGB, k of them painted in patches, or `Bands`), plus 2 grey levels of noise; z-depth, NaN where no hit;
+    each geometry's palette colour (one RGB, k of them painted in patches, `Bands` or `FaceColours`), plus 2 grey levels of noise; z-depth, NaN where no hit;
     geometry id per pixel). Shading is a headlight, or with `light` = (unit direction towards
     the light, ambient share) a directional light."""
     import open3d as o3d
@@ -204,7 +211,12 @@ def cast_rgbd(scene, K: np.ndarray, T_world_camera: np.ndarray, width: int, heig
     flat = valid.ravel()
     tex.ravel()[flat] = _value_noise(points.reshape(-1, 3)[flat], texture_scale, 1 + geom.ravel()[flat] % 7)
     colour = np.zeros(t.shape + (3,))
+    prim = hit["primitive_ids"].numpy()
     for g, c in palette.items():
+        if isinstance(c, FaceColours):
+            on = valid & (geom == g)
+            colour[on] = np.asarray(c.colours, float)[prim[on]]
+            continue
         if isinstance(c, Bands):  # bands across the object's long axis, each `width` wide
             on = valid & (geom == g)
             band = np.floor((points[on] - c.origin) @ c.axis / c.width).astype(int) % len(c.colours)

@@ -109,10 +109,16 @@ def render(posed: list[tuple[int, str, np.ndarray, np.ndarray]], cfg: CameraConf
 
     scene = o3d.t.geometry.RaycastingScene()
     geom_to_uid, palette = {}, {}
-    for uid, name, v, f in posed:
+    from perception.clutter import FaceColours
+
+    for item in posed:  # (uid, name, vertices, triangles[, per-triangle RGB uint8: a tool's CAD colours])
+        uid, name, v, f = item[:4]
         g = add_mesh(scene, v, f)
         geom_to_uid[g] = uid
-        palette[g] = object_colours(name) if patches else object_colours(name)[0]
+        if len(item) > 4 and item[4] is not None:
+            palette[g] = FaceColours(np.asarray(item[4], float) / 255.0)
+        else:
+            palette[g] = object_colours(name) if patches else object_colours(name)[0]
     table = add_mesh(scene, *_box((-table_half, -table_half, -0.05), (table_half, table_half, 0.0)))
     palette[table] = np.array([0.75, 0.55, 0.35] if table_colour is None else table_colour)  # default: the clutter tables' wood
     for v, f in extra or []:

@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field, fields
 from perception.errors import GraspkitError
 
 
-PROTOCOLS = ("strict", "vgn", "vgn_checked", "edge")
+PROTOCOLS = ("strict", "vgn", "vgn_checked", "edge", "tools")
 NOISES = ("auto", "calibrated", "dex", "gaussian", "none")
 
 
@@ -74,6 +74,8 @@ class ExecutionConfig:
     lift: float = 0.10  # m
     success_opening: float = 0.1  # the fingers must stay open more than this share of max_opening
     max_failures: int = 2  # a round ends after this many failures in a row (protocol.max_attempts: in all)
+    hold_s: float = 2.0  # the tool protocol: the lifted tool is held this long (sim seconds) ...
+    tool_rise: float = 0.05  # ... and counts as lifted when its centre of mass rose this far (m)
 
 
 @dataclass

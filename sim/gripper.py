@@ -50,6 +50,8 @@ class Outcome:
     lowest_m: float | None = None  # the held object's lowest point above the table after the lift
     lift_check: bool | None = None  # whether that is at least protocol.lift_check (None: nothing held)
     contact_on_approach: bool | None = None  # where contact is allowed: whether the hand stopped at one
+    contacts_mesh: list | None = None  # the tool protocol: the finger contacts after closing, in the tool's mesh frame (m)
+    com_rise: float | None = None  # the tool protocol: how far the held body's centre of mass rose (m), after the hold
 
     @property
     def success(self) -> bool:

@@ -100,15 +100,34 @@ def in_view(sensor: SensorInput, cfg: SimConfig) -> bool:
     return _in_view(valid_points(sensor), cfg.world.workspace)
 
 
+def task_arguments(planner, kind, world, task: str | None) -> dict:
+    """The keyword arguments of a task-aware planner's `plan`: `task` where it takes one, and `truth`
+    (the world kind's ground truth: the oracle's) where it takes that."""
+    if task is None:
+        return {}
+    import inspect
+
+    try:
+        params = inspect.signature(planner.plan).parameters
+    except (TypeError, ValueError):
+        return {}
+    out = {"task": task} if "task" in params else {}
+    if "truth" in params and hasattr(kind, "truth"):
+        out["truth"] = kind.truth(world)
+    return out
+
+
 def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, kind: str, seed: int,
               n_objects: int, recorder: Recorder, reach: Callable[[np.ndarray], bool] | None = None,
               on_attempt: Callable[[Observation, Grasp | None, dict], None] | None = None,
-              on_phase: Callable | None = None, max_attempts: int | None = None) -> dict:
+              on_phase: Callable | None = None, max_attempts: int | None = None, task: str | None = None) -> dict:
     """One round of clutter removal (pile or packed) or one single-object trial (kind single:
     one attempt), under cfg.protocol. Returns the round's summary; every attempt goes to `recorder`.
 
     `on_attempt(obs, grasp, row)` after each executed grasp; `on_phase(world, hand, phase)` at each
-    phase of an execution (the film); `max_attempts` caps the round below the protocol's cap."""
+    phase of an execution (the film); `max_attempts` caps the round below the protocol's cap. With
+    `task` (the tool protocol: use or handover) the planner gets the task's name, and the oracle the
+    world kind's ground truth, where its `plan` takes them; the world kind judges the attempt."""
     from sim.camera import view_noise
     from sim.gripper import EMPTY_VIEW
 
@@ -120,7 +139,7 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
         ex, pr = cfg.execution, cfg.protocol
         successes = failures = attempts = skipped = 0
         end = "cleared"
-        cap = 1 if kind == "single" else (pr.max_attempts or np.inf)
+        cap = 1 if kind in ("single", "tool") else (pr.max_attempts or np.inf)
         cap = min(cap, max_attempts) if max_attempts is not None else cap
         noise = view_noise(cfg.camera, planner.view)
         views = 0
@@ -138,6 +157,8 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                    "round_seed": int(seed), "attempt": attempts, "view_index": views,
                    "objects_placed": info.objects,
                    "objects_left": sorted(b.name for b in world.bodies.values()), "placement_tries": info.tries}
+            if task is not None:
+                row["task"] = task
             views += 1
             if world_kind_.ends_on_empty_view and not in_view(sensor, cfg):
                 row.update(outcome=EMPTY_VIEW, success=False, executed=False)
@@ -145,7 +166,7 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                 end = "empty view"
                 break
             started = time.perf_counter()
-            grasps = list(planner.plan(sensor, rng))
+            grasps = list(planner.plan(sensor, rng, **task_arguments(planner, world_kind_, world, task)))
             row["plan_ms"] = round(1000 * (time.perf_counter() - started), 1)
             if reach is not None and grasps:
                 reachable = [g for g in grasps if reach(g.T_world_grasp)]
@@ -178,10 +199,12 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                        lowest_m=None if outcome.lowest_m is None else round(outcome.lowest_m, 4),
                        contact_on_approach=outcome.contact_on_approach,
                        sim_steps=outcome.steps, exec_ms=round(exec_ms, 1), fell_out=fell)
+            if task is not None:
+                row.update(world_kind_.judge(world, outcome, task))
             recorder.add(row, obs, grasp)
             if on_attempt is not None:
                 on_attempt(obs, grasp, row)
-            if outcome.success:
+            if row["success"]:
                 successes += 1
                 failures = 0
             else:

@@ -140,6 +140,49 @@ class EdgeObjects(VGNObjects):
         return f"vgn {scene}/{which} (Edge's masses)"
 
 
+class ToolObjects(WorldKind):
+    """Real workshop tools (sim/tools.py), one per round, with their real mass and inertia, under the
+    Panda hand; `tools_dir` is the tool set (data/workshop_tools, or any folder in its layout)."""
+
+    name, hand = "tools", "panda"
+    scenes = ("tool",)
+    tools_dir: Path = ROOT / "data" / "workshop_tools"
+
+    def make(self, cfg):
+        from sim.tools import _tool_world_classes
+        from sim.vgn import DATA
+
+        ToolWorld, ToolHand = _tool_world_classes()
+        world = ToolWorld(cfg)
+        return world, ToolHand(world, DATA / "panda" / "hand.urdf")
+
+    def object_set(self, cfg, scene, which, meshes_dir=None, test_every=4):
+        from sim.tools import load_tools
+
+        if scene not in self.scenes:
+            raise GraspkitError(f"protocol {cfg.protocol.name} runs tool scenes (scene=tool), not '{scene}'")
+        return load_tools(Path(meshes_dir or self.tools_dir), CACHE), []
+
+    def train_sets(self) -> dict:
+        from sim.tools import load_tools
+
+        return {"tools": load_tools(self.tools_dir, CACHE)}
+
+    def judge(self, world, outcome, task: str) -> dict:
+        from sim.tools import judge
+
+        return judge(next(iter(world.bodies.values())).asset, outcome, task)
+
+    def truth(self, world) -> dict:
+        """What the oracle planner may know: the tool's labelled points and their regions, in the world."""
+        body = next(iter(world.bodies.values()))
+        T = world.pose(body.uid)
+        return {"points": body.asset.points @ T[:3, :3].T + T[:3, 3], "regions": body.asset.regions}
+
+    def label(self, scene, which):
+        return f"workshop tools ({which})"
+
+
 WORLDS: dict[str, WorldKind] = {}
 
 
@@ -148,7 +191,7 @@ def register_world(kind: WorldKind) -> WorldKind:
     return kind
 
 
-for _kind in (YCBObjects(), VGNObjects(), EdgeObjects()):
+for _kind in (YCBObjects(), VGNObjects(), EdgeObjects(), ToolObjects()):
     register_world(_kind)
 
 

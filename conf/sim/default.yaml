@@ -45,6 +45,8 @@ execution:  # VGN's open-loop grasp
   lift: 0.10  # m
   success_opening: 0.1  # held: the fingers stay open more than this share of max_opening
   max_failures: 2  # a round ends after this many failures in a row (protocol.max_attempts: in all)
+  hold_s: 2.0  # the tool protocol: the lifted tool is held this long (sim seconds) ...
+  tool_rise: 0.05  # ... and counts as lifted when its centre of mass rose this far (m)
 arm:  # the scene paper's PUMA560 (the reach filter, simulate.py puma560=true)
   base_xyz: [-0.55, 0.0, -0.35]  # m: the arm's base in the world (table top z = 0, workspace centre at 0)
   base_yaw_deg: 0.0

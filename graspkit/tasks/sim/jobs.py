@@ -16,7 +16,7 @@ from tqdm.auto import tqdm
 from graspkit.errors import GraspkitError
 from sim.config import SimConfig
 
-SCENES = ("pile", "packed", "single")
+SCENES = ("pile", "packed", "single", "tool")
 
 
 def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: Path | None, rounds: int = 10,
@@ -35,22 +35,29 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     recorder = Recorder(None if out is None else out / "attempts.jsonl",
                         (out / "attempts") if (out is not None and pictures) else None)
     if scene == "single":
-        plan = [(name, round_seed(seed, i * 1000 + j)) for i, name in enumerate(sorted(assets)) for j in range(poses)]
+        plan = [(name, round_seed(seed, i * 1000 + j), None) for i, name in enumerate(sorted(assets)) for j in range(poses)]
+    elif scene == "tool":  # each tool in `poses` seeded poses, each pose once per task (the same pose for both)
+        from sim.tools import TASKS
+
+        plan = [(name, round_seed(seed, i * 1000 + j), task) for i, name in enumerate(sorted(assets))
+                for j in range(poses) for task in TASKS]
     else:
-        plan = [(None, round_seed(seed, r)) for r in range(rounds)]
+        plan = [(None, round_seed(seed, r), None) for r in range(rounds)]
     summaries = []
     started = time.perf_counter()
-    for name, s in tqdm(plan, desc=f"{planner.name} {scene} seed {seed}", unit="round", leave=False,
-                        disable=None if progress else True):
+    for name, s, task in tqdm(plan, desc=f"{planner.name} {scene} seed {seed}", unit="round", leave=False,
+                              disable=None if progress else True):
         chosen = {name: assets[name]} if name is not None else assets
-        summaries.append(run_round(chosen, planner, cfg, scene, s, 1 if scene == "single" else n_objects, recorder,
-                                   reach=reach))
+        summaries.append(run_round(chosen, planner, cfg, scene, s, 1 if scene in ("single", "tool") else n_objects,
+                                   recorder, reach=reach, task=task))
     seconds = time.perf_counter() - started
     from graspkit.environment import matmul_gflops
 
     metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), "protocol": cfg.protocol.name,
                "view": planner.view, "rounds_run": len(plan), **summarize(recorder.rows),
                "seconds": round(seconds, 1), "reference_gflops": round(matmul_gflops(), 1)}  # the machine, beside its timings
+    if scene == "tool":
+        metrics.update(task_metrics(recorder.rows))
     executed = [r for r in recorder.rows if r.get("executed")]
     if executed:
         metrics["exec_ms_median"] = float(np.median([r["exec_ms"] for r in executed]))
@@ -67,7 +74,30 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     return metrics, recorder.rows, summaries
 
 
+def task_metrics(rows: list[dict]) -> dict:
+    """The tool protocol's figures: per task (use, handover) and per tool and task, the shares of
+    attempts whose grasp held the right part, lifted the tool, and both (success). A view without
+    a grasp counts as an attempt that did none of them."""
+    from sim.tools import TASKS
+
+    def shares(rs):
+        n = len(rs)
+        return {"attempts": n, **{k: (sum(bool(r.get(k)) for r in rs) / n if n else None)
+                                  for k in ("right_part", "lifted", "success")}}
+
+    rows = [r for r in rows if r.get("task")]
+    out = {task: shares([r for r in rows if r["task"] == task]) for task in TASKS}
+    tools = sorted({r["objects_placed"][0] for r in rows})
+    out["tools"] = {t: {task: shares([r for r in rows if r["task"] == task and r["objects_placed"][0] == t]) for task in TASKS}
+                    for t in tools}
+    return out
+
+
 def one_line(m: dict) -> str:
+    if "use" in m and "handover" in m:  # the tool protocol
+        parts = [f"{t}: right part {100 * (m[t]['right_part'] or 0):.0f} %, lifted {100 * (m[t]['lifted'] or 0):.0f} %, "
+                 f"success {100 * (m[t]['success'] or 0):.0f} % of {m[t]['attempts']}" for t in ("use", "handover")]
+        return f"{m['planner']} {m.get('protocol')} tools seed {m['seed']}: " + "; ".join(parts)
     gsr = "no attempt" if m["gsr"] is None else f"{100 * m['gsr']:.1f} %"
     line = (f"{m['planner']} {m.get('protocol', 'strict')} {m['scene']} ({m.get('view', '?')} view) seed {m['seed']}: "
             f"GSR {gsr}, DR {100 * m['dr']:.1f} % ({m['successes']}/{m['attempts']} grasps, {m['objects']} objects)")
