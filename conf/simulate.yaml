@@ -37,6 +37,8 @@ poses: 20  # single: random poses per mesh
 seed: 0  # round r of seed s is scene s * 100000 + r
 meshes: test  # test: the held-out meshes or VGN's test sets (the reported tables); train: anything tuned
 meshes_dir: ${paths.data_dir}/ycb_meshes
+tools:
+  dir: ${paths.data_dir}/workshop_tools  # protocol=tools: any folder of tool folders in the Workshop Tools layout
 test_every: 4  # every 4th YCB family is a test family (perception.clutter.mesh_split)
 view: null  # camera placement: null = the planner's | overhead | side (GIGA's under protocol=vgn) | edge
 puma560: false  # true: execute only the grasps the PUMA560 (sim.arm) can reach

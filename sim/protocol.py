@@ -201,6 +201,8 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
                        sim_steps=outcome.steps, exec_ms=round(exec_ms, 1), fell_out=fell)
             if task is not None:
                 row.update(world_kind_.judge(world, outcome, task))
+                if recorder.pictures is not None and hasattr(world_kind_, "picture"):
+                    row["contacts_picture"] = world_kind_.picture(world, row, outcome, recorder.pictures)
             recorder.add(row, obs, grasp)
             if on_attempt is not None:
                 on_attempt(obs, grasp, row)

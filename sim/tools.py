@@ -48,10 +48,17 @@ class ToolAsset:
         return moments, axes
 
     def region_of(self, p_mesh: np.ndarray, within: float = 0.01) -> np.ndarray:
-        """Each point's region: the nearest of the 2000 labelled points' within `within` m, else -1."""
+        """Each point's region: the nearest of the 2000 labelled points' within `within` m, else -1.
+        A contact lies on the convex collision shape, which can stand off the real surface; it is
+        first moved to the nearest point of the mesh, then labelled."""
+        import open3d as o3d
         from scipy.spatial import cKDTree
 
-        d, k = cKDTree(self.points).query(np.atleast_2d(p_mesh))
+        p = np.atleast_2d(np.asarray(p_mesh, float))
+        scene = o3d.t.geometry.RaycastingScene()
+        scene.add_triangles(o3d.core.Tensor(self.vertices.astype(np.float32)), o3d.core.Tensor(self.triangles.astype(np.uint32)))
+        on_mesh = scene.compute_closest_points(o3d.core.Tensor(p.astype(np.float32)))["points"].numpy()
+        d, k = cKDTree(self.points).query(on_mesh)
         return np.where(d <= within, self.regions[k], -1)
 
 
@@ -164,13 +171,13 @@ def load_tool(folder: Path, cache_dir: Path, vhacd_resolution: int = 100000) -> 
 
 
 def load_tools(root: Path, cache_dir: Path, names: list[str] | None = None) -> dict[str, ToolAsset]:
-    """Every tool folder under `root` (a folder holding at least one mesh.ply), or the ones named."""
+    """Every tool folder under `root` (a folder holding any of the tool files), or the ones named."""
     root = Path(root)
     if not root.is_dir():
         raise GraspkitError(f"tools folder not found: {root}")
-    found = sorted(p.name for p in root.iterdir() if p.is_dir() and (p / "mesh.ply").exists())
+    found = sorted(p.name for p in root.iterdir() if p.is_dir() and any((p / f).exists() for f in FILES))
     if not found:
-        raise GraspkitError(f"no tool folders (each with mesh.ply) in {root}")
+        raise GraspkitError(f"no tool folders (each with {', '.join(FILES)}) in {root}")
     names = found if names is None else list(names)
     unknown = [n for n in names if n not in found]
     if unknown:

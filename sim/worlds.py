@@ -33,6 +33,7 @@ class WorldKind:
     hand: str = ""  # the protocol's hand (sim.protocol.hand must match)
     ends_on_empty_view: bool = False  # a round ends when the view shows nothing in the workspace (VGN's crop)
     scenes: tuple = ("pile", "packed", "single")
+    source_key: str = "meshes_dir"  # the simulate.py option that names the folder its objects come from
 
     def check(self, cfg) -> None:
         if cfg.protocol.hand != self.hand:
@@ -53,6 +54,10 @@ class WorldKind:
 
     def label(self, scene: str, which: str) -> str:
         return f"{self.name} {which}"
+
+    def rounds(self, asset, task: str) -> bool:
+        """Whether an object gets a round for a task (the tool protocol's); every object by default."""
+        return True
 
 
 class YCBObjects(WorldKind):
@@ -146,6 +151,7 @@ class ToolObjects(WorldKind):
 
     name, hand = "tools", "panda"
     scenes = ("tool",)
+    source_key = "tools.dir"
     tools_dir: Path = ROOT / "data" / "workshop_tools"
 
     def make(self, cfg):
@@ -180,7 +186,40 @@ class ToolObjects(WorldKind):
         return {"points": body.asset.points @ T[:3, :3].T + T[:3, 3], "regions": body.asset.regions}
 
     def label(self, scene, which):
-        return f"workshop tools ({which})"
+        return "workshop tools"
+
+    def rounds(self, asset, task: str) -> bool:
+        """Whether a tool has the task's region at all (the measuring tape has no handover region)."""
+        from sim.tools import check_task
+
+        return bool((asset.regions == check_task(task)).any())
+
+    def picture(self, world, row: dict, outcome, folder: Path) -> str:
+        """The tool's labelled points in its principal plane, coloured by region (use green, handover
+        blue, neither grey), the finger contacts drawn, the outcome in the title."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        asset = next(iter(world.bodies.values())).asset
+        _, axes = asset.principal()
+        uv = (asset.points - asset.centre_of_mass) @ axes[:, :2]  # the plane of the tool's two longest extents (smallest moments)
+        colours = np.array([[0.7, 0.7, 0.7], [0.2, 0.7, 0.2], [0.2, 0.4, 0.9]])[asset.regions]
+        fig, ax = plt.subplots(figsize=(4, 3))
+        ax.scatter(uv[:, 0], uv[:, 1], s=2, c=colours)
+        c = np.asarray(outcome.contacts_mesh or [], float).reshape(-1, 3)
+        if len(c):
+            cuv = (c - asset.centre_of_mass) @ axes[:, :2]
+            ax.scatter(cuv[:, 0], cuv[:, 1], s=60, c="k", marker="x")
+        verdict = "success" if row.get("success") else ("wrong part" if not row.get("right_part") else "not lifted")
+        ax.set_title(f"{asset.name}, {row.get('task')}: {verdict} ({row['outcome']})", fontsize=8)
+        ax.set_aspect("equal")
+        ax.axis("off")
+        name = f"{asset.name}_{row['task']}_{row['round_seed']}_contacts.png"
+        fig.savefig(Path(folder) / name, dpi=80, bbox_inches="tight")
+        plt.close(fig)
+        return name
 
 
 WORLDS: dict[str, WorldKind] = {}

@@ -81,7 +81,12 @@ def benchmark(cfg, planner=None, out: Path | None = None, progress: bool = True)
     sim_cfg = sim_config(cfg)
     made = make_planner(cfg, sim_cfg, planner)
     kind = world_kind(sim_cfg)
-    assets, left_out = object_set(sim_cfg, str(cfg.scene), str(cfg.meshes), Path(cfg.meshes_dir), int(cfg.test_every))
+    from omegaconf import OmegaConf
+
+    source = OmegaConf.select(cfg, kind.source_key)  # the folder its objects come from (tools: tools.dir)
+    if source is None:
+        raise GraspkitError(f"world kind '{kind.name}' reads its objects from {kind.source_key}=PATH")
+    assets, left_out = object_set(sim_cfg, str(cfg.scene), str(cfg.meshes), Path(source), int(cfg.test_every))
     metrics, records, rounds = run_job(made, str(cfg.scene), int(cfg.seed), sim_cfg, assets, out, int(cfg.rounds),
                                        int(cfg.objects), int(cfg.poses), bool(cfg.pictures) and out is not None,
                                        load_reach(sim_cfg) if cfg.get("puma560") else None, progress=progress)

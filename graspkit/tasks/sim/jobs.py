@@ -39,8 +39,11 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
     elif scene == "tool":  # each tool in `poses` seeded poses, each pose once per task (the same pose for both)
         from sim.tools import TASKS
 
+        from sim.worlds import world_kind
+
+        kind = world_kind(cfg)
         plan = [(name, round_seed(seed, i * 1000 + j), task) for i, name in enumerate(sorted(assets))
-                for j in range(poses) for task in TASKS]
+                for j in range(poses) for task in TASKS if kind.rounds(assets[name], task)]
     else:
         plan = [(None, round_seed(seed, r), None) for r in range(rounds)]
     summaries = []

@@ -265,7 +265,18 @@ def _antipodal(top_down, arg):
     return AntipodalPlanner()
 
 
+def _task(labeller):
+    def make(top_down, arg):
+        from sim.tool_planners import TaskPlanner
+
+        return TaskPlanner(labeller)
+    return make
+
+
 register_planner("highest", _trivial("highest"))
+register_planner("task_agnostic", _task("agnostic"))  # the tool protocol's planners (sim/tool_planners.py)
+register_planner("tool_oracle", _task("oracle"))
+register_planner("tool_geometric", _task("geometric"))
 register_planner("random", _trivial("random"))
 register_planner("antipodal", _antipodal)
 EXPORTS[("scene", None)] = ScenePlanner

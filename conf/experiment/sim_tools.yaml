@@ -1,0 +1,18 @@
+# @package _global_
+# Task-oriented grasping of the 14 real workshop tools in physics (python simulate.py -m experiment=sim_tools):
+# every planner, each tool in `poses` seeded stable poses, each pose once per task (use, handover).
+defaults:
+  - override /protocol: tools
+  - override /hydra/launcher: local_parallel
+
+hydra:
+  sweeper:
+    params:
+      planner: tool_oracle,tool_geometric,task_agnostic
+  sweep:
+    dir: ${paths.log_dir}/sim_tools
+    subdir: ${hydra.job.num}_${planner}_${seed}
+
+scene: tool
+poses: 5  # per tool and task
+seed: 0

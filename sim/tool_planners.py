@@ -1,0 +1,110 @@
+"""Task-oriented 6-DoF planners for the tool protocol (protocol=tools): the candidate sampler of
+perception/grasp_candidates.py (antipodal geometry, the Panda hand's sweep checked against the
+observed space), each candidate's closing region read against a region label per observed point:
+
+- `agnostic`: no labels; the sampler's best grasp, whatever the task (the floor);
+- `oracle`: the ground-truth regions (the tool's 2000 labelled points, posed by the simulator)
+  projected onto the observed points; what the hand can do when the part is known (the ceiling);
+- `geometric`: a stated rule, nothing learned: along the observed tool's long axis, the thinner
+  end is the handle, where a person holds a tool to use it (use); the thicker end is handover.
+
+A candidate's task share is the fraction of its closing-region points labelled with the task's
+region; candidates rank by share, then by the sampler's geometric score.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perception.errors import GraspkitError
+from sim.types import Grasp, SensorInput
+
+LABELLERS = ("agnostic", "oracle", "geometric")
+TASK_REGION = {"use": 1, "handover": 2}
+
+
+def closing_points(vol, cand) -> list[np.ndarray]:
+    """Per candidate, the indices of the observed points between its fingers (the closing region:
+    the finger band across, the fingers' length along the approach, the opening along x)."""
+    from perception.grasp_candidates import FINGER_Z
+
+    cfg = vol.cfg
+    reach = float(np.hypot(cfg.max_opening / 2, FINGER_Z[1] - FINGER_Z[0])) + 0.01
+    out = []
+    for T, width in zip(cand.T, cand.width):
+        idx = np.asarray(vol.tree.query_ball_point(T[:3, 3], reach), int)
+        if not len(idx):
+            out.append(idx)
+            continue
+        q = (vol.points[idx] - T[:3, 3]) @ T[:3, :3]
+        inside = (np.abs(q[:, 1]) <= cfg.band / 2) & (q[:, 2] >= FINGER_Z[0]) & (q[:, 2] <= FINGER_Z[1]) & \
+            (np.abs(q[:, 0]) <= width / 2)
+        out.append(idx[inside])
+    return out
+
+
+def geometric_labels(points: np.ndarray, end_share: float = 0.35) -> np.ndarray:
+    """The rule's region per observed point: the long axis of the points (PCA in the table plane), its
+    two ends (`end_share` of the length each); the thinner end (the smaller spread across the axis,
+    height included) is labelled use (1), the thicker handover (2), the middle 0."""
+    if len(points) < 10:
+        return np.zeros(len(points), int)
+    xy = points[:, :2] - points[:, :2].mean(0)
+    axis = np.linalg.svd(xy, full_matrices=False)[2][0]
+    t = xy @ axis
+    across = np.stack([xy @ np.array([-axis[1], axis[0]]), points[:, 2]], 1)
+    lo, hi = t.min(), t.max()
+    ends = [t <= lo + end_share * (hi - lo), t >= hi - end_share * (hi - lo)]
+    spread = [np.linalg.norm(np.std(across[e], 0)) if e.sum() >= 3 else np.inf for e in ends]
+    thin = int(np.argmin(spread))
+    labels = np.zeros(len(points), int)
+    labels[ends[thin]] = 1
+    labels[ends[1 - thin]] = 2
+    return labels
+
+
+class TaskPlanner:
+    """A task-oriented planner (module docstring); `labeller` is agnostic, oracle or geometric."""
+
+    view = "side"
+
+    def __init__(self, labeller: str = "oracle", keep: int = 10, workspace: float = 0.6, within: float = 0.01):
+        if labeller not in LABELLERS:
+            raise GraspkitError(f"unknown task labeller '{labeller}' ({', '.join(LABELLERS)})")
+        from perception.grasp_candidates import CandidateConfig
+
+        self.labeller, self.keep, self.within = labeller, int(keep), float(within)
+        self.cfg = CandidateConfig(workspace=workspace, tsdf_resolution=120)
+        self.name = {"agnostic": "task-agnostic (sampler's best)", "oracle": "oracle (true regions)",
+                     "geometric": "geometric (thin end = handle)"}[labeller]
+
+    def labels(self, vol, truth: dict | None) -> np.ndarray:
+        if self.labeller == "geometric":
+            return geometric_labels(vol.points)
+        if truth is None:
+            raise GraspkitError("the oracle planner needs the world's ground truth (protocol=tools passes it)")
+        from scipy.spatial import cKDTree
+
+        d, k = cKDTree(np.asarray(truth["points"], float)).query(vol.points)
+        return np.where(d <= self.within, np.asarray(truth["regions"])[k], 0)
+
+    def plan(self, sensor: SensorInput, rng, task: str = "use", truth: dict | None = None) -> list[Grasp]:
+        from perception.grasp_candidates import ViewVolume, sample, sweep_states
+
+        if task not in TASK_REGION:
+            raise GraspkitError(f"unknown task '{task}' (tasks: {', '.join(TASK_REGION)})")
+        vol = ViewVolume([(sensor.depth, sensor.K, sensor.T_world_camera)], self.cfg)
+        cand = sample(vol, rng)
+        if not len(cand):
+            return []
+        cand = cand.take(np.flatnonzero(~sweep_states(vol, cand.T).collides))
+        if not len(cand):
+            return []
+        if self.labeller == "agnostic":
+            order = np.argsort(-cand.score, kind="stable")
+        else:
+            labels = self.labels(vol, truth)
+            share = np.array([np.mean(labels[i] == TASK_REGION[task]) if len(i) else 0.0 for i in closing_points(vol, cand)])
+            order = np.lexsort((-cand.score, -share))
+            order = order[share[order] > 0] if (share > 0).any() else order
+        return [Grasp(cand.T[i], float(cand.width[i]), float(cand.score[i])) for i in order[:self.keep]]
