@@ -35,7 +35,8 @@ def comparisons(task: str, jobs: list[dict]) -> list[str]:
 SINGLE_RUNS = {"scene_clutter": ("clutter.md", "python train.py experiment=scene_clutter hydra.run.dir=logs/{run}"),
                "sim_grasp": ("sim_readme.md", "python simulate.py -m experiment=sim_grasp hydra.sweep.dir=logs/{run}"),
                "sim_vgn": ("sim_readme.md", "python simulate.py -m experiment=sim_vgn hydra.sweep.dir=logs/{run}"),
-               "edge_quirks": ("sim_readme.md", "python simulate.py -m experiment=edge_quirks hydra.sweep.dir=logs/{run}")}
+               "edge_quirks": ("sim_readme.md", "python simulate.py -m experiment=edge_quirks hydra.sweep.dir=logs/{run}"),
+               "sim_tools": ("sim_readme.md", "python simulate.py -m experiment=sim_tools hydra.sweep.dir=logs/{run}")}
 
 
 def run_command(run: Path, default: str) -> str:
@@ -62,7 +63,7 @@ def single_run(name: str, run: Path, readme: Path | None = None, joined: str = "
     file, command = SINGLE_RUNS[name]
     readme = readme or DOCS.get(name)
     command = command.format(run=run.name)
-    if name in ("sim_vgn", "edge_quirks"):
+    if name in ("sim_vgn", "edge_quirks", "sim_tools"):
         command = run_command(run, command)
     if joined:
         command += f"`, beside the earlier jobs of `{joined}"

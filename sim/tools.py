@@ -291,7 +291,8 @@ def _tool_world_classes():
                 rise = w.com_height(uid) - z0
                 width = self.read()
                 held = any(c[3] in (0, 1) for c in p.getContactPoints(bodyA=self.uid, bodyB=uid))
-                ok = held and rise >= ex.tool_rise and width > ex.success_opening * MAX_OPENING
+                # held, risen, and the fingers closed on something (neither shut nor stopped where they opened)
+                ok = held and rise >= ex.tool_rise and ex.success_opening * MAX_OPENING < width < 0.97 * MAX_OPENING
                 cause = SUCCESS if ok else (SLIPPED if contacts else EMPTY)
                 return Outcome(cause, w.bodies[uid].name, width, steps + hold, contact_on_approach=touched,
                                contacts_mesh=contacts, com_rise=round(float(rise), 4))

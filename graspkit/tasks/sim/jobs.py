@@ -58,6 +58,7 @@ def run_job(planner, scene: str, seed: int, cfg: SimConfig, assets: dict, out: P
 
     metrics = {"planner": planner.name, "scene": scene, "seed": int(seed), "protocol": cfg.protocol.name,
                "view": planner.view, "rounds_run": len(plan), **summarize(recorder.rows),
+               **({"poses": int(poses)} if scene in ("single", "tool") else {}),
                "seconds": round(seconds, 1), "reference_gflops": round(matmul_gflops(), 1)}  # the machine, beside its timings
     if scene == "tool":
         metrics.update(task_metrics(recorder.rows))

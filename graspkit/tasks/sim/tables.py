@@ -88,6 +88,14 @@ def write_summary(sweep: Path, jobs: list[dict] | None = None) -> Path:
     reference = (f"reference: 2048² fp32 matmul on 2 threads, {np.median(recorded):.0f} GFLOP/s (median of the "
                  f"{len(recorded)} jobs that recorded it)" if recorded else reference_line())
     footer = f"\n{len(jobs)} jobs, {seconds / 60:.1f} min of simulation in all; {reference}\n"
+    if all(j.get("scene") == "tool" for j in jobs):  # the tool protocol (experiment=sim_tools): its own table
+        from graspkit.tasks.sim.tools_table import tools_table
+
+        text = tools_table(jobs)
+        (sweep / "sim_readme.md").write_text(text + footer)
+        (sweep / "sim_table.md").write_text(text + "\nFailures by cause (all jobs):\n\n" + causes_table(jobs) + footer)
+        (sweep / "summary.json").write_text(json.dumps(jobs, indent=2, sort_keys=True) + "\n")
+        return sweep / "sim_table.md"
     if all(j.get("tag") for j in jobs):  # an ablation sweep (experiment=edge_quirks): its own table
         from graspkit.tasks.sim.vgn_table import quirks_table
 
