@@ -87,7 +87,8 @@ class LightningEstimator(BaseEstimator):
         from graspkit.onnx_io import ONNX_FILE, save_onnx
 
         outputs = [output_names] if isinstance(output_names, str) else list(output_names)
-        axes = {name: {0: "batch"} for name in [input_name, *outputs]}
+        extra = dict(getattr(self.module_, "dynamic_axes", None) or {})  # e.g. a point cloud's points axis
+        axes = {name: {0: "batch", **extra} for name in [input_name, *outputs]}
         meta = {"artifact": save_onnx(self.module_.inference_module(), self.encode(example), folder, input_name,
                                       output_names, axes), "format": "onnx"}
         if quantize:

@@ -129,34 +129,47 @@ def check_view(depth, K, T) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return depth, K, T
 
 
+def checked_views(views, cfg: CandidateConfig) -> list:
+    """The depth views (depth, K, T_world_camera) checked, each rescaled to the table where cfg.table_scale."""
+    views = [check_view(*v) for v in views]
+    if not views:
+        raise GraspkitError("a view volume needs at least one depth view")
+    if cfg.table_scale:
+        views = [(d * table_scale(d, K, T, stride=4), K, T) for d, K, T in views]
+    return views
+
+
+def observed_cloud(views, cfg: CandidateConfig) -> tuple[np.ndarray, np.ndarray]:
+    """(points, normals) of checked depth views in the workspace above the table, voxel-downsampled,
+    normals towards the first camera: the cloud every candidate planner and the tool part model see."""
+    import open3d as o3d
+
+    from perception.geometry import backproject
+
+    half = cfg.workspace / 2
+    clouds = []
+    for depth, K, T in views:
+        pts = backproject(depth, K).reshape(-1, 3) @ T[:3, :3].T + T[:3, 3]
+        pts = pts[np.isfinite(pts[:, 2])]
+        keep = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.004) & (pts[:, 2] < cfg.workspace)
+        clouds.append(pts[keep])
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.concatenate(clouds)))
+    pcd = pcd.voxel_down_sample(cfg.voxel)
+    if len(pcd.points) >= 3:
+        pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2.5 * cfg.voxel, max_nn=30))
+        pcd.orient_normals_towards_camera_location(views[0][2][:3, 3])
+    points = np.asarray(pcd.points)
+    return points, (np.asarray(pcd.normals) if pcd.has_normals() else np.zeros_like(points))
+
+
 class ViewVolume:
     """The cloud (points, normals) and the voxel states of one or more depth views (module docstring)."""
 
     def __init__(self, views, cfg: CandidateConfig | None = None):
-        import open3d as o3d
-
-        from perception.geometry import backproject
-
         self.cfg = cfg = cfg or CandidateConfig()
-        views = [check_view(*v) for v in views]
-        if not views:
-            raise GraspkitError("a view volume needs at least one depth view")
-        if cfg.table_scale:
-            views = [(d * table_scale(d, K, T, stride=4), K, T) for d, K, T in views]
+        views = checked_views(views, cfg)
+        self.points, self.normals = observed_cloud(views, cfg)
         half = cfg.workspace / 2
-        clouds = []
-        for depth, K, T in views:
-            pts = backproject(depth, K).reshape(-1, 3) @ T[:3, :3].T + T[:3, 3]
-            pts = pts[np.isfinite(pts[:, 2])]
-            keep = (np.abs(pts[:, 0]) <= half) & (np.abs(pts[:, 1]) <= half) & (pts[:, 2] > 0.004) & (pts[:, 2] < cfg.workspace)
-            clouds.append(pts[keep])
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.concatenate(clouds)))
-        pcd = pcd.voxel_down_sample(cfg.voxel)
-        if len(pcd.points) >= 3:
-            pcd.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2.5 * cfg.voxel, max_nn=30))
-            pcd.orient_normals_towards_camera_location(views[0][2][:3, 3])
-        self.points = np.asarray(pcd.points)
-        self.normals = np.asarray(pcd.normals) if pcd.has_normals() else np.zeros_like(self.points)
         res = int(cfg.tsdf_resolution)
         self.voxel_size = cfg.workspace / res
         self.origin = np.array([-half, -half, ORIGIN[2]])

@@ -133,6 +133,7 @@ def load_tool(folder: Path, cache_dir: Path, vhacd_resolution: int = 100000) -> 
     one-line error naming the file."""
     import open3d as o3d
 
+    from perception.cache import cached_file
     from sim.config import ObjectConfig
     from sim.objects import convex_decomposition
 
@@ -160,11 +161,12 @@ def load_tool(folder: Path, cache_dir: Path, vhacd_resolution: int = 100000) -> 
     cache_dir.mkdir(parents=True, exist_ok=True)
     key = hashlib.sha1((folder / "mesh.ply").read_bytes()).hexdigest()[:12]
     source = cache_dir / f"tool_{folder.name}_{key}.ply"
-    if not source.is_file():
+
+    def write(tmp: Path) -> None:
         mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(vertices), o3d.utility.Vector3iVector(triangles))
-        tmp = source.with_suffix(".tmp.ply")
         o3d.io.write_triangle_mesh(str(tmp), mesh, write_ascii=False)
-        tmp.replace(source)
+
+    cached_file(source, write)  # one builder across parallel jobs (a file lock)
     collision = convex_decomposition(source, ObjectConfig(vhacd_resolution=vhacd_resolution), cache_dir)
     return ToolAsset(folder.name, vertices, triangles, colours, collision, inertia["mass"], inertia["com"],
                      inertia["inertia"], points, parts, regions, inertia["grasp"])

@@ -67,8 +67,12 @@ def test_every_task_fulfils_the_registry():
 @pytest.mark.parametrize("model,task", model_configs())
 def test_model_config_contract(model, task, tmp_path):
     spec = registry.get(task)
-    own = (yaml.safe_load((ROOT / "conf" / "model" / f"{model}.yaml").read_text()) or {}).get("smoke", [])
-    cfg = compose_train(tmp_path / "run", f"task={task}", f"model={model}", *spec.smoke, *own, "trainer.max_epochs=1",
+    body = yaml.safe_load((ROOT / "conf" / "model" / f"{model}.yaml").read_text()) or {}
+    own = body.get("smoke", [])
+    # a model with a task config of its own (task_config) takes its own smoke only: the task's are its config's
+    task_cfg = body.get("task_config", task)
+    smoke = spec.smoke if task_cfg == task else ()
+    cfg = compose_train(tmp_path / "run", f"task={task_cfg}", f"model={model}", *smoke, *own, "trainer.max_epochs=1",
                         "logger=none", "export.quantize=fp32")  # parity to 1e-4 first; the INT8 export below
     check_pairing(cfg)
     dm = instantiate_datamodule(cfg)

@@ -226,10 +226,93 @@ class ScorerPredictor(Grasp6DPredictor):
                                candidates=result["_points"], scores=result["_scores"])]
 
 
+class PartsPredictor(Grasp6DPredictor):
+    """A tool part model export (models/tool_parts.py): an observed tool cloud -> per point the
+    probabilities of neither, use and handover (perception/tool_parts.py's features). Its `folds`
+    are the protocol's fold nets, each with the tools it never saw (`for_tool`: the leave-tools-out net
+    for a tool of the training set, this export's net for any other)."""
+
+    def __init__(self, export_dir: str | Path):
+        from perception.tool_parts import REGIONS
+
+        self.folder = Path(export_dir)
+        self.meta, self.session, _ = ex.open_export(self.folder, "grasp6d")
+        if self.meta.get("kind") != "parts":
+            raise GraspkitError(f"{self.folder}: not a tool part model export (model.json kind: parts)")
+        self.regions_names = list(self.meta.get("regions", REGIONS))
+        self.folds = [(self.folder / f["folder"], set(f["held_out"])) for f in self.meta.get("folds", [])]
+        self.trained_on = set((self.meta.get("data") or {}).get("tools", []))
+        self._fold_predictors: dict = {}
+
+    def for_tool(self, name: str | None) -> tuple["PartsPredictor", str]:
+        """(the predictor that never saw tool `name`, which one it is: `fold k` or `export`). A tool the
+        export trained on with no fold that held it out is refused: its figure would be on seen data."""
+        for k, (folder, held_out) in enumerate(self.folds):
+            if name in held_out:
+                if k not in self._fold_predictors:
+                    self._fold_predictors[k] = PartsPredictor(folder)
+                return self._fold_predictors[k], f"fold {k}"
+        if name in self.trained_on:
+            raise GraspkitError(f"{self.folder}: trained on tool '{name}' and no fold held it out")
+        return self, "export"
+
+    def regions(self, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+        """(N, 3) region probabilities of one observed cloud (world frame)."""
+        from perception.tool_parts import padded, part_features
+
+        (probs,) = self.session.run(None, {"clouds": padded([part_features(points, normals)])})
+        return probs[0]
+
+    def raw_outputs(self, inputs) -> dict:
+        """Region probabilities of dataset inputs (features), padded to one length as the datamodule pads them."""
+        from perception.tool_parts import padded
+
+        return {"regions": self.session.run(None, {"clouds": padded([np.asarray(x, np.float32) for x in inputs])})[0]}
+
+    def plan(self, depth, K, T_world_camera, top_k: int | None = None) -> dict:
+        """The regions of a depth view's observed cloud (the candidate planners' cloud)."""
+        from perception.grasp_candidates import CandidateConfig, checked_views, observed_cloud
+
+        cfg = CandidateConfig(workspace=0.6)
+        points, normals = observed_cloud(checked_views([(depth, K, np.asarray(T_world_camera, float))], cfg), cfg)
+        if not len(points):
+            raise GraspkitError("the view shows nothing in the workspace above the table: check T_world_camera")
+        probs = self.regions(points, normals)
+        labels = probs.argmax(1)
+        return {"points": int(len(points)), "regions": labels.tolist(),  # per observed point, the likeliest region
+                "shares": {r: round(float((labels == k).mean()), 4) for k, r in enumerate(self.regions_names)},
+                "_points": points, "_probabilities": probs}
+
+    @staticmethod
+    def describe(result: dict) -> str:
+        return f"{result['points']} observed points: " + ", ".join(f"{r} {v:.0%}" for r, v in result["shares"].items())
+
+    @staticmethod
+    def save(result: dict, out: Path, stem: str) -> list[Path]:
+        """The observed points from above, coloured by region (use green, handover blue, neither grey)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        colours = np.array([[0.7, 0.7, 0.7], [0.2, 0.7, 0.2], [0.2, 0.4, 0.9]])[np.asarray(result["regions"], int)]
+        fig, ax = plt.subplots(figsize=(5, 5))
+        ax.scatter(result["_points"][:, 0], result["_points"][:, 1], s=2, c=colours)
+        ax.set_aspect("equal")
+        ax.set_title(PartsPredictor.describe(result), fontsize=8)
+        path = out / f"{stem}_regions.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return [path]
+
+
 def Predictor(export_dir: str | Path):
-    """The predictor of a grasp6d export: the scorer's (model.json kind: scorer) or the volumetric net's."""
-    meta = ex.read_meta(Path(export_dir))
-    return ScorerPredictor(export_dir) if meta.get("kind") == "scorer" else Grasp6DPredictor(export_dir)
+    """The predictor of a grasp6d export: the scorer's (model.json kind: scorer), the tool part model's
+    (kind: parts) or the volumetric net's."""
+    kind = ex.read_meta(Path(export_dir)).get("kind")
+    return {"scorer": ScorerPredictor, "parts": PartsPredictor}.get(kind, Grasp6DPredictor)(export_dir)
 
 
 def _pose(T: np.ndarray) -> dict:
