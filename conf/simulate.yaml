@@ -27,6 +27,8 @@ planners:
   random_x8: random:8  # 8 random grasps, the first the collision check clears: sampling, nothing learned
   vgn: ${paths.data_dir}/grasp6d/export  # the volumetric grasp net, trained (python train.py experiment=paper_grasp6d; data/grasp6d/PROVENANCE.md)
   scorer: ${paths.data_dir}/grasp6d/scorer_export  # the learned grasp scorer over sampled candidates (python train.py experiment=grasp6d_scorer)
+  tool_parts: ${paths.log_dir}/tool_parts/export  # the tool part model and its fold nets (python train.py experiment=tool_parts)
+  tool_purpose: ${paths.log_dir}/tool_purpose/export  # seed 000's purpose maps on UMD (python train.py experiment=tool_purpose)
 # a grasp6d export's grasp selection for this run (perception.grasp6d.DecodeConfig fields, e.g. +decode.threshold=0.8;
 # a scorer export's planner settings: +decode.threshold=0.6 +decode.rule=strict); else its model.json's
 decode: {}

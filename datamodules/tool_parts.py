@@ -7,7 +7,7 @@ Split by tool (`groups`: the tool names), so a fold's model never sees its held-
 The pose seeds (`seed_base` + pose) are apart from the benchmark's rounds (sim/protocol round_seed),
 so no training view is a benchmark view even of a tool that a model trains on. Views are rendered
 once per tool, in parallel, and cached in `cache_dir`. Training samples `points` points of each
-cloud and turns it by a random angle about the vertical.
+cloud and flips its frame along and across its long axis at random.
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from torch.utils.data import Dataset
 
 from datamodules.sampling import shuffled_loader
 from perception.errors import GraspkitError
-from perception.tool_parts import CHANNELS, REGIONS, padded, part_features, turn_about_z
+from perception.tool_parts import CHANNELS, REGIONS, flip, padded, part_features
 
-DATA_VERSION = 1  # bump when the rendering or the features change: cached views are rebuilt
+DATA_VERSION = 2  # bump when the rendering or the features change: cached views are rebuilt
 
 
 def _render_tool(folder: str, name: str, protocol: str, seeds: list[int], views: list[str], cache: str) -> str:
@@ -145,14 +145,15 @@ class ToolPartsDataModule(L.LightningDataModule):
         self.train_set = Views(list(x), list(y))
 
     def collate(self, idx) -> tuple:
-        """`points` points of each cloud (with replacement where it has fewer), turned about the vertical;
-        the global torch stream draws both (resume replays it)."""
+        """`points` points of each cloud (with replacement where it has fewer), its frame flipped along
+        and across at random; the global torch stream draws both (resume replays it)."""
         xs, ys = [], []
         for i in idx:
             x, y = self.train_set.x[i], self.train_set.y[i]
             pick = torch.randint(len(x), (self.points,)).numpy() if len(x) < self.points else \
                 torch.randperm(len(x))[:self.points].numpy()
-            xs.append(turn_about_z(x[pick], float(torch.rand(()) * 2 * np.pi)))
+            along, across = (torch.rand(2) < 0.5).tolist()
+            xs.append(flip(x[pick], along, across))
             ys.append(y[pick])
         return torch.from_numpy(padded(xs)), torch.from_numpy(np.stack(ys))
 

@@ -101,8 +101,9 @@ def in_view(sensor: SensorInput, cfg: SimConfig) -> bool:
 
 
 def task_arguments(planner, kind, world, task: str | None) -> dict:
-    """The keyword arguments of a task-aware planner's `plan`: `task` where it takes one, and `truth`
-    (the world kind's ground truth: the oracle's) where it takes that."""
+    """The keyword arguments of a task-aware planner's `plan`: `task` where it takes one, `truth`
+    (the world kind's ground truth: the oracle's) where it takes that, and `tool` (the round's tool
+    name: a learned planner picks the fold net that never saw it) where it takes that."""
     if task is None:
         return {}
     import inspect
@@ -114,6 +115,8 @@ def task_arguments(planner, kind, world, task: str | None) -> dict:
     out = {"task": task} if "task" in params else {}
     if "truth" in params and hasattr(kind, "truth"):
         out["truth"] = kind.truth(world)
+    if "tool" in params and world.bodies:
+        out["tool"] = next(iter(world.bodies.values())).name
     return out
 
 
@@ -168,6 +171,8 @@ def run_round(assets: dict[str, MeshAsset], planner: Planner, cfg: SimConfig, ki
             started = time.perf_counter()
             grasps = list(planner.plan(sensor, rng, **task_arguments(planner, world_kind_, world, task)))
             row["plan_ms"] = round(1000 * (time.perf_counter() - started), 1)
+            if getattr(planner, "last_model", None):  # a learned labeller's net (a fold's: the tool never in its training)
+                row["labeller_model"] = planner.last_model
             if reach is not None and grasps:
                 reachable = [g for g in grasps if reach(g.T_world_grasp)]
                 row["unreachable_grasps"] = len(grasps) - len(reachable)

@@ -23,13 +23,14 @@ LABELLERS = ("agnostic", "oracle", "geometric")
 TASK_REGION = {"use": 1, "handover": 2}
 
 
-def closing_points(vol, cand) -> list[np.ndarray]:
+def closing_points(vol, cand, margin: float = 0.0) -> list[np.ndarray]:
     """Per candidate, the indices of the observed points between its fingers (the closing region:
-    the finger band across, the fingers' length along the approach, the opening along x)."""
+    the finger band across, the fingers' length along the approach, the opening along x), the band
+    and the length widened by `margin` each side."""
     from perception.grasp_candidates import FINGER_Z
 
     cfg = vol.cfg
-    reach = float(np.hypot(cfg.max_opening / 2, FINGER_Z[1] - FINGER_Z[0])) + 0.01
+    reach = float(np.hypot(cfg.max_opening / 2, FINGER_Z[1] - FINGER_Z[0])) + 0.01 + 2 * margin
     out = []
     for T, width in zip(cand.T, cand.width):
         idx = np.asarray(vol.tree.query_ball_point(T[:3, 3], reach), int)
@@ -37,8 +38,8 @@ def closing_points(vol, cand) -> list[np.ndarray]:
             out.append(idx)
             continue
         q = (vol.points[idx] - T[:3, 3]) @ T[:3, :3]
-        inside = (np.abs(q[:, 1]) <= cfg.band / 2) & (q[:, 2] >= FINGER_Z[0]) & (q[:, 2] <= FINGER_Z[1]) & \
-            (np.abs(q[:, 0]) <= width / 2)
+        inside = (np.abs(q[:, 1]) <= cfg.band / 2 + margin) & (q[:, 2] >= FINGER_Z[0] - margin) & \
+            (q[:, 2] <= FINGER_Z[1] + margin) & (np.abs(q[:, 0]) <= width / 2)
         out.append(idx[inside])
     return out
 
@@ -64,21 +65,41 @@ def geometric_labels(points: np.ndarray, end_share: float = 0.35) -> np.ndarray:
 
 
 class TaskPlanner:
-    """A task-oriented planner (module docstring); `labeller` is agnostic, oracle or geometric."""
+    """A task-oriented planner (module docstring); `labeller` is agnostic, oracle or geometric, or a
+    learned one: `label_points(vol, sensor, tool) -> (labels per observed point, which model)` (the part
+    model's export, the purpose maps)."""
 
     view = "side"
 
-    def __init__(self, labeller: str = "oracle", keep: int = 10, workspace: float = 0.6, within: float = 0.01):
-        if labeller not in LABELLERS:
+    def __init__(self, labeller: str = "oracle", keep: int = 10, workspace: float = 0.6, within: float = 0.01,
+                 label_points=None, name: str | None = None):
+        if labeller not in LABELLERS and label_points is None:
             raise GraspkitError(f"unknown task labeller '{labeller}' ({', '.join(LABELLERS)})")
         from perception.grasp_candidates import CandidateConfig
 
-        self.labeller, self.keep, self.within = labeller, int(keep), float(within)
+        self.labeller, self.keep, self.within, self.label_points = labeller, int(keep), float(within), label_points
         self.cfg = CandidateConfig(workspace=workspace, tsdf_resolution=120)
-        self.name = {"agnostic": "task-agnostic (sampler's best)", "oracle": "oracle (true regions)",
-                     "geometric": "geometric (thin end = handle)"}[labeller]
+        self.name = name or {"agnostic": "task-agnostic (sampler's best)", "oracle": "oracle (true regions)",
+                             "geometric": "geometric (thin end = handle)"}[labeller]
+        self.last_model = None  # the learned labeller's model of the last plan (the attempt record's `labeller_model`)
+        self.margin = 0.0  # m: the closing region widened by this each side when its share is counted (set_decode)
+        self.prefer = "score"  # among equal shares: the sampler's score, or `centre` (nearest the cloud's centroid)
 
-    def labels(self, vol, truth: dict | None) -> np.ndarray:
+    def set_decode(self, fields: dict) -> None:
+        """Ranking settings (simulate.py +decode.margin=0.01 +decode.prefer=centre); the name says so."""
+        unknown = sorted(set(fields) - {"margin", "prefer"})
+        if unknown:
+            raise GraspkitError(f"decode: unknown setting(s) {unknown} (known: margin, prefer)")
+        if fields.get("prefer", self.prefer) not in ("score", "centre"):
+            raise GraspkitError(f"decode.prefer must be score or centre, not {fields['prefer']!r}")
+        self.margin = float(fields.get("margin", self.margin))
+        self.prefer = str(fields.get("prefer", self.prefer))
+        self.name += " (" + ", ".join(f"{k} {v}" for k, v in sorted(fields.items())) + ")"
+
+    def labels(self, vol, truth: dict | None, tool: str | None = None, sensor: SensorInput | None = None) -> np.ndarray:
+        if self.label_points is not None:
+            labels, self.last_model = self.label_points(vol, sensor, tool)
+            return labels
         if self.labeller == "geometric":
             return geometric_labels(vol.points)
         if truth is None:
@@ -88,7 +109,8 @@ class TaskPlanner:
         d, k = cKDTree(np.asarray(truth["points"], float)).query(vol.points)
         return np.where(d <= self.within, np.asarray(truth["regions"])[k], 0)
 
-    def plan(self, sensor: SensorInput, rng, task: str = "use", truth: dict | None = None) -> list[Grasp]:
+    def plan(self, sensor: SensorInput, rng, task: str = "use", truth: dict | None = None,
+             tool: str | None = None) -> list[Grasp]:
         from perception.grasp_candidates import ViewVolume, sample, sweep_states
 
         if task not in TASK_REGION:
@@ -103,8 +125,13 @@ class TaskPlanner:
         if self.labeller == "agnostic":
             order = np.argsort(-cand.score, kind="stable")
         else:
-            labels = self.labels(vol, truth)
-            share = np.array([np.mean(labels[i] == TASK_REGION[task]) if len(i) else 0.0 for i in closing_points(vol, cand)])
-            order = np.lexsort((-cand.score, -share))
+            labels = self.labels(vol, truth, tool, sensor)
+            share = np.array([np.mean(labels[i] == TASK_REGION[task]) if len(i) else 0.0
+                              for i in closing_points(vol, cand, self.margin)])
+            # shares in steps of 5 %; ties: the sampler's score, or the grasp nearest the cloud's centroid
+            # (the torque a lift puts on the grasp grows with the centre of mass's lever arm)
+            second = -cand.score if self.prefer == "score" else \
+                np.linalg.norm(cand.T[:, :2, 3] - vol.points[:, :2].mean(0), axis=1)
+            order = np.lexsort((second, -np.round(share * 20)))
             order = order[share[order] > 0] if (share > 0).any() else order
         return [Grasp(cand.T[i], float(cand.width[i]), float(cand.score[i])) for i in order[:self.keep]]

@@ -33,10 +33,12 @@ def protocol_sim_config(protocol: str = "tools", conf_dir: Path = CONF):
 
 def tool_views(asset, sim_cfg, seed: int, views=("side", "overhead"), workspace: float = 0.6) -> list[dict]:
     """One seeded stable pose of `asset`, seen from each of `views`: per view a dict with `points`,
-    `normals` (the observed cloud, world frame), `labels` (region per point) and `view`."""
+    `normals` (the observed cloud, world frame), `colours` (RGB in [0, 1] at each point's pixel),
+    `labels` (region per point) and `view`."""
     from scipy.spatial import cKDTree
 
     from perception.grasp_candidates import CandidateConfig, checked_views, observed_cloud
+    from perception.tool_parts import point_colours
     from sim.labels6d import render_view
     from sim.worlds import world_kind
 
@@ -63,5 +65,6 @@ def tool_views(asset, sim_cfg, seed: int, views=("side", "overhead"), workspace:
             continue
         _, idx = tree.query(points)
         out.append({"points": points.astype(np.float32), "normals": normals.astype(np.float32),
+                    "colours": point_colours(points, obs.rgb, obs.K, obs.T_world_camera),
                     "labels": np.asarray(truth["regions"])[idx].astype(np.int8), "view": view})
     return out

@@ -256,11 +256,11 @@ class PartsPredictor(Grasp6DPredictor):
             raise GraspkitError(f"{self.folder}: trained on tool '{name}' and no fold held it out")
         return self, "export"
 
-    def regions(self, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
-        """(N, 3) region probabilities of one observed cloud (world frame)."""
+    def regions(self, points: np.ndarray, normals: np.ndarray, colours: np.ndarray | None = None) -> np.ndarray:
+        """(N, 3) region probabilities of one observed cloud (world frame; `colours` RGB in [0, 1], grey if None)."""
         from perception.tool_parts import padded, part_features
 
-        (probs,) = self.session.run(None, {"clouds": padded([part_features(points, normals)])})
+        (probs,) = self.session.run(None, {"clouds": padded([part_features(points, normals, colours)])})
         return probs[0]
 
     def raw_outputs(self, inputs) -> dict:
@@ -269,23 +269,38 @@ class PartsPredictor(Grasp6DPredictor):
 
         return {"regions": self.session.run(None, {"clouds": padded([np.asarray(x, np.float32) for x in inputs])})[0]}
 
-    def plan(self, depth, K, T_world_camera, top_k: int | None = None) -> dict:
-        """The regions of a depth view's observed cloud (the candidate planners' cloud)."""
+    def plan(self, depth, K, T_world_camera, top_k: int | None = None, rgb: np.ndarray | None = None) -> dict:
+        """The regions of a view's observed cloud (the candidate planners' cloud), coloured from `rgb`."""
         from perception.grasp_candidates import CandidateConfig, checked_views, observed_cloud
+        from perception.tool_parts import point_colours
 
         cfg = CandidateConfig(workspace=0.6)
-        points, normals = observed_cloud(checked_views([(depth, K, np.asarray(T_world_camera, float))], cfg), cfg)
+        views = checked_views([(depth, K, np.asarray(T_world_camera, float))], cfg)
+        points, normals = observed_cloud(views, cfg)
         if not len(points):
             raise GraspkitError("the view shows nothing in the workspace above the table: check T_world_camera")
-        probs = self.regions(points, normals)
+        probs = self.regions(points, normals, point_colours(points, rgb, views[0][1], views[0][2]))
         labels = probs.argmax(1)
         return {"points": int(len(points)), "regions": labels.tolist(),  # per observed point, the likeliest region
                 "shares": {r: round(float((labels == k).mean()), 4) for k, r in enumerate(self.regions_names)},
-                "_points": points, "_probabilities": probs}
+                "colour": rgb is not None, "_points": points, "_probabilities": probs}
+
+    def predict_input(self, kind: str, value: str, options: dict | None = None) -> dict:
+        """A .npz view (depth, K, T_world_camera, and rgb where it has one) or a depth image with --camera."""
+        options = options or {}
+        if kind != "depth":
+            raise GraspkitError(f"a grasp6d export takes --depth, not --{kind}")
+        depth, K, T = read_view(value, options.get("camera"))
+        rgb = None
+        if str(value).lower().endswith(".npz"):
+            with np.load(value) as z:
+                rgb = z["rgb"] if "rgb" in z.files else None
+        return self.plan(depth, K, T, rgb=rgb)
 
     @staticmethod
     def describe(result: dict) -> str:
-        return f"{result['points']} observed points: " + ", ".join(f"{r} {v:.0%}" for r, v in result["shares"].items())
+        return f"{result['points']} observed points: " + ", ".join(f"{r} {v:.0%}" for r, v in result["shares"].items()) + \
+            ("" if result["colour"] else " (the view has no RGB: colour channels grey)")
 
     @staticmethod
     def save(result: dict, out: Path, stem: str) -> list[Path]:

@@ -35,6 +35,19 @@ class PurposePredictor:
             return {"purposes": purposes, "grasp_maps": grasp, "regions": regions}
         return self.estimator.predict_outputs([rgb])
 
+    def affordance_map(self, rgb: np.ndarray, affordance: str = "grasp") -> np.ndarray:
+        """The region map (probability per pixel) of one UMD affordance, at the image's size."""
+        from datamodules.umd import AFFORDANCES
+
+        if affordance not in AFFORDANCES:
+            raise GraspkitError(f"unknown affordance '{affordance}' ({', '.join(AFFORDANCES)})")
+        out = self._run(rgb)
+        if "regions" not in out:
+            raise GraspkitError(f"{self.folder}: this export predicts no region maps (model=heatmap_cnn does)")
+        h, w = rgb.shape[:2]
+        return cv2.resize(np.asarray(out["regions"][0, AFFORDANCES.index(affordance)], np.float32), (w, h),
+                          interpolation=cv2.INTER_LINEAR)
+
     def raw_outputs(self, inputs) -> dict:
         """The model's raw outputs for dataset inputs (images): the contract test's parity check."""
         runs = [self._run(rgb) for rgb in inputs]

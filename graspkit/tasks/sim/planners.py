@@ -283,6 +283,58 @@ EXPORTS[("scene", None)] = ScenePlanner
 EXPORTS[("grasp2d", None)] = Grasp2DPlanner
 EXPORTS[("grasp6d", None)] = lambda folder, top_down: Grasp6DPlanner(folder)
 EXPORTS[("grasp6d", "scorer")] = lambda folder, top_down: ScorerPlanner(folder)
+EXPORTS[("grasp6d", "parts")] = lambda folder, top_down: parts_planner(folder)
+EXPORTS[("purpose", None)] = lambda folder, top_down: purpose_planner(folder)
+
+
+def purpose_planner(folder: Path, threshold: float = 0.5, margin: float = 0.15):
+    """A purpose-map export (task=purpose, model=heatmap_cnn: seed 000's maps, trained on UMD) as a task
+    planner: the RGB view cropped to the tool's observed points (plus `margin` of the box each side; UMD's
+    images are close-ups), the `grasp` affordance's map predicted on it, each observed point labelled use
+    where the map is at least `threshold` at its pixel and handover elsewhere on the tool."""
+    from graspkit.tasks.purpose.predictor import PurposePredictor
+    from sim.tool_planners import TaskPlanner
+
+    predictor = PurposePredictor(folder)
+
+    def label_points(vol, sensor, tool):
+        if not len(vol.points) or sensor.rgb is None:
+            return np.zeros(len(vol.points), int), None
+        h, w = sensor.rgb.shape[:2]
+        T = np.linalg.inv(np.asarray(sensor.T_world_camera, float))
+        p = vol.points @ T[:3, :3].T + T[:3, 3]
+        uv = (p @ np.asarray(sensor.K, float).T)[:, :2] / p[:, 2:3]  # each observed point's pixel
+        lo, hi = uv.min(0), uv.max(0)
+        pad = margin * (hi - lo) + 4
+        x0, y0 = np.clip(np.floor(lo - pad), 0, [w - 1, h - 1]).astype(int)
+        x1, y1 = np.clip(np.ceil(hi + pad), 1, [w, h]).astype(int)
+        grasp = predictor.affordance_map(np.ascontiguousarray(sensor.rgb[y0:y1, x0:x1]), "grasp")
+        u = np.clip(np.round(uv[:, 0]).astype(int) - x0, 0, x1 - x0 - 1)
+        v = np.clip(np.round(uv[:, 1]).astype(int) - y0, 0, y1 - y0 - 1)
+        return np.where(grasp[v, u] >= threshold, 1, 2), "export"
+
+    return TaskPlanner("purpose", label_points=label_points, name="purpose (UMD grasp maps)")
+
+
+def parts_planner(folder: Path):
+    """A tool part model export (task=tool_parts) as a task planner (sim/tool_planners.py): the sampler's
+    candidates ranked by the share of their closing region on the task's predicted region. Each tool is
+    labelled by the export's fold net that never saw it (leave-tools-out), any other tool by its final net."""
+    from graspkit.tasks.grasp6d.predictor import PartsPredictor
+    from sim.tool_planners import TaskPlanner
+
+    predictor = PartsPredictor(folder)
+
+    def label_points(vol, sensor, tool):
+        if not len(vol.points):
+            return np.zeros(0, int), None
+        from perception.tool_parts import point_colours
+
+        net, which = predictor.for_tool(tool)
+        colours = point_colours(vol.points, sensor.rgb, sensor.K, sensor.T_world_camera)
+        return net.regions(vol.points, vol.normals, colours).argmax(1), which
+
+    return TaskPlanner("parts", label_points=label_points, name="parts (learned part model, tools it never saw)")
 
 
 def resolve_planner(spec, top_down: TopDown | None = None, aliases: dict | None = None):
