@@ -108,3 +108,36 @@ def test_bad_part_inputs_are_one_line(parts_run, tmp_path):
         part_features(np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((3, 3)))
     with pytest.raises(GraspkitError, match="not a tool part model export"):
         PartsPredictor(ROOT / "data" / "grasp6d" / "scorer_export")
+
+
+@pytest.mark.slow
+def test_the_purpose_planner_labels_the_tool_from_the_umd_grasp_map_of_its_crop(tmp_path):
+    """A purpose export (the U-Net, one epoch on four UMD categories) as planner=EXPORT: each observed
+    tool point is use or handover by the grasp map at its pixel; one round per task in physics."""
+    from hydra.utils import instantiate
+
+    import graspkit.sim
+    from graspkit import registry
+    from graspkit.model_factory import build_model
+    from graspkit.tasks.purpose.predictor import PurposePredictor
+    from graspkit.tasks.sim.planners import resolve_planner
+    from graspkit.training import fit_and_export, instantiate_datamodule
+    from tests.helpers import compose_train
+
+    cfg = compose_train(tmp_path / "run", "task=purpose", "model=heatmap_cnn", *registry.get("purpose").smoke,
+                        "model.input_size=64", "trainer.max_epochs=1", "logger=none", "export.quantize=fp32")
+    dm = instantiate_datamodule(cfg)
+    dm.setup()
+    folder = fit_and_export(instantiate(cfg.task.runner), build_model(cfg, dm), dm, tmp_path / "export", cfg).folder
+    planner = resolve_planner(str(folder))
+    assert planner.name.startswith("purpose")
+    (tmp_path / "tools").mkdir()
+    shutil.copytree(TOOLS / "Hammer", tmp_path / "tools" / "Hammer")
+    result = graspkit.sim.run(planner, protocol="tools", scene="tool", poses=1, seed=0,
+                              overrides=[f"tools.dir={tmp_path / 'tools'}"])
+    assert result.metrics["use"]["attempts"] == result.metrics["handover"]["attempts"] == 1
+    assert all(r["labeller_model"] == "export" for r in result.records if r.get("executed"))
+    grasp = PurposePredictor(folder).affordance_map(np.zeros((48, 64, 3), np.uint8))
+    assert grasp.shape == (48, 64) and 0.0 <= grasp.min() <= grasp.max() <= 1.0
+    with pytest.raises(GraspkitError, match="unknown affordance 'hold'"):
+        PurposePredictor(folder).affordance_map(np.zeros((8, 8, 3), np.uint8), "hold")
