@@ -11,7 +11,7 @@ UVPIP := $(VENV)/bin/uv pip
 DEBS := libusb-1.0-0 wordnet-base wordnet-sense-index
 WORDNET := .cache/nltk_data/corpora/wordnet/lexnames
 
-.PHONY: setup debs lock lock-check cornell-pretrained train test test-fast test-notebooks test-slow test-newest benchmark sim-exports sim-table sim-vgn-table clean
+.PHONY: setup debs lock lock-check cornell-pretrained train test test-fast test-notebooks test-slow test-newest benchmark sim-exports sim-table sim-vgn-table sim-tools-table clean
 
 setup: debs $(STAMP) $(WORDNET)
 
@@ -115,6 +115,13 @@ cornell-pretrained: setup
 sim-vgn-table: setup
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_vgn
 	$(PY) scripts/readme_results.py sim_vgn logs/sim_vgn
+
+# The tool table (docs/results.md): the part model (7 folds by tool) and the purpose maps, once; then 5 planners
+sim-tools-table: setup
+	@test -f logs/tool_parts/export/model.json || OMP_NUM_THREADS=2 $(PY) train.py experiment=tool_parts
+	@test -f logs/tool_purpose/export/model.json || OMP_NUM_THREADS=2 $(PY) train.py experiment=tool_purpose
+	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_tools hydra.sweep.dir=logs/sim_tools
+	$(PY) scripts/readme_results.py sim_tools logs/sim_tools
 
 sim-table: sim-exports
 	OMP_NUM_THREADS=1 $(PY) simulate.py -m experiment=sim_grasp

@@ -9,7 +9,9 @@ observed space), each candidate's closing region read against a region label per
   end is the handle, where a person holds a tool to use it (use); the thicker end is handover.
 
 A candidate's task share is the fraction of its closing-region points labelled with the task's
-region; candidates rank by share, then by the sampler's geometric score.
+region; candidates rank by share (in 5 % steps), then, among the best share's, by a success
+probability where the planner has one (`score_candidates`: the grasp scorer export, by default for
+every registered task planner), else by the sampler's geometric score.
 """
 
 from __future__ import annotations
@@ -78,20 +80,28 @@ class TaskPlanner:
         from perception.grasp_candidates import CandidateConfig
 
         self.labeller, self.keep, self.within, self.label_points = labeller, int(keep), float(within), label_points
-        self.cfg = CandidateConfig(workspace=workspace, tsdf_resolution=120)
-        self.name = name or {"agnostic": "task-agnostic (sampler's best)", "oracle": "oracle (true regions)",
+        self.cfg = self.sampler_cfg = CandidateConfig(workspace=workspace, tsdf_resolution=120)  # the scorer sets its own
+        self.name = name or {"agnostic": "task-agnostic (any part)", "oracle": "oracle (true regions)",
                              "geometric": "geometric (thin end = handle)"}[labeller]
         self.last_model = None  # the learned labeller's model of the last plan (the attempt record's `labeller_model`)
+        self.score_candidates = None  # (vol, cand) -> success probability: ranks the best share's candidates (a scorer export)
+        self.scored = 256  # candidates of the best share the scorer ranks, the best by the sampler's score
         self.margin = 0.0  # m: the closing region widened by this each side when its share is counted (set_decode)
         self.prefer = "score"  # among equal shares: the sampler's score, or `centre` (nearest the cloud's centroid)
 
     def set_decode(self, fields: dict) -> None:
-        """Ranking settings (simulate.py +decode.margin=0.01 +decode.prefer=centre); the name says so."""
-        unknown = sorted(set(fields) - {"margin", "prefer"})
+        """Ranking settings (simulate.py +decode.margin=0.01 +decode.prefer=centre +decode.rank=sampler); the
+        name says so. rank sampler: the best share's candidates by the sampler's score (or `prefer`), not the scorer."""
+        unknown = sorted(set(fields) - {"margin", "prefer", "rank"})
         if unknown:
-            raise GraspkitError(f"decode: unknown setting(s) {unknown} (known: margin, prefer)")
+            raise GraspkitError(f"decode: unknown setting(s) {unknown} (known: margin, prefer, rank)")
         if fields.get("prefer", self.prefer) not in ("score", "centre"):
             raise GraspkitError(f"decode.prefer must be score or centre, not {fields['prefer']!r}")
+        if fields.get("rank", "scorer") not in ("scorer", "sampler"):
+            raise GraspkitError(f"decode.rank must be scorer or sampler, not {fields['rank']!r}")
+        if fields.get("rank") == "sampler":
+            self.score_candidates, self.cfg = None, self.sampler_cfg
+            self.name = self.name.removesuffix(" + scorer")
         self.margin = float(fields.get("margin", self.margin))
         self.prefer = str(fields.get("prefer", self.prefer))
         self.name += " (" + ", ".join(f"{k} {v}" for k, v in sorted(fields.items())) + ")"
@@ -124,6 +134,10 @@ class TaskPlanner:
             return []
         if self.labeller == "agnostic":
             order = np.argsort(-cand.score, kind="stable")
+            if self.score_candidates is not None:
+                best = order[: self.scored]
+                p = np.asarray(self.score_candidates(vol, cand.take(best)), float)
+                order = np.concatenate([best[np.argsort(-p, kind="stable")], order[len(best):]])
         else:
             labels = self.labels(vol, truth, tool, sensor)
             share = np.array([np.mean(labels[i] == TASK_REGION[task]) if len(i) else 0.0
@@ -132,6 +146,11 @@ class TaskPlanner:
             # (the torque a lift puts on the grasp grows with the centre of mass's lever arm)
             second = -cand.score if self.prefer == "score" else \
                 np.linalg.norm(cand.T[:, :2, 3] - vol.points[:, :2].mean(0), axis=1)
-            order = np.lexsort((second, -np.round(share * 20)))
+            bins = np.round(share * 20)
+            order = np.lexsort((second, -bins))
             order = order[share[order] > 0] if (share > 0).any() else order
+            if self.score_candidates is not None and len(order):
+                best = order[bins[order] == bins[order[0]]][: self.scored]
+                p = np.asarray(self.score_candidates(vol, cand.take(best)), float)
+                order = np.concatenate([best[np.argsort(-p, kind="stable")], order[len(best):]])
         return [Grasp(cand.T[i], float(cand.width[i]), float(cand.score[i])) for i in order[:self.keep]]

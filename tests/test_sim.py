@@ -179,7 +179,7 @@ def test_graspkit_sim_is_simulate_py(sim_boxes, tmp_path):
     """One front end: `graspkit sim` is simulate.py's Hydra app (the same --help, the same sweep)."""
     helps = [run_cli(*cmd, "--help") for cmd in (("simulate.py",), ("-m", "graspkit", "sim"))]
     assert all(h.returncode == 0 for h in helps) and helps[0].stdout == helps[1].stdout
-    assert "simulate.py -m experiment=sim_vgn" in helps[0].stdout and "protocol: edge, strict, vgn, vgn_checked" in helps[0].stdout
+    assert "simulate.py -m experiment=sim_vgn" in helps[0].stdout and "protocol: edge, strict, tools, vgn, vgn_checked" in helps[0].stdout
     folder, _ = sim_boxes
     proc = run_cli("-m", "graspkit", "sim", "-m", "planner=highest,random", "scene=packed,single", "rounds=1", "poses=1",
                    "objects=2", "meshes=train", f"meshes_dir={folder}", "puma560=true", f"hydra.sweep.dir={tmp_path}")

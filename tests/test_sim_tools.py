@@ -137,3 +137,17 @@ def test_an_unknown_task_is_one_line():
         TaskPlanner("oracle").plan(None, np.random.default_rng(0), task="cut")
     with pytest.raises(GraspkitError, match="unknown task labeller"):
         TaskPlanner("magic")
+
+
+def test_task_planners_rank_by_the_grasp_scorer_unless_told_the_sampler():
+    from graspkit.tasks.sim.planners import resolve_planner
+
+    scored, plain = resolve_planner("tool_oracle"), resolve_planner("tool_oracle")
+    plain.set_decode({"rank": "sampler"})
+    assert scored.name.endswith("+ scorer") and scored.score_candidates is not None
+    assert plain.score_candidates is None and plain.name == "oracle (true regions) (rank sampler)"
+    assert scored.cfg.tsdf_resolution == 160 and plain.cfg.tsdf_resolution == 120  # the scorer's voxel (0.3 m / 80)
+    with pytest.raises(GraspkitError, match="takes nothing after ':'"):
+        resolve_planner("tool_oracle:magic")
+    with pytest.raises(GraspkitError, match="decode.rank must be"):
+        plain.set_decode({"rank": "best"})

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from graspkit.errors import GraspkitError
+from graspkit.root import REPO_ROOT
 from sim.types import Grasp, SensorInput
 from sim.top_down import TopDown, valid_points
 
@@ -269,8 +270,37 @@ def _task(labeller):
     def make(top_down, arg):
         from sim.tool_planners import TaskPlanner
 
-        return TaskPlanner(labeller)
+        if arg is not None:
+            raise GraspkitError(f"planner '{labeller}:{arg}' takes nothing after ':' (its ranking: +decode.rank=sampler)")
+        return with_scorer(TaskPlanner(labeller))
     return make
+
+
+SCORER_EXPORT = REPO_ROOT / "data" / "grasp6d" / "scorer_export"
+
+
+def with_scorer(planner, folder: Path = SCORER_EXPORT, head: str = "strict"):
+    """A task planner whose best-share candidates (the task-agnostic planner's: its best by the sampler's
+    score) are ranked by the grasp scorer export's `head` probability (no contact on the approach, lifted:
+    the strict rule, learned on VGN objects), its view volume at the scorer's voxel size. Every task
+    planner ranks so by default (+decode.rank=sampler: by the sampler's score alone)."""
+    from dataclasses import replace
+
+    from graspkit.tasks.grasp6d.predictor import ScorerPredictor
+    from perception.grasp_candidates import CandidateConfig, plan_inputs
+
+    predictor = ScorerPredictor(folder)
+    base = predictor.candidate_cfg
+    planner.cfg = replace(CandidateConfig.from_dict(predictor.meta.get("candidates")), workspace=planner.cfg.workspace,
+                          tsdf_resolution=int(round(base.tsdf_resolution * planner.cfg.workspace / base.workspace)))
+
+    def score(vol, cand):
+        x, _ = plan_inputs(vol, cand, predictor.plan_cfg.seed)
+        return predictor.score(x)[head] if len(x) else np.zeros(0)
+
+    planner.score_candidates = score
+    planner.name += " + scorer"
+    return planner
 
 
 register_planner("highest", _trivial("highest"))
@@ -313,7 +343,7 @@ def purpose_planner(folder: Path, threshold: float = 0.5, margin: float = 0.15):
         v = np.clip(np.round(uv[:, 1]).astype(int) - y0, 0, y1 - y0 - 1)
         return np.where(grasp[v, u] >= threshold, 1, 2), "export"
 
-    return TaskPlanner("purpose", label_points=label_points, name="purpose (UMD grasp maps)")
+    return with_scorer(TaskPlanner("purpose", label_points=label_points, name="purpose (UMD grasp maps)"))
 
 
 def parts_planner(folder: Path):
@@ -334,7 +364,7 @@ def parts_planner(folder: Path):
         colours = point_colours(vol.points, sensor.rgb, sensor.K, sensor.T_world_camera)
         return net.regions(vol.points, vol.normals, colours).argmax(1), which
 
-    return TaskPlanner("parts", label_points=label_points, name="parts (learned part model, tools it never saw)")
+    return with_scorer(TaskPlanner("parts", label_points=label_points, name="parts (learned part model, tools it never saw)"))
 
 
 def resolve_planner(spec, top_down: TopDown | None = None, aliases: dict | None = None):
