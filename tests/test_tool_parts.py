@@ -57,6 +57,7 @@ def test_views_label_each_observed_point_by_the_nearest_labelled_point():
         protocol_sim_config("toolz")
 
 
+@pytest.mark.slow
 def test_every_fold_holds_out_its_tools_and_the_export_keeps_each_fold_net(parts_run):
     from graspkit.tasks.grasp6d.predictor import PartsPredictor
 
@@ -78,6 +79,7 @@ def test_every_fold_holds_out_its_tools_and_the_export_keeps_each_fold_net(parts
     assert probs.shape == (len(view["points"]), 3) and np.allclose(probs.sum(1), 1.0, atol=1e-5)
 
 
+@pytest.mark.slow
 def test_the_parts_export_plans_a_tool_in_physics_by_the_fold_net_that_never_saw_it(parts_run, tmp_path):
     import graspkit.sim
 
@@ -91,7 +93,7 @@ def test_the_parts_export_plans_a_tool_in_physics_by_the_fold_net_that_never_saw
     assert planned and all(r["labeller_model"].startswith("fold ") for r in planned)  # Hammer is a smoke tool
 
 
-def test_bad_part_inputs_are_one_line(parts_run, tmp_path):
+def test_bad_part_inputs_are_one_line(tmp_path):
     from datamodules.tool_parts import ToolPartsDataModule
     from graspkit.tasks.grasp6d.predictor import PartsPredictor
     from perception.tool_parts import part_features

@@ -14,6 +14,7 @@ smoke:  # the contract test's tiny run
   - data.points=256
   - task.protocol.n_splits=2
   - "data.cache_dir=${paths.root_dir}/.cache/tool_parts_tests"
+contract_test: slow  # its contract fit renders four tools in physics first: make test only
 max_epochs: 30
 module:
   _target_: models.tool_parts.ToolPartsModule
