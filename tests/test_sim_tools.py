@@ -89,6 +89,7 @@ def test_a_grasp_on_the_hammers_handle_is_the_right_part_for_use_and_its_head_is
     world.close()
 
 
+@pytest.mark.slow
 def test_the_tool_job_runs_both_tasks_with_every_planner(tmp_path):
     import graspkit.sim
 
