@@ -152,3 +152,5 @@ def test_task_planners_rank_by_the_grasp_scorer_unless_told_the_sampler():
         resolve_planner("tool_oracle:magic")
     with pytest.raises(GraspkitError, match="decode.rank must be"):
         plain.set_decode({"rank": "best"})
+    with pytest.raises(GraspkitError, match="planner 'tool_parts' is the export /nowhere/export, which does not exist yet"):
+        resolve_planner("tool_parts", aliases={"tool_parts": "/nowhere/export"})

@@ -266,12 +266,12 @@ def _antipodal(top_down, arg):
     return AntipodalPlanner()
 
 
-def _task(labeller):
+def _task(labeller, name):
     def make(top_down, arg):
         from sim.tool_planners import TaskPlanner
 
         if arg is not None:
-            raise GraspkitError(f"planner '{labeller}:{arg}' takes nothing after ':' (its ranking: +decode.rank=sampler)")
+            raise GraspkitError(f"planner '{name}:{arg}' takes nothing after ':' (its ranking: +decode.rank=sampler)")
         return with_scorer(TaskPlanner(labeller))
     return make
 
@@ -304,9 +304,9 @@ def with_scorer(planner, folder: Path = SCORER_EXPORT, head: str = "strict"):
 
 
 register_planner("highest", _trivial("highest"))
-register_planner("task_agnostic", _task("agnostic"))  # the tool protocol's planners (sim/tool_planners.py)
-register_planner("tool_oracle", _task("oracle"))
-register_planner("tool_geometric", _task("geometric"))
+register_planner("task_agnostic", _task("agnostic", "task_agnostic"))  # the tool protocol's planners (sim/tool_planners.py)
+register_planner("tool_oracle", _task("oracle", "tool_oracle"))
+register_planner("tool_geometric", _task("geometric", "tool_geometric"))
 register_planner("random", _trivial("random"))
 register_planner("antipodal", _antipodal)
 EXPORTS[("scene", None)] = ScenePlanner
@@ -381,7 +381,11 @@ def resolve_planner(spec, top_down: TopDown | None = None, aliases: dict | None 
     spec = str(spec)
     aliases = aliases or {}
     if spec in aliases:
-        return resolve_planner(aliases[spec], top_down)
+        target = str(aliases[spec])
+        if "/" in target and not Path(target).exists():  # an alias of an export that is not built yet
+            raise GraspkitError(f"planner '{spec}' is the export {target}, which does not exist yet: train it first "
+                                "(its command is beside it under planners: in conf/simulate.yaml)")
+        return resolve_planner(target, top_down)
     name, sep, arg = spec.partition(":")
     if name in PLANNERS:
         return PLANNERS[name](top_down, arg if sep else None)
